@@ -1,0 +1,688 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Workspace potential-field planning: τ = Σ Jᵀ F, descent, escapes, verified paths.
+
+The descent is the textbook method (MATH.md): attractive control points pulled to their
+positions at the goal, floating repulsive points pushed from obstacles, every force mapped to
+joint space by its point's Jacobian transpose and summed there. What is added, each switchable
+by a parameter, is what the textbook leaves open:
+
+- a metric step: τ preconditioned by M = Σ ζ_i J_iᵀ J_i + λ I, so that joints with short lever
+  arms (the wrist) move as usefully as the shoulder, and a full Gauss-Newton step near the goal;
+- joint limits kept by projection, self-collision repelled and checked;
+- obstacles whose influence reaches the robot at its goal get a smaller ρ0 and η;
+- stalls (and creep) detected over a window; escapes by random walks, then a bidirectional
+  tree whose extensions are straight moves and descents;
+- every returned path checked against the exact link meshes, configuration by configuration
+  and along every segment at a workspace resolution, shortcut, and timed.
+"""
+
+from dataclasses import dataclass, field
+import math
+import time
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .exceptions import InputError
+from .geometry import CollisionWorld
+from .params import PlannerParameters
+from .potentials import attractive, repulsive
+from .robot_model import RobotModel
+from .trajectory import shortcut_path, time_parameterize, Trajectory
+
+REACHED = 'reached'
+LOCAL_MINIMUM = 'local_minimum'
+MAX_ITERATIONS = 'max_iterations'
+TIMEOUT = 'timeout'
+START_IN_COLLISION = 'start_in_collision'
+GOAL_IN_COLLISION = 'goal_in_collision'
+START_OUT_OF_LIMITS = 'start_out_of_limits'
+GOAL_OUT_OF_LIMITS = 'goal_out_of_limits'
+INVALID_INPUT = 'invalid_input'
+PREEMPTED = 'preempted'
+
+# Floor of ρ for the repulsive force [m]: contact must not divide by zero.
+_MIN_DISTANCE = 1e-4
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one plan, in the words of SCENE_FORMAT.md."""
+
+    status: str
+    message: str
+    joint_names: Tuple[str, ...]
+    path: np.ndarray  # (N, n) configurations from start to end
+    iterations: int = 0
+    planning_time: float = 0.0  # [s]
+    min_clearance: float = float('nan')  # [m]
+    trajectory: Optional[Trajectory] = None
+    path_length: float = 0.0  # joint space [rad]
+    stats: Dict[str, float] = field(default_factory=dict)
+
+    @property
+    def reached(self) -> bool:
+        """True when the path ends at the goal."""
+        return self.status == REACHED
+
+
+@dataclass(frozen=True)
+class ControlPoints:
+    """Control points on the robot: link indices, points in link frames and gains."""
+
+    links: np.ndarray  # (P,) int
+    points: np.ndarray  # (P, 3) [m], in the link frames
+    gains: np.ndarray  # (P,)
+
+    def positions(self, T_links: np.ndarray) -> np.ndarray:
+        """World positions (P, 3) given link poses (L, 4, 4)."""
+        T = T_links[self.links]
+        return np.einsum('pij,pj->pi', T[:, :3, :3], self.points) + T[:, :3, 3]
+
+
+def default_attractive_links(model: RobotModel) -> List[str]:
+    """Child links of the planned joints, then tool frames fixed below the last of them.
+
+    Points that no planned joint moves (on the first joint's axis, for instance) are dropped
+    by ``attractive_control_points``.
+    """
+    links = []
+    for joint in model.joint_names:
+        link = model.child_link(joint)
+        if link not in links:
+            links.append(link)
+    if links:
+        links.extend(link for link in model.fixed_descendants(links[-1]) if link not in links)
+    return links
+
+
+def attractive_control_points(model: RobotModel, params: PlannerParameters) -> ControlPoints:
+    """The attractive control points the parameters ask for (or the defaults)."""
+    links = list(params.attractive_links) or default_attractive_links(model)
+    offsets = (np.array(params.attractive_offsets).reshape(-1, 3) if params.attractive_offsets
+               else np.zeros((len(links), 3)))
+    gains = (np.array(params.attractive_gains) if params.attractive_gains
+             else np.full(len(links), params.attractive_gain))
+    indices = np.array([model.link_index(link) for link in links], dtype=int)
+    if not params.attractive_links:
+        # Keep default points that the planned joints move (at a generic configuration).
+        rng = np.random.default_rng(0)
+        low, high = model.sampling_bounds()
+        q = rng.uniform(low, high)
+        T = model.link_pose_array(q)
+        p = np.einsum('pij,pj->pi', T[indices, :3, :3], offsets) + T[indices, :3, 3]
+        J = model.points_jacobians(q, indices, p)
+        keep = np.abs(J).reshape(len(indices), -1).max(axis=1) > 1e-9
+        indices, offsets, gains = indices[keep], offsets[keep], gains[keep]
+    return ControlPoints(indices, offsets, gains)
+
+
+def repulsive_control_points(model: RobotModel, params: PlannerParameters) -> ControlPoints:
+    """The fixed repulsive control points (in addition to the floating ones)."""
+    links = list(params.repulsive_links)
+    offsets = (np.array(params.repulsive_offsets).reshape(-1, 3) if params.repulsive_offsets
+               else np.zeros((len(links), 3)))
+    indices = np.array([model.link_index(link) for link in links], dtype=int)
+    return ControlPoints(indices, offsets, np.full(len(links), params.repulsive_gain))
+
+
+class PotentialField:
+    """The workspace potential of one planning problem, mapped to joint space.
+
+    ``torque(q)`` returns τ(q) = Σ_i J_iᵀ F_att,i + Σ_j J_jᵀ F_rep,j (+ the optional
+    joint-space pull) together with the potential and the descent metric.
+    """
+
+    def __init__(self, world: CollisionWorld, params: PlannerParameters, q_goal: np.ndarray):
+        """Place the attractive goals and the per-obstacle ρ0 and η."""
+        self.world = world
+        self.model = world.model
+        self.params = params
+        self.q_goal = np.asarray(q_goal, float)
+        self.attractive_points = attractive_control_points(self.model, params)
+        self.repulsive_points = repulsive_control_points(self.model, params)
+        self.goal_positions = self.attractive_points.positions(
+            self.model.link_pose_array(self.q_goal))
+        names = world.obstacle_names
+        influence = np.full(len(names), params.influence_distance)
+        for name, distance in zip(params.influence_override_names,
+                                  params.influence_override_distances):
+            if name in world.obstacle_index:
+                influence[world.obstacle_index[name]] = distance
+        gain = np.full(len(names), params.repulsive_gain)
+        self.goal_scaled_obstacles: List[str] = []
+        if params.goal_influence_scaling and len(names):
+            # Textbook advice (5.3): obstacles near the goal get a smaller ρ0 and η, so they
+            # do not hold the robot off it. ρ0 shrinks to half the goal clearance; η with it.
+            for proximity in world.obstacle_proximities(self.q_goal, influence):
+                o = proximity.other
+                reduced = max(0.5 * proximity.distance, 1e-3)
+                if reduced < influence[o]:
+                    gain[o] *= (reduced / influence[o]) ** 2
+                    influence[o] = reduced
+                    self.goal_scaled_obstacles.append(names[o])
+        self.influence = influence
+        self.obstacle_gain = gain
+        self.self_influence = params.influence_distance
+
+    def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
+        """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
+        model, params = self.model, self.params
+        n = model.dof
+        T = model.link_pose_array(q)
+        points = self.attractive_points
+        p_att = points.positions(T)
+        U_att, F_att = attractive(p_att - self.goal_positions, points.gains,
+                                  params.switch_distance)
+        J_att = model.points_jacobians(q, points.links, p_att)
+        tau = np.einsum('pcn,pc->n', J_att, F_att)
+        metric = np.einsum('pcn,pcm->nm', J_att * points.gains[:, None, None], J_att)
+        U = float(U_att.sum())
+        links, p_link, distances, directions, gains, influences = [], [], [], [], [], []
+        if params.floating_repulsive:
+            for prox in self.world.obstacle_proximities(q, self.influence):
+                links.append(prox.link)
+                p_link.append(prox.p_world_link)
+                distances.append(prox.distance)
+                directions.append(_away(prox.p_world_link, prox.p_world_other,
+                                        T[prox.link, :3, 3]))
+                gains.append(self.obstacle_gain[prox.other])
+                influences.append(self.influence[prox.other])
+            if self.world.robot.self_collision:
+                for prox in self.world.robot.self_proximities(q, self.self_influence):
+                    direction = _away(prox.p_world_link, prox.p_world_other,
+                                      T[prox.link, :3, 3])
+                    # Both links are pushed apart: equal and opposite forces.
+                    for link, point, sign in ((prox.link, prox.p_world_link, 1.0),
+                                              (prox.other, prox.p_world_other, -1.0)):
+                        links.append(link)
+                        p_link.append(point)
+                        distances.append(prox.distance)
+                        directions.append(sign * direction)
+                        gains.append(params.repulsive_gain)
+                        influences.append(self.self_influence)
+        if len(self.repulsive_points.links) and len(self.world.obstacles):
+            p_fixed = self.repulsive_points.positions(T)
+            for k, (link, point) in enumerate(zip(self.repulsive_points.links, p_fixed)):
+                for distance, p_obstacle, o in self.world.point_proximities(point,
+                                                                           self.influence):
+                    links.append(int(link))
+                    p_link.append(point)
+                    distances.append(distance)
+                    directions.append(_away(point, p_obstacle, T[link, :3, 3]))
+                    gains.append(self.obstacle_gain[o])
+                    influences.append(self.influence[o])
+        if links:
+            U_rep, F_rep = repulsive(np.array(distances), np.array(directions),
+                                     np.array(gains), np.array(influences), _MIN_DISTANCE)
+            J_rep = model.points_jacobians(q, np.array(links), np.array(p_link))
+            tau = tau + np.einsum('pcn,pc->n', J_rep, F_rep)
+            U += float(U_rep.sum())
+        if params.joint_attraction_gain > 0.0:
+            error = self.q_goal - q
+            tau = tau + params.joint_attraction_gain * error
+            metric = metric + params.joint_attraction_gain * np.eye(n)
+            U += 0.5 * params.joint_attraction_gain * float(error @ error)
+        return tau, U, metric
+
+
+def _away(p_robot: np.ndarray, p_other: np.ndarray, fallback_origin: np.ndarray) -> np.ndarray:
+    """∇ρ: the unit vector from the obstacle point toward the robot point.
+
+    In contact both points coincide; the direction from the obstacle point toward the link
+    origin is then the best guess of "out".
+    """
+    direction = p_robot - p_other
+    norm = np.linalg.norm(direction)
+    if norm < 1e-9:
+        direction = fallback_origin - p_other
+        norm = np.linalg.norm(direction)
+        if norm < 1e-9:
+            return np.array([0.0, 0.0, 1.0])
+    return direction / norm
+
+
+class _Budget:
+    """Time and iteration budget shared by the phases of one plan."""
+
+    def __init__(self, params: PlannerParameters, should_stop=None):
+        self.start = time.perf_counter()
+        self.deadline = self.start + params.time_limit
+        self.max_iterations = params.max_iterations
+        self.iterations = 0
+        self.should_stop = should_stop
+
+    def spent(self) -> bool:
+        return (time.perf_counter() >= self.deadline
+                or (self.should_stop is not None and self.should_stop()))
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+
+class Planner:
+    """Plans collision-free paths for one robot among one set of obstacles."""
+
+    def __init__(self, world: CollisionWorld, params: PlannerParameters):
+        """Keep the world and parameters; planned joints come from the world's model."""
+        self.world = world
+        self.model = world.model
+        self.params = params
+        self.lever_arms = _lever_arms(self.model, world.robot.link_bounding_radii())
+
+    # --- validity ----------------------------------------------------------------------
+
+    def segment_steps(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float) -> int:
+        """Interpolation steps that keep every robot point's motion under ``resolution``.
+
+        The displacement of any robot point is bounded by Σ_k |Δq_k| r_k, with r_k the
+        largest distance of robot geometry from joint k's axis (1 for prismatic joints).
+        """
+        bound = float(np.abs(np.asarray(q_b) - np.asarray(q_a)) @ self.lever_arms)
+        return max(1, int(math.ceil(bound / resolution)))
+
+    def motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
+                     exact: bool = True) -> bool:
+        """True when the straight joint-space motion q_a → q_b is free (q_a not checked)."""
+        steps = self.segment_steps(q_a, q_b, resolution)
+        # Check the end first, then bisect: collisions are found sooner on average.
+        order = _bisection_order(steps)
+        for k in order:
+            q = q_a + (q_b - q_a) * (k / steps)
+            if self.world.in_collision(q, exact=exact):
+                return False
+        return True
+
+    def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
+        """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
+        resolution = self.params.collision_resolution
+        model = self.model
+        for i, q in enumerate(path):
+            if not model.within_limits(q) or self.world.in_collision(q, exact=True):
+                return False, max(i - 1, 0)
+        for i in range(len(path) - 1):
+            if not self.motion_valid(path[i], path[i + 1], resolution, exact=True):
+                return False, i
+        return True, -1
+
+    def path_clearance(self, path: np.ndarray) -> float:
+        """Smallest exact robot-obstacle distance over the path's configurations [m]."""
+        if not len(self.world.obstacles):
+            return float('inf')
+        return float(min(self.world.clearance(q, exact=True) for q in path))
+
+    # --- planning ----------------------------------------------------------------------
+
+    def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (planned-joint vectors).
+
+        Args:
+            start: start configuration (n,).
+            goal: goal configuration (n,).
+            should_stop: optional callable; True pre-empts the plan.
+
+        Returns:
+            A PlanResult; its path and trajectory, when reached, have been verified.
+        """
+        params, model = self.params, self.model
+        names = model.joint_names
+        budget = _Budget(params, should_stop)
+        start = np.asarray(start, float).reshape(-1)
+        goal = np.asarray(goal, float).reshape(-1)
+        early = self._check_endpoints(start, goal)
+        if early is not None:
+            status, message = early
+            return PlanResult(status, message, names, start[None].copy(),
+                              planning_time=budget.elapsed())
+        field_ = PotentialField(self.world, params, goal)
+        rng = np.random.default_rng(params.random_seed)
+        stats = {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
+        path, reason = self._descend(field_, start, goal, budget, stats)
+        stats['descents'] += 1
+        if reason != REACHED and params.escape_local_minima and not budget.spent():
+            path, reason = self._escape(field_, path, goal, budget, rng, stats)
+        if reason == REACHED:
+            path, ok = self._verify_and_repair(np.array(path), field_, goal, budget, rng, stats)
+            if not ok:
+                reason = TIMEOUT if budget.spent() else LOCAL_MINIMUM
+        path = np.array(path)
+        if reason != REACHED:
+            return self._failure(reason, path, goal, budget, stats)
+        descent_points = len(path)
+        path = shortcut_path(path, lambda a, b: self.motion_valid(
+            a, b, params.collision_resolution), params.shortcut_iterations, rng)
+        velocity = model.velocity_limits * params.velocity_scaling
+        trajectory = time_parameterize(path, velocity, params.acceleration_limit,
+                                       params.trajectory_sample_time)
+        clearance = self.path_clearance(trajectory.positions)
+        length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        stats['descent_points'] = descent_points
+        return PlanResult(
+            REACHED, f'goal reached in {budget.iterations} iterations '
+            f'({stats["descents"]} descents, {stats["random_walks"]} random walks, '
+            f'{stats["tree_nodes"]} tree nodes); path of {len(path)} waypoints, '
+            f'{length:.3f} rad, {trajectory.duration:.2f} s',
+            names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
+            stats)
+
+    def _check_endpoints(self, start, goal):
+        model, world = self.model, self.world
+        n = model.dof
+        for label, q in (('start', start), ('goal', goal)):
+            if q.shape != (n,):
+                return INVALID_INPUT, (f'{label} has {q.size} values but {n} joints are '
+                                       f'planned ({list(model.joint_names)})')
+            if not np.all(np.isfinite(q)):
+                return INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
+        for label, q, status in (('start', start, START_OUT_OF_LIMITS),
+                                 ('goal', goal, GOAL_OUT_OF_LIMITS)):
+            bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
+                   zip(model.joint_names, q, model.lower_limits, model.upper_limits)
+                   if not lo <= value <= hi]
+            if bad:
+                return status, f'{label} is outside the joint limits: ' + '; '.join(bad)
+        for label, q, status in (('start', start, START_IN_COLLISION),
+                                 ('goal', goal, GOAL_IN_COLLISION)):
+            if world.in_collision(q, exact=True):
+                return status, f'{label} configuration is in collision: {self._contact(q)}'
+        return None
+
+    def _contact(self, q) -> str:
+        """Words naming what touches what at ``q``."""
+        world = self.world
+        parts = []
+        for prox in world.obstacle_proximities(q, np.full(len(world.obstacles), 1e-9)):
+            parts.append(f'{world.model.link_names[prox.link]} touches obstacle '
+                         f'{world.obstacle_names[prox.other]!r}')
+        for prox in world.robot.self_proximities(q, 1e-9):
+            parts.append(f'{world.model.link_names[prox.link]} touches '
+                         f'{world.model.link_names[prox.other]}')
+        return '; '.join(parts) or 'the exact meshes touch (the convex hulls do not say where)'
+
+    def _failure(self, reason, path, goal, budget, stats) -> PlanResult:
+        params = self.params
+        remaining = float(np.linalg.norm(path[-1] - goal))
+        words = {
+            LOCAL_MINIMUM: 'stuck in a local minimum of the potential',
+            MAX_ITERATIONS: f'iteration limit of {params.max_iterations} reached',
+            TIMEOUT: f'time limit of {params.time_limit:g} s reached',
+            PREEMPTED: 'pre-empted by a newer request',
+        }.get(reason, reason)
+        advice = {
+            LOCAL_MINIMUM: 'try a larger time_limit, a smaller influence_distance near the '
+                           'goal, or an intermediate goal',
+            MAX_ITERATIONS: 'raise max_iterations or step_size',
+            TIMEOUT: 'raise time_limit or step_size',
+        }.get(reason, '')
+        return PlanResult(
+            reason, f'{words} {remaining:.3f} rad from the goal after {budget.iterations} '
+            f'iterations' + (f'; {advice}' if advice else ''), self.model.joint_names, path,
+            budget.iterations, budget.elapsed(), self.path_clearance(path[::10]),
+            stats=stats)
+
+    # --- the descent -------------------------------------------------------------------
+
+    def _descend(self, field_: PotentialField, q0: np.ndarray, goal: np.ndarray,
+                 budget: _Budget, stats, max_iterations: Optional[int] = None):
+        """Normalized descent on τ from ``q0``; returns (path, reason).
+
+        Stops at the goal (``reached``, after a checked straight move once within
+        ``goal_connect_distance``), on a stall (``local_minimum``), or when the budget ends.
+        """
+        params, model, world = self.params, self.model, self.world
+        lower, upper = model.lower_limits, model.upper_limits
+        alpha = params.step_size
+        path = [q0.copy()]
+        q = q0.copy()
+        window = params.stall_window
+        coarse = max(params.collision_resolution, 0.02)
+        local_iterations = 0
+        limit = max_iterations if max_iterations is not None else params.max_iterations
+        tried_connect_at = np.inf
+        while True:
+            error = float(np.linalg.norm(goal - q))
+            if error <= params.goal_tolerance:
+                path.append(goal.copy())
+                return path, REACHED
+            if error <= params.goal_connect_distance and error < 0.7 * tried_connect_at:
+                tried_connect_at = error
+                if self.motion_valid(q, goal, coarse, exact=False):
+                    path.append(goal.copy())
+                    return path, REACHED
+            if budget.spent():
+                return path, PREEMPTED if (budget.should_stop and budget.should_stop()) \
+                    else TIMEOUT
+            if budget.iterations >= budget.max_iterations or local_iterations >= limit:
+                return path, MAX_ITERATIONS
+            budget.iterations += 1
+            local_iterations += 1
+            tau, _, metric = field_.torque(q)
+            if params.use_metric:
+                step = np.linalg.solve(metric + params.metric_damping * np.eye(model.dof), tau)
+            else:
+                step = tau
+            norm = float(np.linalg.norm(step))
+            if not norm > 1e-12:
+                return path, LOCAL_MINIMUM
+            # Normalized step of length α; a shorter Gauss-Newton step is taken whole.
+            if not params.use_metric or norm > alpha:
+                step = step * (alpha / norm)
+            for _ in range(4):
+                candidate = np.clip(q + step, lower, upper)
+                if not world.in_collision(candidate, exact=False):
+                    break
+                step = 0.5 * step
+            else:
+                return path, LOCAL_MINIMUM
+            q = candidate
+            path.append(q.copy())
+            if len(path) > window:
+                progress = float(np.linalg.norm(path[-1] - path[-1 - window]))
+                if progress < 0.2 * window * alpha * 0.5 and \
+                        float(np.linalg.norm(goal - path[-1 - window])) - \
+                        float(np.linalg.norm(goal - q)) < 0.1 * window * alpha:
+                    # Stalled or creeping: little motion and little approach over a window.
+                    return path, LOCAL_MINIMUM
+
+    # --- escapes -----------------------------------------------------------------------
+
+    def _escape(self, field_, path, goal, budget, rng, stats):
+        """Random walks from the stall, then a bidirectional tree of descents."""
+        params = self.params
+        low, high = self.model.sampling_bounds()
+        span = high - low
+        best_path = list(path)
+        best_error = float(np.linalg.norm(best_path[-1] - goal))
+        # Barraquand-Latombe walks sized to the problem: a tenth of each joint's range.
+        for walk in range(2):
+            if budget.spent():
+                break
+            stats['random_walks'] += 1
+            walked = self._random_walk(best_path[-1], 0.1 * span * (walk + 1), 15, rng)
+            if walked is None:
+                continue
+            descent, reason = self._descend(field_, walked[-1], goal, budget, stats,
+                                            max_iterations=300)
+            stats['descents'] += 1
+            candidate = best_path + walked[1:] + descent[1:]
+            if reason == REACHED:
+                return candidate, REACHED
+            error = float(np.linalg.norm(candidate[-1] - goal))
+            if error < best_error:
+                best_path, best_error = candidate, error
+        if budget.spent():
+            return best_path, TIMEOUT
+        tree_path = self._bidirectional_tree(field_, best_path, goal, budget, rng, stats)
+        if tree_path is not None:
+            return tree_path, REACHED
+        return best_path, PREEMPTED if (budget.should_stop and budget.should_stop()) \
+            else (LOCAL_MINIMUM if budget.iterations < budget.max_iterations else
+                  MAX_ITERATIONS)
+
+    def _random_walk(self, q0, amplitude, steps, rng):
+        """A collision-free random walk of ``steps`` moves of at most ±``amplitude``/steps."""
+        lower, upper = self.model.lower_limits, self.model.upper_limits
+        coarse = max(self.params.collision_resolution, 0.02)
+        walk = [q0]
+        q = q0
+        for _ in range(steps):
+            candidate = np.clip(q + rng.uniform(-1, 1, q.shape) * amplitude / steps * 3,
+                                lower, upper)
+            if self.motion_valid(q, candidate, coarse, exact=False):
+                q = candidate
+                walk.append(q)
+        return walk if len(walk) > 1 else None
+
+    def _bidirectional_tree(self, field_, start_path, goal, budget, rng, stats):
+        """RRT-Connect whose start tree also grows by short descents toward the goal.
+
+        The start tree is seeded with the descent path so far. Each round samples a
+        configuration, extends one tree toward it by a straight move, and connects the other
+        tree to the new node; every few rounds the start tree's newest node descends toward
+        the goal. Edges are checked on the convex hulls at a coarse resolution; the final
+        path is verified exactly by the caller.
+        """
+        model = self.model
+        low, high = model.sampling_bounds()
+        coarse = max(self.params.collision_resolution, 0.02)
+        max_step = 0.1 * float(np.linalg.norm(high - low)) / math.sqrt(model.dof) * 2.0
+        # Trees: node arrays and parent indices. The start tree keeps the descent path.
+        start_nodes = [np.asarray(q) for q in start_path[::max(1, len(start_path) // 50)]]
+        if not np.array_equal(start_nodes[-1], start_path[-1]):
+            start_nodes.append(np.asarray(start_path[-1]))
+        trees = [
+            {'nodes': start_nodes, 'parents': [-1] + list(range(len(start_nodes) - 1))},
+            {'nodes': [goal.copy()], 'parents': [-1]},
+        ]
+        round_ = 0
+        while not budget.spent():
+            round_ += 1
+            if round_ % 10 == 0:
+                # Descent as an extension: from the newest start node, toward the goal.
+                source = len(trees[0]['nodes']) - 1
+                descent, reason = self._descend(field_, trees[0]['nodes'][source], goal,
+                                                budget, stats, max_iterations=60)
+                stats['descents'] += 1
+                parent = source
+                for q in descent[1::5] + ([descent[-1]] if len(descent) % 5 != 1 else []):
+                    trees[0]['nodes'].append(np.asarray(q))
+                    trees[0]['parents'].append(parent)
+                    parent = len(trees[0]['nodes']) - 1
+                if reason == REACHED:
+                    return self._tree_path(trees[0], parent)
+                continue
+            a, b = (0, 1) if round_ % 2 else (1, 0)
+            sample = rng.uniform(low, high)
+            new = self._extend(trees[a], sample, max_step, coarse)
+            if new is None:
+                continue
+            stats['tree_nodes'] += 1
+            connected = self._connect(trees[b], trees[a]['nodes'][new], max_step, coarse)
+            if connected is not None:
+                stats['tree_nodes'] += 1
+                path_a = self._tree_path(trees[a], new)
+                path_b = self._tree_path(trees[b], connected)
+                joined = path_a + path_b[::-1][1:]
+                return joined if a == 0 else joined[::-1]
+        return None
+
+    def _extend(self, tree, target, max_step, resolution):
+        nodes = np.array(tree['nodes'])
+        nearest = int(np.argmin(np.linalg.norm(nodes - target, axis=1)))
+        q_near = nodes[nearest]
+        delta = target - q_near
+        distance = float(np.linalg.norm(delta))
+        if distance < 1e-9:
+            return None
+        q_new = q_near + delta * min(1.0, max_step / distance)
+        if not self.motion_valid(q_near, q_new, resolution, exact=False):
+            return None
+        tree['nodes'].append(q_new)
+        tree['parents'].append(nearest)
+        return len(tree['nodes']) - 1
+
+    def _connect(self, tree, target, max_step, resolution):
+        """Extend ``tree`` toward ``target`` until it gets there (its index) or is blocked."""
+        while True:
+            nodes = np.array(tree['nodes'])
+            nearest = int(np.argmin(np.linalg.norm(nodes - target, axis=1)))
+            if float(np.linalg.norm(nodes[nearest] - target)) < 1e-9:
+                return nearest
+            new = self._extend(tree, target, max_step, resolution)
+            if new is None:
+                return None
+            if float(np.linalg.norm(tree['nodes'][new] - target)) < 1e-9:
+                return new
+
+    @staticmethod
+    def _tree_path(tree, index) -> List[np.ndarray]:
+        path = []
+        while index >= 0:
+            path.append(tree['nodes'][index])
+            index = tree['parents'][index]
+        return path[::-1]
+
+    def _verify_and_repair(self, path, field_, goal, budget, rng, stats):
+        """Exact dense check of the path; a failing segment is re-planned by the tree."""
+        path = _drop_duplicates(path)
+        for _ in range(5):
+            valid, bad = self.path_valid(path)
+            if valid:
+                return path, True
+            stats['repairs'] += 1
+            if budget.spent():
+                return path, False
+            # Back off to a configuration a few steps before the bad segment, re-plan to goal.
+            keep = max(0, bad - 3)
+            prefix = list(path[:keep + 1])
+            tail = self._bidirectional_tree(field_, prefix, goal, budget, rng, stats)
+            if tail is None:
+                return path, False
+            path = _drop_duplicates(np.array(tail))
+        return path, False
+
+
+def _drop_duplicates(path: np.ndarray) -> np.ndarray:
+    keep = [0] + [i for i in range(1, len(path)) if np.any(path[i] != path[i - 1])]
+    return np.asarray(path)[keep]
+
+
+def _bisection_order(steps: int) -> List[int]:
+    """1..steps with the end first, then midpoints of ever finer halvings."""
+    order, seen = [steps], {steps, 0}
+    stride = steps
+    while stride > 1:
+        stride = max(1, stride // 2)
+        for k in range(stride, steps, stride):
+            if k not in seen:
+                seen.add(k)
+                order.append(k)
+    order.extend(k for k in range(1, steps) if k not in seen)
+    return order
+
+
+def _lever_arms(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
+    """Per planned joint, a bound of how far robot geometry lies from its axis [m].
+
+    Prismatic joints move every point by exactly the joint change: their lever is 1.
+    """
+    distance, moves = model.chain_offsets()
+    levers = np.zeros(model.dof)
+    for k in range(model.dof):
+        if model.is_prismatic(model.joint_names[k]):
+            levers[k] = 1.0
+            continue
+        reach = np.where(moves[k], distance[k] + link_radii, 0.0)
+        levers[k] = float(reach.max()) if reach.size else 0.0
+        # A prismatic joint below this one in the tree can carry geometry further out.
+    return np.maximum(levers, 1e-3)
+
+
+def plan_path(world: CollisionWorld, params: PlannerParameters, start: Sequence[float],
+              goal: Sequence[float], should_stop=None) -> PlanResult:
+    """Plan with a fresh Planner; see ``Planner.plan``."""
+    if world.model.dof == 0:
+        raise InputError('no joints are planned')
+    return Planner(world, params).plan(np.asarray(start, float), np.asarray(goal, float),
+                                       should_stop)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import io
 import os
 from typing import Dict, Mapping, Optional, Sequence, Tuple
+from xml.etree import ElementTree
 
 import numpy as np
 import yourdfpy
@@ -105,6 +106,10 @@ class RobotModel:
         """
         if not isinstance(text, str) or '<robot' not in text:
             raise UrdfError('the robot description is not URDF XML (no <robot> element)')
+        try:  # yourdfpy silently recovers from malformed XML; a description must be well formed.
+            ElementTree.fromstring(text.encode('utf-8'))
+        except ElementTree.ParseError as error:
+            raise UrdfError(f'the robot description is not well-formed XML: {error}') from error
         try:
             urdf = yourdfpy.URDF.load(io.BytesIO(text.encode('utf-8')), build_scene_graph=False,
                                       load_meshes=False, filename_handler=lambda name: name)

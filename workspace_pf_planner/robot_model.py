@@ -146,13 +146,14 @@ class RobotModel:
         if len(roots) != 1:
             raise UrdfError(f'the URDF must have exactly one root link, found {roots}')
         self.root_link = roots[0]
-        order, joints, stack = [self.root_link], [], [self.root_link]
-        while stack:  # Depth-first: parents always come before their children.
-            parent = stack.pop()
-            for joint in children.get(parent, []):
-                joints.append(joint)
-                order.append(joint.child)
-                stack.append(joint.child)
+        order, joints = [self.root_link], []
+        # Depth-first preorder, siblings in document order: parents come before children.
+        stack = list(reversed(children.get(self.root_link, [])))
+        while stack:
+            joint = stack.pop()
+            joints.append(joint)
+            order.append(joint.child)
+            stack.extend(reversed(children.get(joint.child, [])))
         if len(order) != len(link_names):
             raise UrdfError('the URDF joints do not connect every link to the root')
         self.link_names = tuple(order)

@@ -1,0 +1,59 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Shared fixtures: the seed's robots from config/ and the Panda of example-robot-data."""
+
+import os
+import sysconfig
+
+import pytest
+
+from workspace_pf_planner.robot_model import RobotModel
+
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CONFIG_DIR = os.path.join(REPO_ROOT, 'config')
+TWO_LINK_URDF = os.path.join(CONFIG_DIR, 'two_link.urdf')
+POLYGON_URDF = os.path.join(CONFIG_DIR, 'planar_polygon.urdf')
+# example-robot-data (a PyPI package) installs its ROS share tree under cmeel.prefix.
+PANDA_SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
+PANDA_URDF = os.path.join(PANDA_SHARE, 'example-robot-data', 'robots', 'panda_description',
+                          'urdf', 'panda.urdf')
+PANDA_ARM_JOINTS = tuple(f'panda_joint{i}' for i in range(1, 8))
+# A comfortable, collision-free Panda configuration (the usual "ready" pose) [rad].
+PANDA_READY = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+
+
+def config_path(name: str) -> str:
+    """Return the absolute path of a file in config/."""
+    return os.path.join(CONFIG_DIR, name)
+
+
+@pytest.fixture(scope='session')
+def panda_share() -> str:
+    """Return the directory that holds the example-robot-data package (a package path)."""
+    assert os.path.isfile(PANDA_URDF), f'example-robot-data is not installed: {PANDA_URDF}'
+    return PANDA_SHARE
+
+
+@pytest.fixture(scope='session')
+def panda_urdf(panda_share) -> str:
+    """Return the path of the Panda URDF."""
+    return PANDA_URDF
+
+
+@pytest.fixture(scope='session')
+def panda_model(panda_urdf, panda_share) -> RobotModel:
+    """Load the Panda with its seven arm joints planned and the fingers held open at 0.04 m."""
+    return RobotModel.from_urdf_file(panda_urdf, [panda_share], planned_joints=PANDA_ARM_JOINTS,
+                                     held_positions={'panda_finger_joint1': 0.04})
+
+
+@pytest.fixture(scope='session')
+def two_link_model() -> RobotModel:
+    """Load the two-link planar arm of Examples 5.4 / 5.5 (l1 = l2 = 1 m)."""
+    return RobotModel.from_urdf_file(TWO_LINK_URDF)
+
+
+@pytest.fixture(scope='session')
+def polygon_model() -> RobotModel:
+    """Load the planar polygonal robot of Example 5.3, q = (x, y, θ)."""
+    return RobotModel.from_urdf_file(POLYGON_URDF)

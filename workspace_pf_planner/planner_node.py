@@ -1,0 +1,515 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""The planner as an rclpy node: wiring between topics, parameters and the planner core.
+
+Callbacks only convert messages (``ros_conversions``), take a snapshot under one lock and hand
+work to one planning thread, which parses robot descriptions, plans and publishes. So joint
+states and obstacles keep flowing while a plan runs, a new goal pre-empts the running plan, and
+every plan sees one consistent snapshot of robot, state, obstacles and parameters.
+docs/NODE.md describes the interface.
+"""
+
+import math
+import re
+import threading
+import time
+from typing import Any, Dict, List, NamedTuple, Optional, Tuple
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterType, SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+from . import ros_conversions as conv
+from .exceptions import InputError, PlannerError
+from .geometry import CollisionWorld, Obstacle, RobotGeometry
+from .params import PARAMETERS, ParameterSpec, PlannerParameters
+from .planner import default_attractive_links, Planner, PREEMPTED
+from .robot_model import RobotModel
+
+NODE_NAME = 'workspace_pf_planner'
+
+# Parameters of the node itself, declared beside the core ones in the same form.
+NODE_PARAMETERS: Dict[str, ParameterSpec] = {
+    'robot_description': ParameterSpec(
+        str, '', 'URDF XML used when nothing is published on the robot_description topic '
+        '(before urdf_path)', read_only=True),
+    'package_paths': ParameterSpec(
+        tuple, (), 'directories searched for package:// URIs of robot and marker meshes '
+        '(after the ament index); applies to the next robot description and marker',
+        element=str),
+    'joint_state_timeout': ParameterSpec(
+        float, 1.0, 'a goal is refused when the newest joint state is older than this; '
+        '0 disables the check [s]', 0.0, 3600.0),
+    'publish_markers': ParameterSpec(bool, True, 'publish ~/markers after every plan'),
+}
+
+_TYPES = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
+          bool: ParameterType.PARAMETER_BOOL, str: ParameterType.PARAMETER_STRING}
+_ARRAY_TYPES = {float: Parameter.Type.DOUBLE_ARRAY, str: Parameter.Type.STRING_ARRAY}
+# A cause is logged once, then at most once per this interval with a count [s].
+LOG_INTERVAL = 10.0
+# Held joints whose values change less than this keep the robot geometry [rad or m].
+HELD_TOLERANCE = 1e-6
+
+
+def parameter_descriptor(name: str, spec: ParameterSpec) -> ParameterDescriptor:
+    """The ROS descriptor of one parameter: type, description, range, read-only."""
+    descriptor = ParameterDescriptor(name=name, description=spec.description,
+                                     read_only=spec.read_only)
+    if spec.kind is tuple:
+        descriptor.type = _ARRAY_TYPES[spec.element].value
+        return descriptor
+    descriptor.type = _TYPES[spec.kind]
+    if spec.kind is float and spec.minimum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+    elif spec.kind is int and spec.minimum is not None:
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+def parameter_value(parameter: Parameter) -> Any:
+    """A parameter's value in the form PlannerParameters takes (lists as tuples)."""
+    value = parameter.value
+    if isinstance(value, (list, tuple)) or hasattr(value, 'tolist'):
+        return tuple(value)
+    return value
+
+
+class _Goal(NamedTuple):
+    """Everything one plan needs, taken at once when the goal arrived."""
+
+    seq: int
+    positions: Dict[str, float]  # goal, by name
+    state: Dict[str, float]  # joint state, by name
+    obstacles: Tuple[Obstacle, ...]  # in the planning frame
+    params: PlannerParameters
+    model: RobotModel
+    model_version: int
+
+
+class _Description(NamedTuple):
+    source: str  # 'topic' | 'parameter' | 'urdf_path'
+    text: str  # URDF XML, or the file path for urdf_path
+    package_paths: Tuple[str, ...]
+
+
+class _RateLimitedLog:
+    """Log each cause once, then at most once per interval with the number suppressed."""
+
+    def __init__(self, logger, interval: float = LOG_INTERVAL):
+        self._logger = logger
+        self._interval = interval
+        self._seen: Dict[str, Tuple[float, int]] = {}
+        self._lock = threading.Lock()
+
+    def __call__(self, level: str, cause: str, message: str) -> None:
+        now = time.monotonic()
+        with self._lock:
+            last, suppressed = self._seen.get(cause, (-math.inf, 0))
+            if now - last < self._interval:
+                self._seen[cause] = (last, suppressed + 1)
+                return
+            self._seen[cause] = (now, 0)
+        if suppressed:
+            message += f' ({suppressed} more like this since the last report)'
+        getattr(self._logger, level)(message)
+
+
+def _cause(topic: str, message: str) -> str:
+    """A rate-limiting key: the message with its numbers and quoted names blanked."""
+    return topic + ':' + re.sub(r"'[^']*'|\[[^\]]*\]|[-+.\deE]+", '_', message)[:80]
+
+
+class PlannerNode(Node):
+    """Plans a joint trajectory to each goal, from the latest joint state, around obstacles."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, create topics and start the planning thread.
+
+        Raises:
+            ParameterError: the parameters given at start-up do not form a valid set.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._log = _RateLimitedLog(self.get_logger())
+        self._lock = threading.Condition()
+        self._closing = False
+        for name, spec in list(PARAMETERS.items()) + list(NODE_PARAMETERS.items()):
+            self._declare(name, spec)
+        self._params = self._read_planner_parameters()
+        self._package_paths = tuple(self.get_parameter('package_paths').value)
+        self._state_timeout = float(self.get_parameter('joint_state_timeout').value)
+        self._publish_markers = bool(self.get_parameter('publish_markers').value)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._model: Optional[RobotModel] = None
+        self._model_version = 0
+        self._model_error = 'no robot description received yet (robot_description topic, ' \
+            'robot_description or urdf_path parameter)'
+        self._description: Optional[_Description] = None
+        self._description_from_topic = False
+        self._positions: Dict[str, float] = {}
+        self._state_time = -math.inf  # time.monotonic() of the newest joint state [s]
+        self._store = conv.ObstacleStore(self._package_paths)
+        self._goal_seq = 0
+        self._pending: Optional[_Goal] = None
+        self._active_seq = 0
+        self._latest_accepted = 0
+        self._geometry_key = None
+        self._geometry: Optional[RobotGeometry] = None
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                              history=HistoryPolicy.KEEP_LAST)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             history=HistoryPolicy.KEEP_LAST)
+        # Best effort receives from reliable and best-effort joint state publishers alike.
+        sensor = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+                            history=HistoryPolicy.KEEP_LAST)
+        self._trajectory_pub = self.create_publisher(JointTrajectory, 'joint_trajectory',
+                                                     reliable)
+        self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', reliable)
+        self._markers_pub = self.create_publisher(MarkerArray, '~/markers', latched)
+        self.create_subscription(String, 'robot_description', self._on_description, latched)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, sensor)
+        self.create_subscription(MarkerArray, 'obstacles', self._on_markers, reliable)
+        self.create_subscription(Marker, 'obstacle', self._on_marker, reliable)
+        self.create_subscription(JointState, '~/goal', self._on_goal, reliable)
+
+        text = self.get_parameter('robot_description').value
+        urdf_path = self._params.urdf_path
+        if text:
+            self._description = _Description('parameter', text, self._package_paths)
+        elif urdf_path:
+            self._description = _Description('urdf_path', urdf_path, self._package_paths)
+        self._worker = threading.Thread(target=self._work, name='planner', daemon=True)
+        self._worker.start()
+        self.get_logger().info(
+            f'ready: goals on {self.resolve_topic_name("~/goal")}, trajectories on '
+            f'{self.resolve_topic_name("joint_trajectory")}')
+
+    # --- parameters ---------------------------------------------------------------------
+
+    def _declare(self, name: str, spec: ParameterSpec) -> None:
+        descriptor = parameter_descriptor(name, spec)
+        if spec.kind is tuple:
+            array_type = _ARRAY_TYPES[spec.element]
+            # ROS cannot infer an empty list's type: declare typed, then give the default.
+            declared = self.declare_parameter(name, array_type, descriptor)
+            if declared.type_ == Parameter.Type.NOT_SET:
+                self.set_parameters([Parameter(name, array_type, list(spec.default))])
+        else:
+            self.declare_parameter(name, spec.default, descriptor)
+
+    def _read_planner_parameters(self) -> PlannerParameters:
+        return PlannerParameters.from_mapping(
+            {name: parameter_value(self.get_parameter(name)) for name in PARAMETERS})
+
+    def _validate_parameters(self, parameters: List[Parameter]) -> SetParametersResult:
+        """Refuse a change that does not form a valid parameter set; change nothing."""
+        with self._lock:
+            values = self._params.to_dict()
+        for parameter in parameters:
+            if parameter.name in PARAMETERS:
+                values[parameter.name] = parameter_value(parameter)
+            elif parameter.name == 'package_paths':
+                paths = parameter_value(parameter)
+                if not all(isinstance(p, str) and p for p in paths):
+                    return SetParametersResult(successful=False,
+                                               reason='package_paths must be directories')
+        try:
+            PlannerParameters.from_mapping(values)
+        except PlannerError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: List[Parameter]) -> None:
+        """Take validated changes; the next goal plans with them."""
+        params = self._read_planner_parameters()
+        with self._lock:
+            self._params = params
+            self._package_paths = tuple(self.get_parameter('package_paths').value)
+            self._store.package_paths = self._package_paths
+            self._state_timeout = float(self.get_parameter('joint_state_timeout').value)
+            self._publish_markers = bool(self.get_parameter('publish_markers').value)
+        self.get_logger().info('parameters changed: ' + ', '.join(
+            f'{p.name}={p.value!r}' for p in parameters))
+
+    # --- callbacks (executor thread) ----------------------------------------------------
+
+    def _on_description(self, msg: String) -> None:
+        with self._lock:
+            self._description = _Description('topic', msg.data, self._package_paths)
+            self._description_from_topic = True
+            self._lock.notify_all()
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        try:
+            positions = conv.joint_state_positions(msg)
+        except InputError as error:
+            self._log('warning', _cause('joint_states', str(error)),
+                      f'joint_states refused: {error}')
+            return
+        with self._lock:
+            self._positions.update(positions)
+            self._state_time = time.monotonic()
+
+    def _on_markers(self, msg: MarkerArray) -> None:
+        self._apply_markers(msg.markers, 'obstacles')
+
+    def _on_marker(self, msg: Marker) -> None:
+        self._apply_markers([msg], 'obstacle')
+
+    def _apply_markers(self, markers, topic: str) -> None:
+        with self._lock:
+            resolve = self._resolver()
+            errors = [self._store.apply(m, time.monotonic(), resolve) for m in markers]
+        for error in errors:
+            if error is not None:
+                self._log('warning', f'{topic}:{error.cause}:{_cause("", error.message)}',
+                          f'{topic}: {error.message}')
+
+    def _resolver(self) -> conv.FrameResolver:
+        """Frames at the current state (call under the lock)."""
+        model = self._model
+        return conv.frame_resolver(model, model.root_link if model else '',
+                                   dict(self._positions) if self._positions else None)
+
+    def _on_goal(self, msg: JointState) -> None:
+        with self._lock:
+            self._goal_seq += 1
+            seq = self._goal_seq
+        try:
+            positions = conv.joint_state_positions(msg, 'goal')
+        except InputError as error:
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        with self._lock:
+            refusal = self._refusal()
+            if refusal is None:
+                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
+                superseded = self._pending
+                self._pending = _Goal(seq, positions, dict(self._positions), tuple(obstacles),
+                                      self._params, self._model, self._model_version)
+                self._latest_accepted = seq
+                self._lock.notify_all()
+        if refusal is not None:
+            self._reject(seq, *refusal)
+            return
+        for error in errors:
+            self._log('warning', f'obstacles:{error.cause}', error.message)
+        if superseded is not None:
+            self._publish_status('preempted', superseded.seq, PREEMPTED,
+                                 f'superseded by goal {seq} before planning started')
+        self._publish_status('accepted', seq, 'accepted',
+                             f'goal {seq} accepted: {len(positions)} joints, '
+                             f'{len(obstacles)} obstacles')
+
+    def _refusal(self) -> Optional[Tuple[str, str]]:
+        """Why a goal cannot be planned now (call under the lock), or None."""
+        if self._model is None:
+            return 'no_robot_model', self._model_error
+        if not self._positions:
+            return 'no_joint_state', (f'no joint state received yet on '
+                                      f'{self.resolve_topic_name("joint_states")}')
+        age = time.monotonic() - self._state_time
+        if self._state_timeout > 0 and age > self._state_timeout:
+            return 'stale_joint_state', (f'the newest joint state is {age:.2f} s old '
+                                         f'(joint_state_timeout {self._state_timeout} s)')
+        return None
+
+    # --- the planning thread ------------------------------------------------------------
+
+    def _work(self) -> None:
+        while True:
+            with self._lock:
+                self._lock.wait_for(lambda: self._closing or self._description is not None
+                                    or self._pending is not None)
+                if self._closing:
+                    return
+                description, self._description = self._description, None
+                goal = None
+                if description is None:
+                    goal, self._pending = self._pending, None
+                    if goal is not None:
+                        self._active_seq = goal.seq
+            try:
+                if description is not None:
+                    self._load_model(description)
+                if goal is not None:
+                    self._run_goal(goal)
+            except Exception as error:  # The thread must outlive any bug; say what broke.
+                self.get_logger().error(f'planning thread: {type(error).__name__}: {error}')
+                if goal is not None:
+                    self._publish_status('failed', goal.seq, 'internal_error',
+                                         f'{type(error).__name__}: {error}')
+
+    def _load_model(self, description: _Description) -> None:
+        """Parse a robot description (planning thread); goals then use it."""
+        try:
+            if description.source == 'urdf_path':
+                model = RobotModel.from_urdf_file(description.text, description.package_paths)
+            else:
+                model = RobotModel.from_urdf_string(description.text,
+                                                    description.package_paths)
+        except PlannerError as error:
+            with self._lock:
+                self._model = None
+                self._model_version += 1
+                self._model_error = f'the robot description from {description.source} ' \
+                    f'cannot be used: {error}'
+            self.get_logger().error(self._model_error)
+            return
+        with self._lock:
+            self._model = model
+            self._model_version += 1
+            self._model_error = ''
+        self.get_logger().info(
+            f'robot {model.name!r} from {description.source}: movable joints '
+            f'{list(model.variable_names)}, planning frame {model.root_link!r}')
+
+    def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
+        """The model with the goal's planned and held joints, and its (cached) geometry."""
+        params = goal.params
+        base = goal.model
+        planned = params.planned_joints or base.with_joints(None, {}).joint_names
+        held = {}
+        for name in base.variable_names:
+            if name not in planned and name not in base.mimic and name in goal.state:
+                held[name] = goal.state[name]
+        key = (goal.model_version, tuple(planned), tuple(sorted(
+            (n, round(v / HELD_TOLERANCE)) for n, v in held.items())),
+            params.self_collision, params.random_seed)
+        if key != self._geometry_key or self._geometry is None:
+            model = base.with_joints(planned, held)
+            self._geometry = RobotGeometry(model, (), params.self_collision,
+                                           seed=params.random_seed)
+            self._geometry_key = key
+        return self._geometry.model, self._geometry
+
+    def _run_goal(self, goal: _Goal) -> None:
+        seq = goal.seq
+        if self._stopped(goal):
+            self._publish_status('preempted', seq, PREEMPTED, self._stop_reason(goal))
+            return
+        self._publish_status('planning', seq, 'planning', f'planning goal {seq}')
+        try:
+            model, geometry = self._planning_world(goal)
+            q_goal = conv.goal_configuration(goal.positions, model.joint_names,
+                                             model.variable_names)
+            missing = [n for n in model.joint_names if n not in goal.state]
+            if missing:
+                raise InputError(f'the joint state has no position for planned joints '
+                                 f'{missing}')
+            start = np.array([goal.state[n] for n in model.joint_names])
+            world = CollisionWorld(geometry, goal.obstacles)
+            planner = Planner(world, goal.params)
+        except PlannerError as error:
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        result = planner.plan(start, q_goal, should_stop=lambda: self._stopped(goal))
+        if result.status == PREEMPTED or (not result.reached and self._stopped(goal)):
+            self._publish_status('preempted', seq, PREEMPTED, self._stop_reason(goal),
+                                 result)
+            return
+        if not result.reached:
+            self._publish_status('failed', seq, result.status, result.message, result)
+            self.get_logger().warning(f'goal {seq}: {result.status}: {result.message}')
+        else:
+            trajectory = conv.trajectory_to_msg(result, self.get_clock().now().to_msg(),
+                                                model.root_link)
+            self._trajectory_pub.publish(trajectory)
+            self._publish_status('reached', seq, result.status, result.message, result)
+            self.get_logger().info(
+                f'goal {seq}: reached; planning {result.planning_time * 1e3:.1f} ms, '
+                f'{result.trajectory.duration:.2f} s trajectory of '
+                f'{len(result.trajectory.times)} points, min clearance '
+                f'{result.min_clearance:.3f} m')
+        if self._publish_markers:
+            self._markers_pub.publish(self._markers(world, goal, start, q_goal, result))
+
+    def _markers(self, world, goal: _Goal, start, q_goal, result) -> MarkerArray:
+        model = world.model
+        link = (goal.params.attractive_links or default_attractive_links(model) or
+                [model.link_names[-1]])[-1]
+        positions = result.trajectory.positions if result.trajectory is not None \
+            else result.path
+        index = model.link_index(link)
+        path = np.array([model.link_pose_array(q)[index, :3, 3] for q in positions])
+        points, forces = conv.start_forces(world, goal.params, start, q_goal)
+        return conv.plan_markers(model.root_link, world.obstacles, path, points, forces,
+                                 stamp=self.get_clock().now().to_msg())
+
+    def _stopped(self, goal: _Goal) -> bool:
+        """True when a newer goal, a new robot or shutdown makes this plan moot."""
+        return (self._closing or self._latest_accepted != goal.seq
+                or self._model_version != goal.model_version)
+
+    def _stop_reason(self, goal: _Goal) -> str:
+        if self._closing:
+            return 'the node is shutting down'
+        if self._model_version != goal.model_version:
+            return 'abandoned: a new robot description arrived'
+        return f'pre-empted by goal {self._latest_accepted}'
+
+    # --- output -------------------------------------------------------------------------
+
+    def _reject(self, seq: int, status: str, message: str) -> None:
+        self._log('warning', _cause('goal', message), f'goal {seq} refused: {message}')
+        self._publish_status('rejected', seq, status, message)
+
+    def _publish_status(self, state: str, seq: int, status: str, message: str,
+                        result=None) -> None:
+        model = self._model
+        msg = conv.status_to_msg(state, seq, name=self.get_fully_qualified_name(),
+                                 hardware_id=model.name if model is not None else '',
+                                 status=status, message=message, result=result)
+        try:
+            self._status_pub.publish(msg)
+        except Exception as error:  # The context may be shutting down.
+            self.get_logger().debug(f'status not published: {error}')
+
+    def destroy_node(self) -> None:
+        """Stop the planning thread (pre-empting its plan), then destroy the node."""
+        with self._lock:
+            self._closing = True
+            self._lock.notify_all()
+        self._worker.join(timeout=5.0)
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    """Console-script entry: run the node until shut down."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = PlannerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except PlannerError as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'cannot start: {error}')
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if code:
+        raise SystemExit(code)
+
+
+if __name__ == '__main__':
+    main()

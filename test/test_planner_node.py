@@ -1,0 +1,417 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""End to end over real Fast DDS: the colcon-installed planner_node as its own process.
+
+The test process plays the robot (robot_description, joint_states), the obstacle publisher
+and the goal sender, and checks what the node publishes. The tests of this module run in
+order against one node process: the first ones see it before it has a robot or a state.
+"""
+
+import math
+import os
+from pathlib import Path
+import shlex
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Log, Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+from workspace_pf_planner import ros_conversions as conv
+from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
+from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.scene import load_scene
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = 'workspace_pf_planner'
+NODE = '/workspace_pf_planner'
+VENV_BIN = Path(sys.executable).parent
+BUILD_TIMEOUT = 600  # [s]
+WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
+START = {'joint1': 0.0, 'joint2': 0.0}
+GOAL = {'joint1': 1.6, 'joint2': -0.6}
+
+pytestmark = pytest.mark.e2e
+
+
+def _clean_env():
+    """The venv first on PATH; no source-tree PYTHONPATH; this module's DDS domain."""
+    env = dict(os.environ)
+    env['PATH'] = str(VENV_BIN) + os.pathsep + env.get('PATH', '')
+    for name in ('PYTHONPATH', 'AMENT_PREFIX_PATH', 'COLCON_PREFIX_PATH'):
+        env.pop(name, None)
+    return env
+
+
+@pytest.fixture(scope='module')
+def dds_domain():
+    """An isolated DDS domain on loopback for this module (101..200, from the pid)."""
+    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
+    os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    yield int(os.environ['ROS_DOMAIN_ID'])
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory):
+    """Build the repository once with colcon into a temporary workspace."""
+    ws = tmp_path_factory.mktemp('colcon_ws')
+    proc = subprocess.run(
+        [str(VENV_BIN / 'colcon'), '--log-base', str(ws / 'log'), 'build',
+         '--base-paths', str(REPO_ROOT), '--build-base', str(ws / 'build'),
+         '--install-base', str(ws / 'install')],
+        cwd=ws, env=_clean_env(), capture_output=True, text=True, timeout=BUILD_TIMEOUT)
+    assert proc.returncode == 0, f'colcon build failed:\n{proc.stdout}\n{proc.stderr}'
+    return ws
+
+
+@pytest.fixture(scope='module')
+def node_process(workspace, dds_domain):
+    """The installed planner_node with the two-link parameter file, logging to a file."""
+    prefix = workspace / 'install' / PACKAGE
+    exe = prefix / 'lib' / PACKAGE / 'planner_node'
+    params = prefix / 'share' / PACKAGE / 'config' / 'two_link.yaml'
+    command = ' '.join(shlex.quote(str(a)) for a in (
+        exe, '--ros-args', '--params-file', params, '-p', 'joint_state_timeout:=2.0'))
+    setup = shlex.quote(str(workspace / 'install' / 'setup.bash'))
+    log = open(workspace / 'planner_node.log', 'w')
+    env = _clean_env()
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '1'
+    proc = subprocess.Popen(['bash', '-c', f'source {setup} && exec {command}'], cwd=workspace,
+                            env=env, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    yield proc
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    log.close()
+
+
+class Client:
+    """The test's side of the graph: publishers, collected messages and waits."""
+
+    def __init__(self, context):
+        self.node = rclpy.create_node('planner_node_test', context=context)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        rosout = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        n = self.node
+        self.description = n.create_publisher(String, 'robot_description', latched)
+        self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
+        self.obstacles = n.create_publisher(MarkerArray, 'obstacles', 10)
+        self.obstacle = n.create_publisher(Marker, 'obstacle', 10)
+        self.goal = n.create_publisher(JointState, f'{NODE}/goal', 10)
+        self.cond = threading.Condition()
+        self.statuses, self.trajectories, self.logs = [], [], []
+        n.create_subscription(DiagnosticStatus, f'{NODE}/status',
+                              lambda m: self._add(self.statuses, m), 10)
+        n.create_subscription(JointTrajectory, 'joint_trajectory',
+                              lambda m: self._add(self.trajectories, m), 10)
+        n.create_subscription(Log, '/rosout', lambda m: self._add(self.logs, m)
+                              if m.name == PACKAGE else None, rosout)
+        self.set_client = n.create_client(SetParameters, f'{NODE}/set_parameters')
+        self.get_client = n.create_client(GetParameters, f'{NODE}/get_parameters')
+        self.state = None  # joint state published by the timer, once set
+        self.scene_markers = None  # MarkerArray published by the timer, once set
+        self.ticks = 0
+        n.create_timer(0.05, self._tick)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _add(self, bucket, msg):
+        with self.cond:
+            bucket.append(msg)
+            self.cond.notify_all()
+
+    def _tick(self):
+        if self.state is not None:
+            self.joint_states.publish(JointState(name=list(self.state),
+                                                 position=list(self.state.values())))
+        if self.scene_markers is not None and self.ticks % 4 == 0:
+            self.obstacles.publish(self.scene_markers)
+        with self.cond:
+            self.ticks += 1
+            self.cond.notify_all()
+
+    def wait(self, predicate, what, timeout=WAIT):
+        """Wait until ``predicate()`` (called under the lock) holds; fail naming ``what``."""
+        with self.cond:
+            if not self.cond.wait_for(predicate, timeout):
+                pytest.fail(f'timed out after {timeout} s waiting for {what}')
+
+    def wait_ticks(self, count):
+        """Wait for ``count`` more timer ticks (joint states and obstacles published)."""
+        with self.cond:
+            target = self.ticks + count
+        self.wait(lambda: self.ticks >= target, f'{count} timer ticks')
+
+    def send_goal(self, positions, names=None):
+        """Publish a goal; returns the number of status messages seen before it."""
+        with self.cond:
+            mark = len(self.statuses)
+        names = list(positions) if names is None else names
+        self.goal.publish(JointState(name=names, position=list(positions.values())))
+        return mark
+
+    def final_status(self, mark):
+        """The first final (not accepted/planning) status after ``mark``."""
+        def final():
+            return [s for s in self.statuses[mark:] if conv.status_values(s)['state'] not in
+                    ('accepted', 'planning')]
+        self.wait(lambda: final(), 'a final goal status')
+        with self.cond:
+            return final()[0]
+
+    def wait_log(self, words, mark=0):
+        """The first node log message after ``mark`` containing ``words``."""
+        def found():
+            return [m for m in self.logs[mark:] if words in m.msg]
+        self.wait(lambda: found(), f'a log message containing {words!r}')
+        with self.cond:
+            return found()[0]
+
+    def call(self, client, request):
+        """Call a service and wait for the response."""
+        assert client.wait_for_service(timeout_sec=WAIT), f'{client.srv_name} not available'
+        future = client.call_async(request)
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())
+        assert done.wait(WAIT), f'{client.srv_name} did not answer'
+        return future.result()
+
+    def set_parameter(self, name, value):
+        """Set one parameter of the node; returns its SetParametersResult."""
+        if isinstance(value, float):
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+        else:
+            raise TypeError(value)
+        response = self.call(self.set_client, SetParameters.Request(
+            parameters=[ParameterMsg(name=name, value=pv)]))
+        return response.results[0]
+
+    def get_double(self, name):
+        """A double parameter of the node."""
+        response = self.call(self.get_client, GetParameters.Request(names=[name]))
+        return response.values[0].double_value
+
+
+@pytest.fixture(scope='module')
+def client(node_process, dds_domain):
+    """The test's node, spinning in a thread, connected to the planner node."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    c = Client(context)
+    c.wait(lambda: c.goal.get_subscription_count() > 0
+           and c.node.count_publishers(f'{NODE}/status') > 0,
+           'the planner node to appear on the graph')
+    c.wait_log('ready')
+    yield c
+    c.executor.shutdown()
+    c.node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture(scope='module')
+def scene():
+    """The two-link scene, its model and parameters."""
+    scene = load_scene(str(REPO_ROOT / 'config' / 'two_link_scene.yaml'))
+    model = RobotModel.from_urdf_file(scene.urdf_path)
+    params = PlannerParameters.from_yaml(str(REPO_ROOT / 'config' / 'two_link.yaml'))
+    return scene, model, params
+
+
+def _alive(node_process):
+    assert node_process.poll() is None, f'planner_node exited with {node_process.returncode}'
+
+
+def test_goal_before_robot_model_is_refused(client, node_process):
+    """Show a goal before any robot description is answered with the reason."""
+    status = client.final_status(client.send_goal(GOAL))
+    values = conv.status_values(status)
+    assert values['state'] == 'rejected' and values['status'] == 'no_robot_model'
+    assert 'robot description' in status.message
+    assert status.level == DiagnosticStatus.ERROR
+    _alive(node_process)
+
+
+def test_goal_before_joint_state_is_refused(client, node_process):
+    """Show that after the robot description, a goal without a joint state is refused."""
+    urdf = (REPO_ROOT / 'config' / 'two_link.urdf').read_text()
+    client.description.publish(String(data=urdf))
+    client.wait_log("robot 'two_link' from topic")
+    status = client.final_status(client.send_goal(GOAL))
+    assert conv.status_values(status)['status'] == 'no_joint_state'
+    assert 'joint state' in status.message
+    _alive(node_process)
+
+
+def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
+    names = list(msg.joint_names)
+    assert names == ['joint1', 'joint2']
+    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
+    q = np.array([p.positions for p in msg.points])
+    v = np.array([p.velocities for p in msg.points])
+    assert times[0] == 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
+    np.testing.assert_allclose(q[0], [START[n] for n in names], atol=1e-9)
+    goal = np.array([GOAL[n] for n in names])
+    assert np.linalg.norm(q[-1] - goal) <= params.goal_tolerance
+    limit = model.velocity_limits * velocity_scaling
+    assert np.all(np.abs(v) <= limit + 1e-9), 'velocities beyond the limits'
+    mean_v = np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None]
+    assert np.all(mean_v <= limit * (1 + 1e-6)), 'point-to-point speed beyond the limits'
+    world = CollisionWorld(RobotGeometry(model), scene.obstacles)
+    for a, b in zip(q[:-1], q[1:]):
+        steps = max(2, int(math.ceil(np.abs(b - a).max() / 0.002)) + 1)
+        for s in np.linspace(0.0, 1.0, steps):
+            assert not world.in_collision(a + s * (b - a)), 'trajectory collides'
+    return times[-1]
+
+
+def test_goal_is_planned_and_reached(client, node_process, scene):
+    """Show a verified trajectory from the current state to the goal and a reached status."""
+    scene_, model, params = scene
+    client.state = dict(START)
+    client.scene_markers = conv.obstacles_to_marker_array(scene_.obstacles, 'base_link')
+    client.wait(lambda: client.obstacles.get_subscription_count() > 0, 'obstacles matched')
+    client.wait_ticks(10)
+    before = len(client.trajectories)
+    mark = client.send_goal(GOAL)
+    status = client.final_status(mark)
+    values = conv.status_values(status)
+    assert values['state'] == 'reached', status.message
+    assert status.level == DiagnosticStatus.OK
+    assert int(values['iterations']) > 0 and float(values['planning_time']) > 0
+    assert float(values['min_clearance']) > 0
+    accepted = [s for s in client.statuses[mark:]
+                if conv.status_values(s)['state'] == 'accepted']
+    assert accepted and '2 obstacles' in accepted[0].message
+    client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
+    duration = _check_trajectory(client.trajectories[-1], model, scene_, params)
+    assert duration == pytest.approx(float(values['duration']), abs=1e-6)
+    _alive(node_process)
+
+
+def test_velocity_scaling_parameter_changes_the_next_plan(client, node_process, scene):
+    """Show that halving velocity_scaling through set_parameters makes the motion longer."""
+    scene_, model, params = scene
+    before = len(client.trajectories)
+    client.final_status(client.send_goal(GOAL))
+    client.wait(lambda: len(client.trajectories) > before, 'the first trajectory')
+    fast = _check_trajectory(client.trajectories[-1], model, scene_, params)
+    result = client.set_parameter('velocity_scaling', 0.5)
+    assert result.successful, result.reason
+    assert client.get_double('velocity_scaling') == 0.5
+    before = len(client.trajectories)
+    status = client.final_status(client.send_goal(GOAL))
+    assert conv.status_values(status)['state'] == 'reached', status.message
+    client.wait(lambda: len(client.trajectories) > before, 'the slower trajectory')
+    slow = _check_trajectory(client.trajectories[-1], model, scene_, params, 0.5)
+    assert slow > 1.3 * fast, (fast, slow)
+    assert client.set_parameter('velocity_scaling', 1.0).successful
+
+
+def test_invalid_parameter_is_refused_with_a_reason(client, node_process):
+    """Show that a negative influence_distance is refused with a reason and changes nothing."""
+    result = client.set_parameter('influence_distance', -0.1)
+    assert not result.successful and result.reason
+    assert client.get_double('influence_distance') == pytest.approx(0.3)
+    _alive(node_process)
+
+
+@pytest.mark.parametrize('names, positions, words', [
+    (['joint1', 'joint2'], [0.1], 'names but'),
+    (['joint1', 'joint2'], [float('nan'), 0.0], 'non-finite'),
+])
+def test_bad_joint_states_are_logged(client, node_process, names, positions, words):
+    """Show that malformed joint states are refused and logged, and the node keeps going."""
+    mark = len(client.logs)
+    client.joint_states.publish(JointState(name=names, position=positions))
+    assert 'joint_states refused' in client.wait_log(words, mark).msg
+    _alive(node_process)
+
+
+@pytest.mark.parametrize('names, positions, status_word, words', [
+    (['joint1', 'joint2', 'wrist'], [1.6, -0.6, 0.0], 'invalid_input', 'unknown joints'),
+    (['joint1'], [1.6], 'invalid_input', 'no position'),
+    (['joint1', 'joint2'], [1.6], 'invalid_input', 'names but'),
+    (['joint1', 'joint2'], [float('nan'), 0.0], 'invalid_input', 'non-finite'),
+    (['joint1', 'joint2'], [9.0, 0.0], 'goal_out_of_limits', 'limits'),
+])
+def test_bad_goals_are_answered_on_status(client, node_process, names, positions,
+                                          status_word, words):
+    """Show that each bad goal gets a status saying why, and no trajectory."""
+    before = len(client.trajectories)
+    status = client.final_status(client.send_goal(dict(zip(names, positions)), names))
+    values = conv.status_values(status)
+    assert values['state'] in ('rejected', 'failed') and values['status'] == status_word
+    assert words in status.message
+    assert len(client.trajectories) == before
+    _alive(node_process)
+
+
+def test_unsupported_marker_type_and_unknown_frame_are_logged(client, node_process):
+    """Show that an ARROW marker and a marker in an unknown frame are refused by name."""
+    mark = len(client.logs)
+    arrow = Marker(ns='bad', id=1, type=Marker.ARROW, action=Marker.ADD)
+    arrow.header.frame_id = 'base_link'
+    arrow.scale.x = arrow.scale.y = arrow.scale.z = 0.1
+    client.obstacle.publish(arrow)
+    assert 'ARROW' in client.wait_log('not an obstacle shape', mark).msg
+    lost = Marker(ns='bad', id=2, type=Marker.CUBE, action=Marker.ADD)
+    lost.header.frame_id = 'camera_optical_frame'
+    lost.scale.x = lost.scale.y = lost.scale.z = 0.1
+    client.obstacle.publish(lost)
+    client.wait_log("'camera_optical_frame'", mark)
+    _alive(node_process)
+
+
+def test_stale_joint_state_is_refused(client, node_process):
+    """Show that a goal is refused when the newest joint state is older than the timeout."""
+    client.state = None
+    deadline = time.monotonic() + WAIT
+    while True:  # Joint states stopped: within the 2 s timeout a goal turns stale.
+        status = client.final_status(client.send_goal(GOAL))
+        if conv.status_values(status)['status'] == 'stale_joint_state':
+            break
+        assert time.monotonic() < deadline, 'goals never became stale'
+        client.wait_ticks(10)
+    assert 'old' in status.message
+    client.state = dict(START)
+    client.wait_ticks(4)
+
+
+def test_node_still_answers_a_good_goal(client, node_process, scene):
+    """Show that after all the bad input the node is alive and plans a good goal."""
+    scene_, model, params = scene
+    before = len(client.trajectories)
+    status = client.final_status(client.send_goal(GOAL))
+    assert conv.status_values(status)['state'] == 'reached', status.message
+    client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
+    _check_trajectory(client.trajectories[-1], model, scene_, params)
+    _alive(node_process)

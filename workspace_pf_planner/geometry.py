@@ -237,7 +237,15 @@ class RobotGeometry:
         self.element_links = np.array([e.link for e in self.elements], dtype=int)
         self.element_centres = np.array([e.centre_link for e in self.elements]).reshape(-1, 3)
         self.element_radii = np.array([e.radius for e in self.elements])
+        self._T_link_geometry = np.array([e.T_link_geometry for e in self.elements]).reshape(
+            -1, 4, 4)
         self._posed_key = None
+        self._T_links = None
+        self._T_elements = None
+        # Elements get their FCL transform only when a query needs them at this pose.
+        self._stamp = 0
+        self._posed_stamp = {True: np.full(len(self.elements), -1),
+                             False: np.full(len(self.elements), -1)}
         self.self_collision = self_collision
         pairs = self._self_collision_pairs(disabled_pairs, sample_always_colliding, seed) \
             if self_collision else []
@@ -296,19 +304,38 @@ class RobotGeometry:
         return [pair for pair in candidates if contacts[pair] < samples]
 
     def pose(self, q: np.ndarray) -> np.ndarray:
-        """Place every link element at ``q``; returns T_world_link (L, 4, 4)."""
-        T_links = self.model.link_pose_array(q)
+        """Make ``q`` the pose of later queries; returns T_world_link (L, 4, 4).
+
+        Only the link transforms are computed here; an element's FCL object is moved when a
+        query first needs it (``shape``), so elements culled by the broad phase cost nothing.
+        """
         key = np.asarray(q, float).tobytes()
         if key != self._posed_key:
-            for element in self.elements:
-                transform = _fcl_transform(T_links[element.link] @ element.T_link_geometry)
-                element.convex.setTransform(transform)
-                element.exact.setTransform(transform)
+            self._T_links = self.model.link_pose_array(q)
+            self._T_elements = np.matmul(self._T_links[self.element_links],
+                                         self._T_link_geometry)
+            self._centres = (np.einsum('eij,ej->ei', self._T_links[self.element_links, :3, :3],
+                                       self.element_centres)
+                             + self._T_links[self.element_links, :3, 3])
+            self._stamp += 1
             self._posed_key = key
-        return T_links
+        return self._T_links
+
+    def shape(self, element: int, exact: bool) -> fcl.CollisionObject:
+        """The exact or convex FCL object of an element, placed at the current pose."""
+        item = self.elements[element]
+        obj = item.exact if exact else item.convex
+        stamps = self._posed_stamp[exact]
+        if stamps[element] != self._stamp:
+            T = self._T_elements[element]
+            obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+            stamps[element] = self._stamp
+        return obj
 
     def element_sphere_centres(self, T_links: np.ndarray) -> np.ndarray:
-        """World centres (E, 3) of the elements' bounding spheres."""
+        """World centres (E, 3) of the elements' bounding spheres at the current pose."""
+        if T_links is self._T_links:
+            return self._centres
         T = T_links[self.element_links]
         return np.einsum('eij,ej->ei', T[:, :3, :3], self.element_centres) + T[:, :3, 3]
 
@@ -316,9 +343,8 @@ class RobotGeometry:
         request = fcl.CollisionRequest()
         for i in np.nonzero(self.element_links == a)[0]:
             for j in np.nonzero(self.element_links == b)[0]:
-                first = self.elements[i].exact if exact else self.elements[i].convex
-                second = self.elements[j].exact if exact else self.elements[j].convex
-                if fcl.collide(first, second, request, fcl.CollisionResult()):
+                if fcl.collide(self.shape(i, exact), self.shape(j, exact), request,
+                               fcl.CollisionResult()):
                     return True
         return False
 
@@ -338,7 +364,7 @@ class RobotGeometry:
         for k in self._self_candidates(T_links, cutoff).tolist():
             i, j = self._self_i[k], self._self_j[k]
             distance, p_a, p_b, penetrating = _signed_distance(
-                self.elements[i].convex, self.elements[j].convex)
+                self.shape(i, False), self.shape(j, False))
             key = (self.elements[i].link, self.elements[j].link)
             if distance < cutoff and (key not in best or distance < best[key].distance):
                 best[key] = Proximity(key[0], key[1], distance, p_a, p_b, penetrating)
@@ -350,9 +376,8 @@ class RobotGeometry:
         request = fcl.CollisionRequest()
         for k in self._self_candidates(T_links, 1e-9).tolist():
             i, j = self._self_i[k], self._self_j[k]
-            first = self.elements[i].exact if exact else self.elements[i].convex
-            second = self.elements[j].exact if exact else self.elements[j].convex
-            if fcl.collide(first, second, request, fcl.CollisionResult()):
+            if fcl.collide(self.shape(i, exact), self.shape(j, exact), request,
+                           fcl.CollisionResult()):
                 return True
         return False
 
@@ -439,7 +464,7 @@ class CollisionWorld:
         for e, o in zip(elements.tolist(), obstacles.tolist()):
             element = self.robot.elements[e]
             distance, p_link, p_other, penetrating = _signed_distance(
-                element.convex, self._objects[o])
+                self.robot.shape(e, False), self._objects[o])
             if distance >= cutoff[o]:
                 continue
             key = (element.link, o)
@@ -473,11 +498,49 @@ class CollisionWorld:
             elements, obstacles = np.nonzero(self._gaps(T_links) <= 0.0)
             request = fcl.CollisionRequest()
             for e, o in zip(elements.tolist(), obstacles.tolist()):
-                element = self.robot.elements[e]
-                shape = element.exact if exact else element.convex
-                if fcl.collide(shape, self._objects[o], request, fcl.CollisionResult()):
+                if fcl.collide(self.robot.shape(e, exact), self._objects[o], request,
+                               fcl.CollisionResult()):
                     return True
         return self.robot.self_collision and self.robot.self_collides(q, exact)
+
+    def free_distance(self, q: np.ndarray, probe: float = 0.05) -> float:
+        """A lower bound of how far any robot point may move from ``q`` without contact [m].
+
+        Per element-obstacle pair the bounding-sphere gap is already a lower bound; only
+        pairs whose gap is under ``probe`` are measured with FCL (convex hulls, which contain
+        the exact meshes). Checked link pairs count half, as two links approach each other at
+        twice a point's speed. Zero or less means the hulls touch: check the exact meshes.
+        """
+        robot = self.robot
+        T_links = robot.pose(q)
+        best = np.inf
+        if self._objects:
+            gap = self._gaps(T_links)
+            best = float(gap.min())
+            if best < probe:
+                elements, obstacles = np.nonzero(gap < probe)
+                for e, o in zip(elements.tolist(), obstacles.tolist()):
+                    request = fcl.DistanceRequest(enable_signed_distance=True)
+                    distance = fcl.distance(robot.shape(e, False), self._objects[o], request,
+                                            fcl.DistanceResult())
+                    gap[e, o] = distance
+                    if distance <= 0.0:
+                        return distance
+                best = float(gap.min())
+        if robot.self_collision and len(robot._self_i):
+            centres = robot.element_sphere_centres(T_links)
+            i, j = robot._self_i, robot._self_j
+            gap = (np.linalg.norm(centres[i] - centres[j], axis=1) - robot.element_radii[i]
+                   - robot.element_radii[j])
+            for k in np.nonzero(gap < 2.0 * probe)[0].tolist():
+                distance = fcl.distance(robot.shape(i[k], False), robot.shape(j[k], False),
+                                        fcl.DistanceRequest(enable_signed_distance=True),
+                                        fcl.DistanceResult())
+                if distance <= 0.0:
+                    return distance
+                gap[k] = distance
+            best = min(best, 0.5 * float(gap.min()))
+        return best
 
     def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf) -> float:
         """Smallest robot-obstacle distance at ``q`` [m]; negative when penetrating.
@@ -493,9 +556,7 @@ class CollisionWorld:
             e, o = divmod(flat, gap.shape[1])
             if gap[e, o] >= best:
                 break
-            element = self.robot.elements[e]
-            shape = element.exact if exact else element.convex
-            distance, *_ = _signed_distance(shape, self._objects[o])
+            distance, *_ = _signed_distance(self.robot.shape(e, exact), self._objects[o])
             best = min(best, distance)
         return best
 

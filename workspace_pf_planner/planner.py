@@ -284,15 +284,32 @@ class Planner:
 
     def motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
                      exact: bool = True) -> bool:
-        """True when the straight joint-space motion q_a → q_b is free (q_a not checked)."""
-        steps = self.segment_steps(q_a, q_b, resolution)
-        # Check the end first, then bisect: collisions are found sooner on average.
-        order = _bisection_order(steps)
-        for k in order:
-            q = q_a + (q_b - q_a) * (k / steps)
-            if self.world.in_collision(q, exact=exact):
-                return False
-        return True
+        """True when the straight joint-space motion q_a → q_b is free (q_a not checked).
+
+        Conservative advancement: at each checked configuration the convex-hull free
+        distance d bounds how far any robot point may move without contact, so the next
+        check is d further along (robot point displacement bounded through the lever arms),
+        and never more than ``resolution`` closer. Where the hulls touch, the exact meshes
+        (or the hulls, with ``exact=False``) decide at that configuration. In free space a
+        few distance queries cover a long segment; near obstacles checks are at most
+        ``resolution`` apart.
+        """
+        delta = np.asarray(q_b, float) - np.asarray(q_a, float)
+        total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
+        if total <= 0.0:
+            return not self.world.in_collision(q_b, exact=exact)
+        travelled = 0.0
+        while True:
+            fraction = min(travelled / total, 1.0)
+            q = q_a + delta * fraction
+            free = self.world.free_distance(q)
+            if free <= 0.0:
+                if self.world.in_collision(q, exact=exact):
+                    return False
+                free = 0.0
+            if fraction >= 1.0:
+                return True
+            travelled = min(travelled + max(free, resolution), total)
 
     def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
         """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
@@ -350,8 +367,11 @@ class Planner:
         if reason != REACHED:
             return self._failure(reason, path, goal, budget, stats)
         descent_points = len(path)
+        # Shortcutting may run past the budget by a fifth of it: a verified but jagged
+        # descent path would give a slow stop-and-go trajectory.
+        deadline = max(budget.deadline, time.perf_counter() + 0.2 * params.time_limit)
         path = shortcut_path(path, lambda a, b: self.motion_valid(
-            a, b, params.collision_resolution), params.shortcut_iterations, rng)
+            a, b, params.collision_resolution), params.shortcut_iterations, rng, deadline)
         velocity = model.velocity_limits * params.velocity_scaling
         trajectory = time_parameterize(path, velocity, params.acceleration_limit,
                                        params.trajectory_sample_time)
@@ -495,7 +515,7 @@ class Planner:
         best_path = list(path)
         best_error = float(np.linalg.norm(best_path[-1] - goal))
         # Barraquand-Latombe walks sized to the problem: a tenth of each joint's range.
-        for walk in range(2):
+        for walk in range(1):
             if budget.spent():
                 break
             stats['random_walks'] += 1
@@ -503,7 +523,7 @@ class Planner:
             if walked is None:
                 continue
             descent, reason = self._descend(field_, walked[-1], goal, budget, stats,
-                                            max_iterations=300)
+                                            max_iterations=100)
             stats['descents'] += 1
             candidate = best_path + walked[1:] + descent[1:]
             if reason == REACHED:

@@ -8,6 +8,7 @@ Names are frame-explicit: ``T_world_link`` maps link coordinates to the root lin
 
 from dataclasses import dataclass
 import io
+import math
 import os
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 from xml.etree import ElementTree
@@ -42,7 +43,7 @@ class CollisionElement:
 def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues' formula: the 3x3 rotation by ``angle`` about the unit vector ``axis``."""
     x, y, z = axis
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     C = 1.0 - c
     return np.array([
         [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
@@ -378,15 +379,15 @@ class RobotModel:
         if key == self._cache_key:
             return self._cache
         v = self._A @ q + self._b
-        L = len(self.link_names)
-        T = np.empty((L, 4, 4))
+        T = np.empty((len(self.link_names), 4, 4))
         T[0] = np.eye(4)
         z = np.zeros((len(self.variable_names), 3))
         o = np.zeros((len(self.variable_names), 3))
+        parents, children, origins = self._joint_parent, self._joint_child, self._joint_origin
         for j in range(len(self._joints)):
-            T_joint = T[self._joint_parent[j]] @ self._joint_origin[j]
+            T_joint = T[parents[j]] @ origins[j]
             kind = self._joint_kind[j]
-            child = self._joint_child[j]
+            child = children[j]
             if kind == _FIXED:
                 T[child] = T_joint
                 continue
@@ -394,12 +395,13 @@ class RobotModel:
             axis = self._joint_axis[j]
             z[var] = T_joint[:3, :3] @ axis
             o[var] = T_joint[:3, 3]
-            motion = np.eye(4)
             if kind == _REVOLUTE:
-                motion[:3, :3] = _rotation_about(axis, v[var])
+                T[child, :3, :3] = T_joint[:3, :3] @ _rotation_about(axis, v[var])
+                T[child, :3, 3] = T_joint[:3, 3]
             else:
-                motion[:3, 3] = axis * v[var]
-            T[child] = T_joint @ motion
+                T[child, :3, :3] = T_joint[:3, :3]
+                T[child, :3, 3] = T_joint[:3, 3] + z[var] * v[var]
+            T[child, 3] = (0.0, 0.0, 0.0, 1.0)
         self._cache_key = key
         self._cache = (T, z, o)
         return self._cache

@@ -10,7 +10,8 @@ on the checked segments, so the trajectory is as collision-free as the path.
 
 from dataclasses import dataclass
 import math
-from typing import Callable
+import time
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -30,7 +31,8 @@ class Trajectory:
 
 
 def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarray], bool],
-                  attempts: int, rng: np.random.Generator) -> np.ndarray:
+                  attempts: int, rng: np.random.Generator,
+                  deadline: Optional[float] = None) -> np.ndarray:
     """Shorten a path by straight moves that ``motion_valid`` accepts.
 
     First a greedy pass joins each kept waypoint to the farthest later one it can reach
@@ -42,6 +44,8 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         motion_valid: checks the straight motion between two configurations.
         attempts: random shortcut attempts after the greedy pass.
         rng: random generator (seeded by the caller).
+        deadline: ``time.perf_counter()`` value after which no more shortcuts are tried;
+            the waypoints not yet reached are then kept as they are.
 
     Returns:
         (K, n) waypoints, K <= N, with the same first and last configuration.
@@ -52,6 +56,9 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
     kept = [0]
     i, last = 0, len(path) - 1
     while i < last:
+        if deadline is not None and time.perf_counter() > deadline:
+            kept.extend(range(i + 1, last + 1))
+            break
         # Doubling finds a reachable far point; bisection between reachable and not.
         good, step = i + 1, 1
         while good + step <= last and motion_valid(path[i], path[good + step]):
@@ -68,7 +75,7 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         i = good
     waypoints = [path[k] for k in kept]
     for _ in range(attempts):
-        if len(waypoints) <= 2:
+        if len(waypoints) <= 2 or (deadline is not None and time.perf_counter() > deadline):
             break
         a, b = sorted(rng.choice(len(waypoints) - 1, size=2, replace=False))
         if b == a:

@@ -1,0 +1,260 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""MotionBenchMaker: the potential-field planner against OMPL's RRTConnect, side by side.
+
+Both planners get the same problems, the same collision geometry (this package's
+CollisionWorld on the exact meshes) and the same time budget. Every path either reports is
+then verified by an independent checker (yourdfpy forward kinematics and FCL on the exact
+meshes, benchmarks/check_mbm_scenes.py) at a dense joint-space interpolation, and against the
+URDF limits.
+
+    python benchmarks/run_mbm.py --per-type 15 --budget 2.0
+
+Prints a progress line per problem on stderr and a table per scene type on stdout.
+"""
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+import fcl
+import numpy as np
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, REPO)
+sys.path.insert(0, HERE)
+
+from check_mbm_scenes import build_obstacles, PandaChecker  # noqa: E402
+from workspace_pf_planner import cli  # noqa: E402
+from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
+
+
+class IndependentVerifier:
+    """Checks reported paths with yourdfpy + FCL, sharing no code with the planner."""
+
+    def __init__(self, urdf, package_paths, step):
+        """Load the robot; ``step`` is the largest joint change between checks [rad]."""
+        self.checker = PandaChecker(urdf, list(package_paths))
+        self.step = step
+
+    def verify(self, scene_doc, joint_names, waypoints):
+        """(ok, reason) for a path of joint vectors, interpolated densely."""
+        obstacles = build_obstacles(scene_doc, 'scene')
+        fixed = dict(scene_doc.get('fixed') or {})
+        limits = self.checker.limits
+        request = fcl.CollisionRequest()
+        waypoints = np.asarray(waypoints, float)
+        if not len(waypoints):
+            return False, 'empty path'
+        start = np.array([scene_doc['start'][n] for n in joint_names])
+        goal = np.array([scene_doc['goal'][n] for n in joint_names])
+        if np.abs(waypoints[0] - start).max() > 1e-6:
+            return False, 'path does not begin at the start'
+        if np.abs(waypoints[-1] - goal).max() > 0.011:
+            return False, 'path does not end at the goal'
+        for i in range(len(waypoints) - 1):
+            a, b = waypoints[i], waypoints[i + 1]
+            count = max(1, int(math.ceil(np.abs(b - a).max() / self.step)))
+            for k in range(0 if i == 0 else 1, count + 1):
+                q = a + (b - a) * (k / count)
+                for name, value in zip(joint_names, q):
+                    low, high = limits[name]
+                    if not low <= value <= high:
+                        return False, f'{name}={value:.4f} outside [{low}, {high}]'
+                cfg = dict(fixed)
+                cfg.update(zip(joint_names, q))
+                # Mimic finger follows finger 1 in the URDF; set both for yourdfpy.
+                if 'panda_finger_joint1' in cfg:
+                    cfg['panda_finger_joint2'] = cfg['panda_finger_joint1']
+                self.checker.set_configuration(cfg)
+                for label, _, _, robot_object in self.checker.nodes:
+                    for name, obstacle in obstacles:
+                        if fcl.collide(robot_object, obstacle, request, fcl.CollisionResult()):
+                            return False, f'{label} hits {name} at segment {i}'
+        return True, ''
+
+
+def run_pf(scene_path, params_path, workdir):
+    """Run the offline command (in-process) on one scene; its result document."""
+    output = os.path.join(workdir, 'result.json')
+    if os.path.exists(output):
+        os.remove(output)
+    with open(os.devnull, 'w') as devnull:
+        stdout, stderr = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = devnull
+        try:
+            code = cli.run([scene_path, '--params', params_path, '--output', output, '--quiet'])
+        finally:
+            sys.stdout, sys.stderr = stdout, stderr
+    with open(output, 'r', encoding='utf-8') as stream:
+        result = json.load(stream)
+    result['exit_code'] = code
+    return result
+
+
+class OmplRunner:
+    """RRTConnect + simplification on this package's collision geometry."""
+
+    def __init__(self, budget, max_step):
+        """``max_step``: longest joint-space motion left unchecked [rad]."""
+        from ompl import util as ou
+        ou.setLogLevel(ou.LOG_WARN if hasattr(ou, 'LOG_WARN') else ou.LogLevel.LOG_WARN)
+        self.budget = budget
+        self.max_step = max_step
+        self._robots = {}
+
+    def run(self, scene):
+        """Plan one scene; a result document like the offline command's."""
+        from ompl import base as ob, geometric as og
+        model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
+        problem = resolve_problem(scene, model)
+        key = (scene.urdf_path, tuple(sorted(problem.model.held_positions.items())))
+        if key not in self._robots:
+            self._robots[key] = RobotGeometry(problem.model)
+        world = CollisionWorld(self._robots[key], problem.obstacles)
+        model = problem.model
+        names = list(model.joint_names)
+        if not (model.within_limits(problem.start) and model.within_limits(problem.goal)):
+            return {'status': 'goal_out_of_limits', 'joint_names': names, 'path': [],
+                    'planning_time': 0.0}
+        n = model.dof
+        space = ob.RealVectorStateSpace(n)
+        bounds = ob.RealVectorBounds(n)
+        for k in range(n):
+            bounds.setLow(k, float(model.lower_limits[k]))
+            bounds.setHigh(k, float(model.upper_limits[k]))
+        space.setBounds(bounds)
+        setup = og.SimpleSetup(space)
+        setup.setStateValidityChecker(
+            lambda state: not world.in_collision(np.array([state[i] for i in range(n)])))
+        info = setup.getSpaceInformation()
+        info.setStateValidityCheckingResolution(self.max_step / space.getMaximumExtent())
+        start, goal = space.allocState(), space.allocState()
+        for k in range(n):
+            start[k] = float(problem.start[k])
+            goal[k] = float(problem.goal[k])
+        setup.setStartAndGoalStates(start, goal)
+        setup.setPlanner(og.RRTConnect(info))
+        began = time.perf_counter()
+        solved = setup.solve(self.budget)
+        exact = bool(solved) and setup.haveExactSolutionPath()
+        path = []
+        if exact:
+            remaining = max(0.0, self.budget - (time.perf_counter() - began))
+            setup.simplifySolution(remaining)
+            geometric = setup.getSolutionPath()
+            path = [[geometric.getState(i)[k] for k in range(n)]
+                    for i in range(geometric.getStateCount())]
+        elapsed = time.perf_counter() - began
+        return {'status': 'reached' if exact else 'timeout', 'joint_names': names,
+                'path': path, 'planning_time': elapsed}
+
+
+def path_length(path):
+    """Joint-space length of a path [rad]."""
+    path = np.asarray(path, float)
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
+
+
+def percentile(values, fraction):
+    """Nearest-rank percentile of a non-empty list."""
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(math.ceil(fraction * len(ordered))) - 1)]
+
+
+def main(argv=None):
+    """Run the comparison; returns an exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
+    parser.add_argument('--per-type', type=int, default=15)
+    parser.add_argument('--types', default='')
+    parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
+    parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
+    parser.add_argument('--planners', default='pf,ompl')
+    parser.add_argument('--verify-step', type=float, default=0.005,
+                        help='joint-space step of the independent check [rad]')
+    parser.add_argument('--json', help='write every result here')
+    args = parser.parse_args(argv)
+    index_path = os.path.join(args.scenes, 'index.json')
+    if not os.path.exists(index_path):
+        import mbm_to_scenes
+        mbm_to_scenes.main(['--out', args.scenes])
+    with open(index_path, 'r', encoding='utf-8') as stream:
+        index = json.load(stream)
+    types = [t for t in index if not args.types or t in args.types.split(',')]
+    planners = args.planners.split(',')
+    with open(args.params, 'r', encoding='utf-8') as stream:
+        params_doc = yaml.safe_load(stream)
+    params_doc['/**']['ros__parameters']['time_limit'] = args.budget
+    workdir = tempfile.mkdtemp(prefix='mbm_')
+    params_path = os.path.join(workdir, 'params.yaml')
+    with open(params_path, 'w', encoding='utf-8') as stream:
+        yaml.safe_dump(params_doc, stream)
+    ompl = OmplRunner(args.budget, 0.02) if 'ompl' in planners else None
+    verifier = None
+    rows = []
+    total = sum(min(args.per_type, len(index[t])) for t in types)
+    done = 0
+    for scene_type in types:
+        for relative in index[scene_type][:args.per_type]:
+            scene_path = os.path.join(args.scenes, relative)
+            with open(scene_path, 'r', encoding='utf-8') as stream:
+                doc = yaml.safe_load(stream)
+            scene = load_scene(scene_path)
+            if verifier is None:
+                verifier = IndependentVerifier(scene.urdf_path, scene.package_paths,
+                                               args.verify_step)
+            done += 1
+            for planner in planners:
+                result = run_pf(scene_path, params_path, workdir) if planner == 'pf' \
+                    else ompl.run(scene)
+                waypoints = (result['trajectory']['positions'] if result.get('trajectory')
+                             else result['path'])
+                reached = result['status'] == 'reached'
+                verified, reason = (verifier.verify(doc, result['joint_names'], waypoints)
+                                    if reached else (False, ''))
+                infeasible_ok = result['status'] == 'goal_out_of_limits'
+                row = {'type': scene_type, 'scene': relative, 'planner': planner,
+                       'status': result['status'], 'time': result['planning_time'],
+                       'length': path_length(result['path']) if reached else None,
+                       'verified': verified, 'reason': reason,
+                       'success': (reached and verified) or infeasible_ok}
+                rows.append(row)
+                print(f'[{done}/{total}] {relative} {planner}: {result["status"]} '
+                      f'{result["planning_time"] * 1e3:.0f} ms'
+                      + (f' verify FAILED: {reason}' if reached and not verified else ''),
+                      file=sys.stderr, flush=True)
+    print(f'MotionBenchMaker Panda, {args.per_type} problems per type, budget {args.budget} s,'
+          f' verify step {args.verify_step} rad')
+    print('| scene type | planner | success | median time [ms] | p95 time [ms] | '
+          'median path length [rad] | reported but failed verification |')
+    print('|---|---|---|---|---|---|---|')
+    for scene_type in types + ['all']:
+        for planner in planners:
+            mine = [r for r in rows if r['planner'] == planner and (
+                scene_type == 'all' or r['type'] == scene_type)]
+            if not mine:
+                continue
+            times = [r['time'] * 1e3 for r in mine]
+            lengths = [r['length'] for r in mine if r['success'] and r['length'] is not None]
+            bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
+            print(f'| {scene_type} | {planner} | {sum(r["success"] for r in mine)}/{len(mine)} '
+                  f'| {statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
+                  f'{statistics.median(lengths) if lengths else float("nan"):.2f} | {bad} |')
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as stream:
+            json.dump(rows, stream, indent=1)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,138 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Cost of one descent iteration on the Panda against the FCL queries it needs.
+
+One iteration is what ``Planner._descend`` does per step: τ(q) (forward kinematics, point
+Jacobians, FCL nearest points for the floating repulsive points, self-proximities) and the
+convex-hull collision check of the step. The FCL floor is the time spent inside the
+``fcl.distance`` / ``fcl.collide`` calls of that same iteration, measured by wrapping them.
+
+    python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
+
+Prints, per obstacle count, the median iteration time, the median FCL time of an iteration,
+and their ratio; obstacles beyond the first 10 are placed out of reach (only a few are near
+the arm), which shows what the broad phase culls.
+"""
+
+import argparse
+import os
+import statistics
+import sys
+import sysconfig
+import time
+
+import fcl
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from workspace_pf_planner.geometry import (  # noqa: E402
+    CollisionWorld, Obstacle, pose_matrix, RobotGeometry)
+from workspace_pf_planner.params import PlannerParameters  # noqa: E402
+from workspace_pf_planner.planner import PotentialField  # noqa: E402
+from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+
+SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
+PANDA = os.path.join(SHARE, 'example-robot-data', 'robots', 'panda_description', 'urdf',
+                     'panda.urdf')
+
+
+class FclTimer:
+    """Wraps fcl.distance and fcl.collide to add up the time spent inside them."""
+
+    def __init__(self):
+        """Keep the originals."""
+        self.total = 0.0
+        self.calls = 0
+        self._distance, self._collide = fcl.distance, fcl.collide
+
+    def __enter__(self):
+        """Install the timing wrappers."""
+        def timed(function):
+            def wrapper(*args):
+                began = time.perf_counter()
+                try:
+                    return function(*args)
+                finally:
+                    self.total += time.perf_counter() - began
+                    self.calls += 1
+            return wrapper
+        fcl.distance, fcl.collide = timed(self._distance), timed(self._collide)
+        return self
+
+    def __exit__(self, *exc):
+        """Restore the originals."""
+        fcl.distance, fcl.collide = self._distance, self._collide
+
+
+def make_obstacles(count, rng):
+    """10 boxes around the arm's workspace, the rest far away (out of any influence)."""
+    obstacles = []
+    for i in range(count):
+        if i < 10:
+            angle = 2 * np.pi * i / 10
+            position = [0.55 * np.cos(angle), 0.55 * np.sin(angle), 0.2 + 0.06 * i]
+        else:
+            position = rng.uniform([3, -5, 0], [8, 5, 2])
+        obstacles.append(Obstacle(f'box{i}', 'box', pose_matrix(position),
+                                  size=(0.1, 0.1, 0.1)))
+    return obstacles
+
+
+def measure(world, params, configurations, goal):
+    """Median iteration time and median FCL time per iteration [s], and FCL calls."""
+    field = PotentialField(world, params, goal)
+    iteration, floor, calls = [], [], []
+    for q in configurations:
+        q = q + 1e-9 * np.random.default_rng(len(iteration)).standard_normal(q.shape)
+        with FclTimer() as timer:
+            began = time.perf_counter()
+            tau, _, metric = field.torque(q)
+            step = np.linalg.solve(metric + params.metric_damping * np.eye(len(q)), tau)
+            world.in_collision(q + 0.01 * step / max(np.linalg.norm(step), 1e-12),
+                               exact=False)
+            iteration.append(time.perf_counter() - began)
+        floor.append(timer.total)
+        calls.append(timer.calls)
+    return statistics.median(iteration), statistics.median(floor), statistics.median(calls)
+
+
+def main(argv=None):
+    """Run the benchmark and print a table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--obstacles', type=int, nargs='+', default=[10, 100, 1000])
+    parser.add_argument('--repeats', type=int, default=7, help='runs; the median is shown')
+    parser.add_argument('--configurations', type=int, default=200)
+    args = parser.parse_args(argv)
+    joints = [f'panda_joint{i}' for i in range(1, 8)]
+    model = RobotModel.from_urdf_file(PANDA, [SHARE], joints, {'panda_finger_joint1': 0.04})
+    robot = RobotGeometry(model)
+    params = PlannerParameters.from_yaml(os.path.join(
+        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config', 'panda.yaml'))
+    rng = np.random.default_rng(0)
+    low, high = model.sampling_bounds()
+    configurations = []
+    base = make_obstacles(10, rng)
+    probe = CollisionWorld(robot, base)
+    while len(configurations) < args.configurations:
+        q = rng.uniform(low, high)
+        if not probe.in_collision(q):
+            configurations.append(q)
+    goal = configurations[-1]
+    print(f'Panda, {args.configurations} collision-free configurations, median of '
+          f'{args.repeats} runs')
+    print('| obstacles | iteration [µs] | FCL queries [µs] | ratio | FCL calls |')
+    print('|---|---|---|---|---|')
+    for count in args.obstacles:
+        world = CollisionWorld(robot, make_obstacles(count, np.random.default_rng(1)))
+        runs = [measure(world, params, configurations, goal) for _ in range(args.repeats)]
+        iteration = statistics.median(r[0] for r in runs)
+        floor = statistics.median(r[1] for r in runs)
+        calls = statistics.median(r[2] for r in runs)
+        print(f'| {count} | {iteration * 1e6:.0f} | {floor * 1e6:.0f} | '
+              f'{iteration / floor if floor else float("inf"):.2f} | {calls:.0f} |')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

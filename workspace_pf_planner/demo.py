@@ -1,0 +1,374 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""The demo: the planner node over real DDS, a simulated robot, obstacles and one goal.
+
+``python -m workspace_pf_planner.demo [--robot two_link|planar_polygon|panda]`` starts the
+planner node as its own process, then plays the rest of the graph in this process: a
+simulated robot that publishes ``robot_description`` and ``joint_states`` and follows the
+published ``joint_trajectory`` in time, an obstacle publisher (the scene's obstacles as a
+MarkerArray) and a goal sender. It prints what happens, draws the motion into a PNG and ends by
+itself; the exit code is 0 only when the robot reached the goal.
+"""
+
+import argparse
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import sysconfig
+import threading
+import time
+from typing import Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from . import ros_conversions as conv
+from .robot_model import RobotModel
+from .scene import load_scene, resolve_problem
+
+NODE = '/workspace_pf_planner'
+ROBOTS = {
+    # robot: (URDF in config/ or None for the Panda, parameters, scene, planar)
+    'two_link': ('two_link.urdf', 'two_link.yaml', 'two_link_scene.yaml', True),
+    'planar_polygon': ('planar_polygon.urdf', 'planar_polygon.yaml',
+                       'planar_polygon_scene.yaml', True),
+    'panda': (None, 'panda.yaml', 'panda_scene.yaml', False),
+}
+PANDA_URDF = Path('example-robot-data', 'robots', 'panda_description', 'urdf', 'panda.urdf')
+STATE_RATE = 50.0  # joint states [Hz]
+
+
+def config_dir() -> Path:
+    """config/ of the source tree, else the installed package share."""
+    source = Path(__file__).resolve().parent.parent / 'config'
+    if (source / 'two_link.yaml').is_file():
+        return source
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('workspace_pf_planner')) / 'config'
+
+
+def find_panda() -> (Path, Path):
+    """example-robot-data's panda.urdf and the share directory its package:// URIs need."""
+    roots = [Path(p) for p in sys.path if p] + [
+        Path(sysconfig.get_paths()[k]) for k in ('purelib', 'platlib')]
+    for root in roots:
+        share = root / 'cmeel.prefix' / 'share'
+        if (share / PANDA_URDF).is_file():
+            return share / PANDA_URDF, share
+    raise SystemExit('demo: example-robot-data\'s panda.urdf not found (pip install '
+                     'example-robot-data, see requirements.txt)')
+
+
+class SimRobot:
+    """Joint positions that follow a JointTrajectory in time (linear between points)."""
+
+    def __init__(self, names: List[str], positions: Dict[str, float]):
+        """Start at rest at ``positions``."""
+        self.names = list(names)
+        self.positions = dict(positions)
+        self._lock = threading.Lock()
+        self._trajectory = None  # (t0, joint names, times (M,), positions (M, n))
+        self.samples: List[tuple] = []  # (t, planned positions) while following
+
+    def follow(self, msg: JointTrajectory) -> None:
+        """Start executing a trajectory now."""
+        times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
+        q = np.array([p.positions for p in msg.points])
+        with self._lock:
+            self._trajectory = (time.monotonic(), list(msg.joint_names), times, q)
+
+    def state(self) -> Dict[str, float]:
+        """The current positions (advanced along the trajectory being followed)."""
+        with self._lock:
+            if self._trajectory is not None:
+                t0, names, times, q = self._trajectory
+                t = min(time.monotonic() - t0, times[-1])
+                now = [float(np.interp(t, times, q[:, j])) for j in range(len(names))]
+                self.positions.update(zip(names, now))
+                self.samples.append((t, now))
+            return dict(self.positions)
+
+    def done(self) -> bool:
+        """True once the trajectory's last point has been reached."""
+        with self._lock:
+            if self._trajectory is None:
+                return False
+            t0, _, times, _ = self._trajectory
+            return time.monotonic() - t0 >= times[-1]
+
+
+class DemoGraph:
+    """This process's side of the graph: robot, obstacles, goal sender, listeners."""
+
+    def __init__(self, context, urdf_text: str, sim: SimRobot, obstacles: MarkerArray):
+        """Create publishers, subscriptions and timers."""
+        self.node = rclpy.create_node('demo', context=context)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        n = self.node
+        self.sim = sim
+        self.obstacles = obstacles
+        self.description = n.create_publisher(String, 'robot_description', latched)
+        self.description.publish(String(data=urdf_text))
+        self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
+        self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', 10)
+        self.goal = n.create_publisher(JointState, f'{NODE}/goal', 10)
+        self.cond = threading.Condition()
+        self.statuses: List[DiagnosticStatus] = []
+        self.trajectories: List[JointTrajectory] = []
+        n.create_subscription(DiagnosticStatus, f'{NODE}/status', self._on_status, 10)
+        n.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory, 10)
+        n.create_timer(1.0 / STATE_RATE, self._publish_state)
+        n.create_timer(0.5, lambda: self.obstacle_pub.publish(self.obstacles))
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _publish_state(self) -> None:
+        state = self.sim.state()
+        msg = JointState(name=list(state), position=list(state.values()))
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self.joint_states.publish(msg)
+
+    def _on_status(self, msg: DiagnosticStatus) -> None:
+        values = conv.status_values(msg)
+        if values.get('state') != 'rejected' or values.get('status') not in (
+                'no_robot_model', 'no_joint_state'):
+            print(f'[demo] status: goal {values.get("goal_id")} {values.get("state")}: '
+                  f'{msg.message}', flush=True)
+        with self.cond:
+            self.statuses.append(msg)
+            self.cond.notify_all()
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        print(f'[demo] trajectory: {len(msg.points)} points over '
+              f'{conv.duration_to_seconds(msg.points[-1].time_from_start):.2f} s; the robot '
+              f'follows it', flush=True)
+        self.sim.follow(msg)
+        with self.cond:
+            self.trajectories.append(msg)
+            self.cond.notify_all()
+
+    def wait(self, predicate, deadline: float) -> bool:
+        """Wait until ``predicate()`` or the deadline (time.monotonic())."""
+        with self.cond:
+            return self.cond.wait_for(predicate, max(0.0, deadline - time.monotonic()))
+
+
+def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
+             ) -> Optional[DiagnosticStatus]:
+    """Send the goal until the node can take it; returns its final status (None: timeout)."""
+    while time.monotonic() < deadline:
+        with graph.cond:
+            mark = len(graph.statuses)
+        graph.goal.publish(JointState(name=list(goal), position=list(goal.values())))
+
+        def answered():
+            return [s for s in graph.statuses[mark:] if conv.status_values(s).get('state')
+                    not in ('planning',)]
+        if not graph.wait(answered, min(deadline, time.monotonic() + 2.0)):
+            continue
+        first = answered()[0]
+        values = conv.status_values(first)
+        if values['state'] == 'rejected' and values['status'] in ('no_robot_model',
+                                                                  'no_joint_state'):
+            graph.wait(lambda: False, time.monotonic() + 0.3)  # The node is still starting.
+            continue
+        goal_id = values['goal_id']
+
+        def final():
+            return [s for s in graph.statuses[mark:] if conv.status_values(s)['goal_id'] ==
+                    goal_id and conv.status_values(s)['state'] not in ('accepted', 'planning')]
+        if graph.wait(final, deadline):
+            return final()[0]
+        return None
+    return None
+
+
+def _turn(o, a, b) -> float:
+    """z of (a - o) x (b - o): positive for a left turn."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (K, 2) of 2-D points, counter-clockwise (monotone chain)."""
+    pts = sorted(set(map(tuple, np.round(points, 9))))
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def half(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and _turn(out[-2], out[-1], p) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+    return np.array(half(pts) + half(reversed(pts)))
+
+
+_BOX_CORNERS = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5)
+                         for z in (-0.5, 0.5)])
+
+
+def _footprint(kind, T, size=(), radius=0.0):
+    """Outline (K, 2) in the x-y plane of a box, sphere or cylinder posed by T."""
+    if kind == 'box':
+        corners = (_BOX_CORNERS * np.asarray(size)) @ T[:3, :3].T + T[:3, 3]
+        return _hull(corners[:, :2])
+    angles = np.linspace(0, 2 * np.pi, 40)
+    return np.c_[T[0, 3] + radius * np.cos(angles), T[1, 3] + radius * np.sin(angles)]
+
+
+def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles, sim: SimRobot,
+         goal: np.ndarray) -> None:
+    """Write the motion picture: the arm over time (planar) or joint positions over time."""
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    samples = sim.samples
+    times = np.array([s[0] for s in samples]) if samples else np.zeros(1)
+    q = np.array([s[1] for s in samples]) if samples else goal[None]
+    fig, ax = plt.subplots(figsize=(7, 6))
+    if planar:
+        for obstacle in obstacles:
+            outline = _footprint(obstacle.kind, obstacle.T_world_obstacle, obstacle.size,
+                                 obstacle.radius)
+            ax.fill(outline[:, 0], outline[:, 1], color='tab:red', alpha=0.5)
+        picks = np.unique(np.linspace(0, len(q) - 1, 9).round().astype(int))
+        colors = plt.cm.viridis(np.linspace(0, 1, len(picks)))
+        for color, k in zip(colors, picks):
+            T = model.link_pose_array(q[k])
+            for element in model.collision_elements:
+                if element.kind not in ('box', 'sphere', 'cylinder'):
+                    continue
+                T_e = T[model.link_index(element.link)] @ element.T_link_geometry
+                if T_e[2, 3] < -0.1:
+                    continue  # Below the plane of motion (a base pedestal).
+                outline = _footprint(element.kind, T_e, element.size, element.radius)
+                ax.plot(*np.vstack([outline, outline[:1]]).T, color=color, lw=1.2)
+        T_goal = model.link_pose_array(goal)
+        for element in model.collision_elements:
+            T_e = T_goal[model.link_index(element.link)] @ element.T_link_geometry
+            if element.kind == 'box' and T_e[2, 3] >= -0.1:
+                outline = _footprint('box', T_e, element.size)
+                ax.plot(*np.vstack([outline, outline[:1]]).T, 'k--', lw=0.8)
+        ax.set_aspect('equal')
+        ax.set_xlabel('x [m]')
+        ax.set_ylabel('y [m]')
+        ax.set_title(f'{robot}: the simulated robot following the planned trajectory\n'
+                     f'(dark to light over time; dashed: goal; red: obstacles)')
+    else:
+        for j, name in enumerate(model.joint_names):
+            line, = ax.plot(times, q[:, j], label=name)
+            ax.axhline(goal[j], color=line.get_color(), ls=':', lw=0.8)
+        ax.set_xlabel('time [s]')
+        ax.set_ylabel('joint position [rad]')
+        ax.legend(fontsize=8)
+        ax.set_title(f'{robot}: joint positions of the simulated robot (dotted: goal)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(argv=None) -> int:
+    """Run the demo; returns the exit code (0: the robot reached the goal)."""
+    parser = argparse.ArgumentParser(prog='demo', description=__doc__.splitlines()[0])
+    parser.add_argument('--robot', choices=sorted(ROBOTS), default='two_link')
+    parser.add_argument('--output', help='PNG of the motion (default: demo_<robot>.png)')
+    parser.add_argument('--timeout', type=float, default=30.0, help='give up after [s]')
+    args = parser.parse_args(argv)
+    started = time.monotonic()
+    deadline = started + args.timeout
+    output = args.output or f'demo_{args.robot}.png'
+    urdf_name, params_name, scene_name, planar = ROBOTS[args.robot]
+    config = config_dir()
+    package_paths = []
+    if urdf_name is None:
+        urdf, share = find_panda()
+        package_paths.append(str(share))
+    else:
+        urdf = config / urdf_name
+    scene = load_scene(str(config / scene_name))
+    model = RobotModel.from_urdf_file(str(urdf), package_paths)
+    problem = resolve_problem(scene, model)
+    goal = dict(zip(problem.model.joint_names, problem.goal))
+    state = {n: v for n, v in problem.model.variable_values(problem.start).items()
+             if n not in problem.model.mimic}
+
+    node_cmd = [sys.executable, '-m', 'workspace_pf_planner.planner_node', '--ros-args',
+                '--params-file', str(config / params_name),
+                '-p', f'planned_joints:={list(problem.model.joint_names)}',
+                '-p', f'package_paths:={package_paths}']
+    if args.robot == 'panda':
+        node_cmd += ['-p', 'velocity_scaling:=1.0', '-p', 'time_limit:=8.0']
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parent.parent)
+    env['PYTHONPATH'] = root + (os.pathsep + env['PYTHONPATH'] if env.get('PYTHONPATH')
+                                else '')
+    print(f'[demo] robot {args.robot}: {len(problem.obstacles)} obstacles, start '
+          f'{np.round(problem.start, 3).tolist()}, goal {np.round(problem.goal, 3).tolist()}',
+          flush=True)
+    node_proc = subprocess.Popen(node_cmd, env=env, start_new_session=True)
+    print(f'[demo] planner node started (pid {node_proc.pid}, DDS domain '
+          f'{os.environ.get("ROS_DOMAIN_ID", "0")})', flush=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    sim = SimRobot(list(state), state)
+    markers = conv.obstacles_to_marker_array(problem.obstacles, problem.model.root_link,
+                                             ns='scene')
+    graph = DemoGraph(context, Path(urdf).read_text(), sim, markers)
+    code = 1
+    try:
+        status = run_goal(graph, goal, deadline)
+        if status is None:
+            print('[demo] no answer from the planner node in time', flush=True)
+        elif conv.status_values(status)['state'] != 'reached':
+            print(f'[demo] the goal was not reached: {status.message}', flush=True)
+        else:
+            values = conv.status_values(status)
+            print(f'[demo] planning time {float(values["planning_time"]) * 1e3:.0f} ms, '
+                  f'{values["iterations"]} iterations, min clearance '
+                  f'{float(values["min_clearance"]):.3f} m', flush=True)
+            graph.wait(lambda: graph.trajectories, deadline)
+            while not sim.done() and time.monotonic() < deadline:
+                graph.wait(lambda: False, time.monotonic() + 0.05)
+            final = sim.state()
+            error = float(np.linalg.norm([final[n] - goal[n] for n in goal]))
+            reached = sim.done() and error <= 0.01 + 1e-9
+            print(f'[demo] robot {"reached" if reached else "did not reach"} the goal: final '
+                  f'error {error:.5f} rad after {time.monotonic() - started:.1f} s', flush=True)
+            code = 0 if reached else 1
+        draw(output, args.robot, problem.model, planar, problem.obstacles, sim,
+             problem.goal)
+        print(f'[demo] wrote {output}', flush=True)
+    finally:
+        graph.executor.shutdown()
+        graph.node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        if node_proc.poll() is None:
+            node_proc.send_signal(signal.SIGINT)
+            try:
+                node_proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                node_proc.kill()
+                node_proc.wait()
+    return code
+
+
+def main(argv=None) -> None:
+    """Console-script entry point."""
+    sys.exit(run(argv))
+
+
+if __name__ == '__main__':
+    main()

@@ -196,7 +196,7 @@ def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
 
 
 def _turn(o, a, b) -> float:
-    """z of (a - o) x (b - o): positive for a left turn."""
+    """Return the z of (a - o) x (b - o): positive for a left turn."""
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 

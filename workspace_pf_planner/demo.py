@@ -120,7 +120,9 @@ class DemoGraph:
         self.description = n.create_publisher(String, 'robot_description', latched)
         self.description.publish(String(data=urdf_text))
         self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
-        self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', 10)
+        # Latched, so the node has the obstacles whenever it joins the graph.
+        self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', latched)
+        self.obstacle_pub.publish(obstacles)
         self.goal = n.create_publisher(JointState, f'{NODE}/goal', 10)
         self.cond = threading.Condition()
         self.statuses: List[DiagnosticStatus] = []
@@ -168,6 +170,11 @@ class DemoGraph:
 def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
              ) -> Optional[DiagnosticStatus]:
     """Send the goal until the node can take it; returns its final status (None: timeout)."""
+    # The goal must not overtake the obstacles: wait until the node subscribes to them, then
+    # give the latched sample a moment to arrive.
+    while graph.obstacle_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        graph.wait(lambda: False, time.monotonic() + 0.05)
+    graph.wait(lambda: False, time.monotonic() + 0.5)
     while time.monotonic() < deadline:
         with graph.cond:
             mark = len(graph.statuses)

@@ -9,6 +9,7 @@ exact. A broad phase of bounding spheres, vectorized over all link-obstacle pair
 obstacles out of reach of every influence distance from costing an FCL call.
 """
 
+import collections
 from dataclasses import dataclass, field
 import functools
 import itertools
@@ -403,7 +404,7 @@ class CollisionWorld:
         self.model = robot.model
         self.obstacles = tuple(obstacles)
         names = [o.name for o in self.obstacles]
-        duplicates = sorted({n for n in names if names.count(n) > 1})
+        duplicates = sorted(n for n, count in collections.Counter(names).items() if count > 1)
         if duplicates:
             raise InputError(f'obstacle names must be unique; repeated: {duplicates}')
         self.obstacle_index = {name: i for i, name in enumerate(names)}

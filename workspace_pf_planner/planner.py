@@ -76,7 +76,7 @@ class ControlPoints:
     gains: np.ndarray  # (P,)
 
     def positions(self, T_links: np.ndarray) -> np.ndarray:
-        """World positions (P, 3) given link poses (L, 4, 4)."""
+        """Return the world positions (P, 3) of the points, given link poses (L, 4, 4)."""
         T = T_links[self.links]
         return np.einsum('pij,pj->pi', T[:, :3, :3], self.points) + T[:, :3, 3]
 
@@ -204,9 +204,9 @@ class PotentialField:
                         influences.append(self.self_influence)
         if len(self.repulsive_points.links) and len(self.world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
-            for k, (link, point) in enumerate(zip(self.repulsive_points.links, p_fixed)):
-                for distance, p_obstacle, o in self.world.point_proximities(point,
-                                                                           self.influence):
+            for link, point in zip(self.repulsive_points.links, p_fixed):
+                proximities = self.world.point_proximities(point, self.influence)
+                for distance, p_obstacle, o in proximities:
                     links.append(int(link))
                     p_link.append(point)
                     distances.append(distance)
@@ -509,7 +509,6 @@ class Planner:
 
     def _escape(self, field_, path, goal, budget, rng, stats):
         """Random walks from the stall, then a bidirectional tree of descents."""
-        params = self.params
         low, high = self.model.sampling_bounds()
         span = high - low
         best_path = list(path)

@@ -23,7 +23,8 @@ def _ament_package_share(package: str) -> Optional[str]:
         return None
 
 
-def resolve_uri(uri: str, package_paths: Sequence[str] = (), base_dir: Optional[str] = None) -> str:
+def resolve_uri(uri: str, package_paths: Sequence[str] = (),
+                base_dir: Optional[str] = None) -> str:
     """Map a resource name from a URDF or a marker to an existing file path.
 
     Args:

@@ -1,0 +1,299 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Tests of geometry: FCL distances, nearest points, penetration, checks, SRDF pairs."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import PANDA_READY
+from workspace_pf_planner.exceptions import InputError, ResourceError
+from workspace_pf_planner.geometry import (
+    CollisionWorld, Obstacle, parse_srdf_disabled_pairs, pose_matrix, RobotGeometry)
+from workspace_pf_planner.robot_model import RobotModel
+
+# A link shaped like a U (three boxes in one mesh), open toward +x: its convex hull covers the
+# notch x in [0.05, 0.2], |y| < 0.05, which the exact mesh leaves empty.
+U_URDF = """<?xml version="1.0"?>
+<robot name="u">
+  <link name="base"/>
+  <link name="u_link">
+    <collision><geometry><mesh filename="{mesh}"/></geometry></collision>
+  </link>
+  <joint name="j" type="revolute">
+    <parent link="base"/><child link="u_link"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+  </joint>
+</robot>
+"""
+
+
+@pytest.fixture(scope='module')
+def two_link_geometry(two_link_model):
+    """Build the two-link arm's collision geometry once."""
+    return RobotGeometry(two_link_model)
+
+
+@pytest.fixture(scope='module')
+def panda_geometry(panda_model):
+    """Build the Panda's collision geometry once."""
+    return RobotGeometry(panda_model)
+
+
+def _box(name, position, size, orientation=(0, 0, 0, 1)):
+    return Obstacle(name, 'box', pose_matrix(position, orientation), size=tuple(size))
+
+
+def _by_link(world, q, cutoff):
+    model = world.model
+    return {model.link_names[p.link]: p for p in world.obstacle_proximities(
+        q, np.full(len(world.obstacles), cutoff))}
+
+
+# --- distances and nearest points ----------------------------------------------------------
+
+def test_box_obstacle_distance_and_nearest_points(two_link_geometry):
+    """Show link1's distance and nearest points to a box beside it are the analytic ones."""
+    # At q = 0 link1 spans x [0, 1], |y|, |z| <= 0.05; the box spans x, y [0.4, 0.6].
+    world = CollisionWorld(two_link_geometry, [_box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2))])
+    prox = _by_link(world, np.zeros(2), 1.0)['link1']
+    assert prox.distance == pytest.approx(0.35, abs=1e-6)
+    assert not prox.penetrating
+    assert prox.p_world_link[1] == pytest.approx(0.05, abs=1e-6)
+    assert prox.p_world_other[1] == pytest.approx(0.4, abs=1e-6)
+    assert 0.4 - 1e-6 <= prox.p_world_link[0] <= 0.6 + 1e-6
+    np.testing.assert_allclose(prox.p_world_other[[0, 2]], prox.p_world_link[[0, 2]],
+                               atol=1e-6)
+    assert world.clearance(np.zeros(2)) == pytest.approx(0.35, abs=1e-6)
+
+
+def test_box_distance_across_a_corner_is_exact(two_link_geometry):
+    """Show a box-to-box distance across a corner is the true one, never an overestimate."""
+    # link2 at q = 0 spans x [1, 2], |y|, |z| <= 0.04; the box spans x, y [0.4, 0.6],
+    # |z| <= 0.1: the gap is dx = 0.4, dy = 0.36, overlapping in z.
+    world = CollisionWorld(two_link_geometry, [_box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2))])
+    prox = _by_link(world, np.zeros(2), 1.0)['link2']
+    expected = float(np.hypot(0.4, 0.36))
+    assert prox.distance == pytest.approx(expected, abs=1e-4)
+    assert np.linalg.norm(prox.p_world_link - prox.p_world_other) == pytest.approx(
+        prox.distance, abs=1e-6)
+
+
+def test_point_distance_to_box_face(two_link_geometry):
+    """Show a point beside a box face is at the face distance, nearest the foot point."""
+    world = CollisionWorld(two_link_geometry, [_box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2))])
+    ((distance, p_obstacle, index),) = world.point_proximities(np.array([0.5, 0.0, 0.0]),
+                                                               np.array([1.0]))
+    assert index == 0
+    assert distance == pytest.approx(0.4, abs=1e-5)
+    np.testing.assert_allclose(p_obstacle, [0.5, 0.4, 0.0], atol=1e-5)
+
+
+def test_rotated_box_obstacle_distance(two_link_geometry):
+    """Show an obstacle's orientation is applied: a box turned 90° about z shows its long side."""
+    # A 0.6 x 0.1 x 0.2 box turned by 90°: its long side now runs along y, from y = 0.2.
+    c = np.cos(np.pi / 4)
+    world = CollisionWorld(two_link_geometry, [
+        _box('b', (0.5, 0.5, 0.0), (0.6, 0.1, 0.2), (0.0, 0.0, c, c))])
+    prox = _by_link(world, np.zeros(2), 1.0)['link1']
+    assert prox.distance == pytest.approx(0.2 - 0.05, abs=1e-6)
+
+
+def test_mesh_obstacle_nearest_points_are_on_the_right_bodies(two_link_geometry, tmp_path):
+    """Show p_world_link lies on the link and p_world_other on a mesh obstacle (not swapped)."""
+    path = str(tmp_path / 'cube.stl')
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(path)
+    world = CollisionWorld(two_link_geometry, [
+        Obstacle('m', 'mesh', pose_matrix((0.5, 0.5, 0.0)), mesh_path=path)])
+    prox = _by_link(world, np.zeros(2), 1.0)['link1']
+    assert prox.distance == pytest.approx(0.35, abs=1e-6)
+    assert prox.p_world_link[1] == pytest.approx(0.05, abs=1e-6)
+    assert prox.p_world_other[1] == pytest.approx(0.4, abs=1e-6)
+
+
+# --- contact and penetration ---------------------------------------------------------------
+
+@pytest.mark.parametrize('obstacle, depth', [
+    (Obstacle('box', 'box', pose_matrix((0.5, 0.0, 0.0)), size=(0.2, 0.2, 0.2)), 0.15),
+    (Obstacle('ball', 'sphere', pose_matrix((0.5, 0.1, 0.0)), radius=0.1), 0.05),
+    (Obstacle('can', 'cylinder', pose_matrix((0.5, 0.1, 0.0)), radius=0.1, length=0.5), 0.05),
+])
+def test_penetration_is_negative_with_its_depth(two_link_geometry, obstacle, depth):
+    """Show a link inside a primitive obstacle reports distance -depth, penetrating, colliding."""
+    world = CollisionWorld(two_link_geometry, [obstacle])
+    prox = _by_link(world, np.zeros(2), 0.3)['link1']
+    assert prox.penetrating
+    assert prox.distance == pytest.approx(-depth, abs=1e-3)
+    assert world.in_collision(np.zeros(2), exact=True)
+    assert world.in_collision(np.zeros(2), exact=False)
+    assert world.clearance(np.zeros(2)) == pytest.approx(-depth, abs=1e-3)
+
+
+def test_mesh_obstacle_penetration_is_negative(two_link_geometry, tmp_path):
+    """Show a link through a mesh obstacle reports a negative distance, never a silent zero."""
+    path = str(tmp_path / 'cube.stl')
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(path)
+    world = CollisionWorld(two_link_geometry, [
+        Obstacle('m', 'mesh', pose_matrix((0.5, 0.0, 0.0)), mesh_path=path)])
+    prox = _by_link(world, np.zeros(2), 0.3)['link1']
+    assert prox.penetrating
+    assert prox.distance < 0.0
+    assert world.in_collision(np.zeros(2))
+    assert world.clearance(np.zeros(2)) < 0.0
+
+
+@pytest.mark.parametrize('obstacle', [
+    Obstacle('box', 'box', pose_matrix((0.5, 0.0, 0.0)), size=(0.4, 0.4, 0.4)),
+    Obstacle('ball', 'sphere', pose_matrix((0.5, 0.0, 0.0)), radius=0.2),
+    Obstacle('can', 'cylinder', pose_matrix((0.5, 0.0, 0.0)), radius=0.2, length=0.4),
+])
+def test_point_inside_obstacle_is_negative(two_link_geometry, obstacle):
+    """Show a point 0.1 m deep inside an obstacle reports a negative distance, not zero."""
+    world = CollisionWorld(two_link_geometry, [obstacle])
+    ((distance, _, _),) = world.point_proximities(np.array([0.5, 0.1, 0.0]), np.array([0.3]))
+    assert distance < -0.05
+
+
+def test_fig_5_5_edge_through_obstacle_between_control_points(two_link_geometry):
+    """Show Fig. 5.5: fixed points clear an obstacle that the floating point finds on the edge."""
+    # A ball centred on link1's middle, far from the link origins (0, 0), (1, 0), (2, 0).
+    world = CollisionWorld(two_link_geometry, [
+        Obstacle('ball', 'sphere', pose_matrix((0.5, 0.0, 0.0)), radius=0.1)])
+    q = np.zeros(2)
+    model = two_link_geometry.model
+    for link in ('link1', 'link2', 'tool_link'):
+        point = model.point_position(q, link, (0, 0, 0))
+        for distance, _, _ in world.point_proximities(point, np.array([2.0])):
+            assert distance > 0.3
+    prox = _by_link(world, q, 0.3)['link1']
+    assert prox.distance <= 0.0
+    assert prox.penetrating
+    assert world.in_collision(q, exact=True)
+
+
+def test_obstacles_beyond_cutoff_give_no_proximity(two_link_geometry):
+    """Show an obstacle farther than its cutoff produces no proximity, a nearer one does."""
+    world = CollisionWorld(two_link_geometry, [
+        Obstacle('far', 'sphere', pose_matrix((0.5, 1.0, 0.0)), radius=0.1),
+        Obstacle('near', 'sphere', pose_matrix((0.5, -0.3, 0.0)), radius=0.1)])
+    q = np.zeros(2)
+    found = world.obstacle_proximities(q, np.array([0.3, 0.3]))
+    assert {world.obstacle_names[p.other] for p in found} == {'near'}
+    assert all(p.distance < 0.3 for p in found)
+    assert world.obstacle_proximities(q, np.array([0.1, 0.1])) == []
+    per_obstacle = world.obstacle_proximities(q, np.array([1.0, 0.1]))
+    assert {world.obstacle_names[p.other] for p in per_obstacle} == {'far'}
+    assert world.point_proximities(np.array([0.5, 0.0, 0.0]), np.array([0.1, 0.1])) == []
+    assert world.clearance(q, cutoff=0.05) == pytest.approx(0.05)
+
+
+def test_empty_world_is_free(two_link_geometry):
+    """Show a world without obstacles has no proximities and infinite clearance."""
+    world = CollisionWorld(two_link_geometry, [])
+    assert world.obstacle_proximities(np.zeros(2), np.zeros(0)) == []
+    assert world.clearance(np.zeros(2)) == np.inf
+    assert not world.in_collision(np.zeros(2))
+
+
+# --- exact and convex checks ---------------------------------------------------------------
+
+def test_panda_exact_and_convex_checks_agree(panda_geometry):
+    """Show exact-mesh and hull checks agree on the Panda, whose collision meshes are convex."""
+    world = CollisionWorld(panda_geometry, [
+        _box('table', (0.5, 0.0, 0.2), (0.4, 0.8, 0.05)),
+        Obstacle('ball', 'sphere', pose_matrix((0.3, 0.3, 0.6)), radius=0.1)])
+    rng = np.random.default_rng(0)
+    low, high = panda_geometry.model.sampling_bounds()
+    outcomes = []
+    for _ in range(40):
+        q = rng.uniform(low, high)
+        exact = world.in_collision(q, exact=True)
+        assert exact == world.in_collision(q, exact=False)
+        outcomes.append(exact)
+    assert any(outcomes) and not all(outcomes)
+    assert not world.in_collision(np.array(PANDA_READY))
+    assert world.clearance(np.array(PANDA_READY)) > 0.0
+
+
+def test_hull_check_is_conservative_on_a_concave_link(tmp_path):
+    """Show an obstacle in a concave link's notch collides with the hull but not the mesh."""
+    parts = [trimesh.creation.box((0.05, 0.2, 0.05), trimesh.transformations.translation_matrix(
+        (0.025, 0.0, 0.0)))]
+    for y in (-0.075, 0.075):
+        parts.append(trimesh.creation.box((0.2, 0.05, 0.05),
+                                          trimesh.transformations.translation_matrix(
+                                              (0.1, y, 0.0))))
+    path = str(tmp_path / 'u.stl')
+    trimesh.util.concatenate(parts).export(path)
+    model = RobotModel.from_urdf_string(U_URDF.format(mesh=path))
+    world = CollisionWorld(RobotGeometry(model), [
+        Obstacle('peg', 'sphere', pose_matrix((0.13, 0.0, 0.0)), radius=0.02)])
+    q = np.zeros(1)
+    assert world.in_collision(q, exact=False)
+    assert not world.in_collision(q, exact=True)
+    assert world.clearance(q, exact=True) == pytest.approx(0.05 - 0.02, abs=1e-4)
+    assert world.clearance(q, exact=False) < 0.0
+
+
+def test_panda_self_collision_detected(panda_geometry):
+    """Show some random Panda configurations collide with themselves, seen without obstacles."""
+    world = CollisionWorld(panda_geometry, [])
+    rng = np.random.default_rng(0)
+    low, high = panda_geometry.model.sampling_bounds()
+    colliding = [q for q in rng.uniform(low, high, size=(200, 7))
+                 if panda_geometry.self_collides(q, exact=True)]
+    assert colliding
+    for q in colliding[:5]:
+        assert world.in_collision(q)
+        assert panda_geometry.self_proximities(q, 0.01)
+    assert not world.in_collision(np.array(PANDA_READY))
+
+
+# --- obstacles and SRDF ---------------------------------------------------------------------
+
+def test_obstacle_validation_names_the_obstacle(tmp_path):
+    """Show bad shapes, poses and missing mesh files are rejected with the obstacle's name."""
+    with pytest.raises(InputError, match='crate'):
+        Obstacle('crate', 'box', size=(0.1, -0.2, 0.1))
+    with pytest.raises(InputError, match='crate'):
+        Obstacle('crate', 'box', size=(0.1, float('nan'), 0.1))
+    with pytest.raises(InputError, match='blob'):
+        Obstacle('blob', 'cone', radius=0.1)
+    with pytest.raises(InputError, match='ball'):
+        Obstacle('ball', 'sphere', radius=0.0)
+    with pytest.raises(ResourceError, match='part'):
+        Obstacle('part', 'mesh', mesh_path=str(tmp_path / 'missing.stl'))
+    with pytest.raises(InputError):
+        pose_matrix((0, 0, 0), (0, 0, 0, 0))
+    with pytest.raises(InputError):
+        pose_matrix((0, float('inf'), 0))
+
+
+def test_duplicate_obstacle_names_rejected(two_link_geometry):
+    """Show two obstacles with one name are rejected, naming it."""
+    ball = Obstacle('ball', 'sphere', pose_matrix((1, 1, 0)), radius=0.1)
+    with pytest.raises(InputError, match='ball'):
+        CollisionWorld(two_link_geometry, [ball, ball])
+
+
+def test_srdf_disabled_pairs_parse_and_apply(panda_model, panda_geometry):
+    """Show SRDF disable_collisions pairs parse and remove those links from the checked pairs."""
+    srdf = """<?xml version="1.0"?>
+<robot name="panda">
+  <disable_collisions link1="panda_link0" link2="panda_link5" reason="Never"/>
+  <disable_collisions link1="panda_link1" link2="panda_hand" reason="Never"/>
+  <disable_collisions link1="panda_link2"/>
+</robot>"""
+    pairs = parse_srdf_disabled_pairs(srdf)
+    assert pairs == frozenset({('panda_link0', 'panda_link5'), ('panda_link1', 'panda_hand')})
+    names = panda_model.link_names
+
+    def checked(geometry):
+        return {frozenset((names[a], names[b])) for a, b in geometry.self_pairs}
+
+    before = checked(panda_geometry)
+    assert frozenset(('panda_link0', 'panda_link5')) in before
+    after = checked(RobotGeometry(panda_model, pairs))
+    assert after == before - {frozenset(p) for p in pairs}
+    with pytest.raises(InputError, match='SRDF'):
+        parse_srdf_disabled_pairs('<robot><disable_collisions link1="a"</robot>')

@@ -62,10 +62,25 @@ OBSTACLE_MARKER_TYPES = (Marker.CUBE, Marker.SPHERE, Marker.CYLINDER, Marker.CUB
 # Upper bounds that keep one message from exhausting the planner [count].
 MAX_LIST_POINTS = 10000
 MAX_TRIANGLES = 200000
+# Default bound of a MESH_RESOURCE file [bytes].
+MAX_MESH_FILE_SIZE = 20 * 1024 * 1024
 
 # Diagnostic levels per final goal state.
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, \
     DiagnosticStatus.ERROR
+
+
+class MeshLimits(NamedTuple):
+    """What a marker may name as a mesh: size, triangles and where the file may lie.
+
+    ``allowed_directories`` empty (the default) refuses ``file://`` meshes and takes
+    ``package://`` meshes only from the ament index and the package paths; otherwise the
+    mesh file (symbolic links resolved) of either scheme must lie below one of them.
+    """
+
+    max_file_size: int = MAX_MESH_FILE_SIZE  # [bytes]
+    max_triangles: int = MAX_TRIANGLES  # [count], also bounds TRIANGLE_LIST markers
+    allowed_directories: Tuple[str, ...] = ()
 
 
 class MarkerError(NamedTuple):
@@ -222,14 +237,53 @@ def write_triangle_stl(vertices: np.ndarray, cache_dir: str) -> str:
     return path
 
 
+def _below(path: str, directory: str) -> bool:
+    directory = os.path.realpath(os.path.expanduser(directory))
+    return os.path.commonpath([path, directory]) == directory
+
+
+def resolve_marker_mesh(uri: str, name: str, package_paths: Sequence[str] = (),
+                        limits: MeshLimits = MeshLimits()) -> str:
+    """The checked file of a marker's ``mesh_resource``.
+
+    Raises:
+        InputError: another scheme than ``package://`` / ``file://``, a ``..`` segment, a
+            ``file://`` URI while no directories are allowed, a file outside the allowed
+            directories, a missing file, or one larger than ``limits.max_file_size``.
+    """
+    if not uri.startswith(('package://', 'file://')):
+        raise InputError(f'marker {name!r}: mesh_resource {uri!r} must be a package:// or '
+                         f'file:// URI')
+    if '..' in uri.split('://', 1)[1].split('/'):
+        raise InputError(f'marker {name!r}: mesh_resource {uri!r} must not contain ..')
+    if uri.startswith('file://') and not limits.allowed_directories:
+        raise InputError(f'marker {name!r}: file:// mesh {uri!r} refused: no directories are '
+                         f'allowed (set mesh_allowed_directories)')
+    path = os.path.realpath(resolve_uri(uri, package_paths))
+    if limits.allowed_directories and not any(_below(path, d)
+                                              for d in limits.allowed_directories):
+        raise InputError(f'marker {name!r}: mesh {uri!r} ({path}) is outside the allowed '
+                         f'directories {list(limits.allowed_directories)}')
+    try:
+        size = os.path.getsize(path)
+    except OSError as error:
+        raise InputError(f'marker {name!r}: mesh {uri!r} cannot be read: {error}') from error
+    if size > limits.max_file_size:
+        raise InputError(f'marker {name!r}: mesh {uri!r} is {size} bytes; at most '
+                         f'{limits.max_file_size} are accepted (mesh_max_file_size)')
+    return path
+
+
 def marker_to_obstacles(marker: Marker, package_paths: Sequence[str] = (),
-                        cache_dir: Optional[str] = None) -> List[Obstacle]:
+                        cache_dir: Optional[str] = None,
+                        limits: MeshLimits = MeshLimits()) -> List[Obstacle]:
     """The obstacles a marker describes, posed in the marker's header frame.
 
     Args:
         marker: an ADD/MODIFY marker of one of ``OBSTACLE_MARKER_TYPES``.
         package_paths: directories for ``package://`` resources.
         cache_dir: where TRIANGLE_LIST meshes are written (default: a per-user temp dir).
+        limits: bounds and allowed places of mesh resources.
 
     Raises:
         InputError: an unsupported type, bad scale, bad pose, bad points, or a mesh resource
@@ -255,24 +309,22 @@ def marker_to_obstacles(marker: Marker, package_paths: Sequence[str] = (),
         return [Obstacle(name, 'cylinder', T_frame_marker, radius=0.5 * max(sx, sy),
                          length=sz)]
     if kind == Marker.MESH_RESOURCE:
-        uri = marker.mesh_resource
-        if not uri.startswith(('package://', 'file://')):
-            raise InputError(f'marker {name!r}: mesh_resource {uri!r} must be a package:// or '
-                             f'file:// URI')
         _require_positive(name, 'scale', (sx, sy, sz))
-        path = resolve_uri(uri, package_paths)
-        obstacle = Obstacle(name, 'mesh', T_frame_marker, mesh_path=path,
-                            mesh_scale=(sx, sy, sz))
-        load_mesh(path, (sx, sy, sz))  # Unreadable meshes are refused now, not at plan time.
-        return [obstacle]
+        path = resolve_marker_mesh(marker.mesh_resource, name, package_paths, limits)
+        vertices, faces = load_mesh(path, (sx, sy, sz))  # Unreadable meshes fail now.
+        if len(faces) > limits.max_triangles:
+            raise InputError(f'marker {name!r}: mesh {marker.mesh_resource!r} has '
+                             f'{len(faces)} triangles; at most {limits.max_triangles} are '
+                             f'accepted (mesh_max_triangles)')
+        return [Obstacle(name, 'mesh', T_frame_marker, mesh_path=path, mesh_scale=(sx, sy, sz))]
     points = _points(marker, name)
     if kind == Marker.TRIANGLE_LIST:
         if len(points) == 0 or len(points) % 3:
             raise InputError(f'marker {name!r}: a TRIANGLE_LIST needs a positive multiple of 3 '
                              f'points, got {len(points)}')
-        if len(points) // 3 > MAX_TRIANGLES:
+        if len(points) // 3 > limits.max_triangles:
             raise InputError(f'marker {name!r}: {len(points) // 3} triangles; at most '
-                             f'{MAX_TRIANGLES} are accepted')
+                             f'{limits.max_triangles} are accepted (mesh_max_triangles)')
         _require_positive(name, 'scale', (sx, sy, sz))
         directory = cache_dir or os.path.join(tempfile.gettempdir(),
                                               f'workspace_pf_planner_{os.getuid()}')
@@ -323,10 +375,12 @@ class ObstacleStore:
     Not thread-safe: the node calls it under its own lock.
     """
 
-    def __init__(self, package_paths: Sequence[str] = (), cache_dir: Optional[str] = None):
+    def __init__(self, package_paths: Sequence[str] = (), cache_dir: Optional[str] = None,
+                 limits: MeshLimits = MeshLimits()):
         """Start empty; ``package_paths`` resolve ``package://`` mesh resources."""
         self.package_paths = tuple(package_paths)
         self.cache_dir = cache_dir
+        self.limits = limits
         self._entries: Dict[Tuple[str, int], _Entry] = {}
 
     def __len__(self) -> int:
@@ -358,7 +412,8 @@ class ObstacleStore:
             return MarkerError('frame', f'marker {marker_name(marker)!r} has no '
                                         f'header.frame_id; use the planning frame or a link')
         try:
-            local = tuple(marker_to_obstacles(marker, self.package_paths, self.cache_dir))
+            local = tuple(marker_to_obstacles(marker, self.package_paths, self.cache_dir,
+                                              self.limits))
         except InputError as error:
             cause = 'type' if marker.type not in OBSTACLE_MARKER_TYPES else 'shape'
             return MarkerError(cause, str(error))
@@ -468,6 +523,18 @@ def trajectory_to_msg(result, stamp: Optional[TimeMsg] = None, frame_id: str = '
     return msg
 
 
+def hold_trajectory_msg(joint_names: Sequence[str], positions: np.ndarray,
+                        stamp: Optional[TimeMsg] = None, frame_id: str = '') -> JointTrajectory:
+    """A one-point JointTrajectory that holds ``positions`` (n,) at rest: a stop."""
+    msg = JointTrajectory()
+    msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
+    msg.joint_names = list(joint_names)
+    msg.points = [JointTrajectoryPoint(positions=[float(x) for x in positions],
+                                       velocities=[0.0] * len(joint_names),
+                                       time_from_start=DurationMsg())]
+    return msg
+
+
 def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,
                   status: str = '', message: str = '', result=None,
                   extra: Optional[Mapping[str, str]] = None) -> DiagnosticStatus:
@@ -486,7 +553,7 @@ def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,
     """
     if state in ('accepted', 'planning', 'reached'):
         level = LEVEL_OK
-    elif state in ('failed', 'preempted'):
+    elif state in ('failed', 'preempted', 'blocked', 'replanning', 'stopped'):
         level = LEVEL_WARN
     else:
         level = LEVEL_ERROR

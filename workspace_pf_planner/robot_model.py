@@ -40,6 +40,17 @@ class CollisionElement:
     mesh_scale: Tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
+def _rotations_about(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula for many axes (J, 3) and angles (J,): rotations (J, 3, 3)."""
+    x, y, z = axes[:, 0], axes[:, 1], axes[:, 2]
+    c, s = np.cos(angles), np.sin(angles)
+    C = 1.0 - c
+    return np.stack([
+        c + x * x * C, x * y * C - z * s, x * z * C + y * s,
+        y * x * C + z * s, c + y * y * C, y * z * C - x * s,
+        z * x * C - y * s, z * y * C + x * s, c + z * z * C], axis=1).reshape(-1, 3, 3)
+
+
 def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues' formula: the 3x3 rotation by ``angle`` about the unit vector ``axis``."""
     x, y, z = axis
@@ -224,6 +235,16 @@ class RobotModel:
             if self._joint_variable[joint] >= 0:
                 ancestors[link, self._joint_variable[joint]] = True
         self._variable_moves_link = ancestors
+        self._movable = np.nonzero(self._joint_kind != _FIXED)[0]
+        self._movable_variable = self._joint_variable[self._movable]
+        movable_kind = self._joint_kind[self._movable]
+        self._revolute = self._movable[movable_kind == _REVOLUTE]
+        self._revolute_in = np.nonzero(movable_kind == _REVOLUTE)[0]
+        self._prismatic = self._movable[movable_kind == _PRISMATIC]
+        self._prismatic_in = np.nonzero(movable_kind == _PRISMATIC)[0]
+        self._movable_is_prismatic = (movable_kind == _PRISMATIC).astype(float)
+        self._parent_list = self._joint_parent.tolist()
+        self._child_list = self._joint_child.tolist()
 
     def _parse_collisions(self, robot):
         elements = []
@@ -379,29 +400,32 @@ class RobotModel:
         if key == self._cache_key:
             return self._cache
         v = self._A @ q + self._b
+        # Every joint's local transform origin @ motion(value), for all joints at once; then
+        # one matrix product per joint down the tree.
+        local = self._joint_origin.copy()
+        values = v[self._movable_variable]
+        if len(self._revolute):
+            local[self._revolute, :3, :3] = self._joint_origin[self._revolute, :3, :3] @ \
+                _rotations_about(self._joint_axis[self._revolute], values[self._revolute_in])
+        if len(self._prismatic):
+            local[self._prismatic, :3, 3] += np.einsum(
+                'jik,jk->ji', self._joint_origin[self._prismatic, :3, :3],
+                self._joint_axis[self._prismatic] * values[self._prismatic_in, None])
         T = np.empty((len(self.link_names), 4, 4))
         T[0] = np.eye(4)
-        z = np.zeros((len(self.variable_names), 3))
-        o = np.zeros((len(self.variable_names), 3))
-        parents, children, origins = self._joint_parent, self._joint_child, self._joint_origin
-        for j in range(len(self._joints)):
-            T_joint = T[parents[j]] @ origins[j]
-            kind = self._joint_kind[j]
-            child = children[j]
-            if kind == _FIXED:
-                T[child] = T_joint
-                continue
-            var = self._joint_variable[j]
-            axis = self._joint_axis[j]
-            z[var] = T_joint[:3, :3] @ axis
-            o[var] = T_joint[:3, 3]
-            if kind == _REVOLUTE:
-                T[child, :3, :3] = T_joint[:3, :3] @ _rotation_about(axis, v[var])
-                T[child, :3, 3] = T_joint[:3, 3]
-            else:
-                T[child, :3, :3] = T_joint[:3, :3]
-                T[child, :3, 3] = T_joint[:3, 3] + z[var] * v[var]
-            T[child, 3] = (0.0, 0.0, 0.0, 1.0)
+        for parent, child, transform in zip(self._parent_list, self._child_list, local):
+            T[child] = T[parent] @ transform
+        # The joint axis is fixed in the child frame; the joint origin is the child origin
+        # (less the prismatic travel).
+        children = self._joint_child[self._movable]
+        z = np.einsum('jik,jk->ji', T[children, :3, :3], self._joint_axis[self._movable])
+        o = T[children, :3, 3] - z * (values * self._movable_is_prismatic)[:, None]
+        order = self._joint_variable[self._movable]
+        z_out = np.empty_like(z)
+        o_out = np.empty_like(o)
+        z_out[order] = z
+        o_out[order] = o
+        z, o = z_out, o_out
         self._cache_key = key
         self._cache = (T, z, o)
         return self._cache
@@ -554,3 +578,46 @@ class RobotModel:
     def variable_limits(self) -> Tuple[np.ndarray, np.ndarray]:
         """Lower and upper limits of every movable joint, in ``variable_names`` order."""
         return self._variable_lower.copy(), self._variable_upper.copy()
+
+    def link_pose_batch(self, Q: np.ndarray) -> np.ndarray:
+        """``T_world_link`` for many configurations at once: (K, n) -> (K, L, 4, 4).
+
+        The joint loop runs once for the whole batch, so checking a densely interpolated
+        motion costs little more than checking one configuration.
+        """
+        Q = np.asarray(Q, dtype=float).reshape(-1, self.dof)
+        K = len(Q)
+        V = Q @ self._A.T + self._b  # (K, V)
+        T = np.empty((K, len(self.link_names), 4, 4))
+        T[:, 0] = np.eye(4)
+        for j in range(len(self._joints)):
+            T_joint = T[:, self._joint_parent[j]] @ self._joint_origin[j]  # (K, 4, 4)
+            child = self._joint_child[j]
+            kind = self._joint_kind[j]
+            if kind == _FIXED:
+                T[:, child] = T_joint
+                continue
+            value = V[:, self._joint_variable[j]]
+            axis = self._joint_axis[j]
+            if kind == _REVOLUTE:
+                x, y, z = axis
+                c, s = np.cos(value), np.sin(value)
+                C = 1.0 - c
+                R = np.empty((K, 3, 3))
+                R[:, 0, 0] = c + x * x * C
+                R[:, 0, 1] = x * y * C - z * s
+                R[:, 0, 2] = x * z * C + y * s
+                R[:, 1, 0] = y * x * C + z * s
+                R[:, 1, 1] = c + y * y * C
+                R[:, 1, 2] = y * z * C - x * s
+                R[:, 2, 0] = z * x * C - y * s
+                R[:, 2, 1] = z * y * C + x * s
+                R[:, 2, 2] = c + z * z * C
+                T[:, child, :3, :3] = T_joint[:, :3, :3] @ R
+                T[:, child, :3, 3] = T_joint[:, :3, 3]
+            else:
+                T[:, child, :3, :3] = T_joint[:, :3, :3]
+                T[:, child, :3, 3] = T_joint[:, :3, 3] + (T_joint[:, :3, :3] @ axis) * \
+                    value[:, None]
+            T[:, child, 3] = (0.0, 0.0, 0.0, 1.0)
+        return T

@@ -1,0 +1,224 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Tests of planner: τ = -∇U, plans of the seed scenes verified independently, early failures."""
+
+import numpy as np
+import pytest
+
+from conftest import config_path, PANDA_READY
+from workspace_pf_planner import planner as planner_module
+from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.planner import Planner, PotentialField
+from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.scene import load_scene, resolve_problem
+
+PANDA_GOAL = (0.8, -0.3, 0.4, -1.9, -0.3, 1.9, 0.2)
+
+
+def _scene_planner(scene_name, params_name, **changes):
+    """Planner, start and goal of a scene file in config/ with its parameter file."""
+    params = PlannerParameters.from_yaml(config_path(params_name)).replace(**changes)
+    scene = load_scene(config_path(scene_name))
+    model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
+    problem = resolve_problem(scene, model, params.planned_joints or None)
+    world = CollisionWorld(RobotGeometry(problem.model, seed=params.random_seed),
+                           problem.obstacles)
+    return Planner(world, params), problem.start, problem.goal
+
+
+def _fd_potential_gradient(field, q, h=1e-6):
+    grad = np.zeros_like(q)
+    for k in range(q.size):
+        dq = np.zeros_like(q)
+        dq[k] = h
+        grad[k] = (field.torque(q + dq)[1] - field.torque(q - dq)[1]) / (2 * h)
+    return grad
+
+
+def _check_reached_plan(planner, result, start, goal):
+    """Check a reached plan's path and trajectory, independently of the planner's checks."""
+    model, world, params = planner.model, planner.world, planner.params
+    assert result.status == 'reached', result.message
+    assert result.joint_names == model.joint_names
+    np.testing.assert_allclose(result.path[0], start)
+    np.testing.assert_allclose(result.path[-1], goal, atol=params.goal_tolerance)
+    traj = result.trajectory
+    assert traj is not None
+    assert traj.times[0] == 0.0
+    assert np.all(np.diff(traj.times) > 0.0)
+    np.testing.assert_allclose(traj.positions[0], start)
+    np.testing.assert_allclose(traj.positions[-1], goal, atol=params.goal_tolerance)
+    np.testing.assert_allclose(traj.velocities[0], 0.0)
+    np.testing.assert_allclose(traj.velocities[-1], 0.0)
+    assert np.all(traj.positions >= model.lower_limits - 1e-12)
+    assert np.all(traj.positions <= model.upper_limits + 1e-12)
+    assert np.all(np.abs(traj.velocities)
+                  <= model.velocity_limits * params.velocity_scaling + 1e-9)
+    # Every trajectory point, and the straight motion between consecutive ones every 1 mm of
+    # joint motion, against the exact meshes.
+    for q_a, q_b in zip(traj.positions[:-1], traj.positions[1:]):
+        steps = max(1, int(np.ceil(np.linalg.norm(q_b - q_a) / 1e-3)))
+        for s in np.linspace(0.0, 1.0, steps + 1):
+            q = q_a + s * (q_b - q_a)
+            assert not world.in_collision(q, exact=True), q
+    if len(world.obstacles):
+        clearance = min(world.clearance(q, exact=True) for q in traj.positions)
+        assert clearance > 0.0
+        assert result.min_clearance > 0.0
+
+
+# --- the potential field ---------------------------------------------------------------------
+
+@pytest.mark.parametrize('joint_gain', [0.0, 0.7])
+def test_two_link_torque_is_minus_potential_gradient(two_link_model, joint_gain):
+    """Show τ = -∇_q U by finite differences on the two-link arm without obstacles."""
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml')).replace(
+        joint_attraction_gain=joint_gain, self_collision=False)
+    world = CollisionWorld(RobotGeometry(two_link_model, self_collision=False), [])
+    field = PotentialField(world, params, np.array([1.6, -0.6]))
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = rng.uniform(two_link_model.lower_limits, two_link_model.upper_limits)
+        tau, U, metric = field.torque(q)
+        assert U >= 0.0 and metric.shape == (2, 2)
+        np.testing.assert_allclose(tau, -_fd_potential_gradient(field, q), atol=1e-6)
+
+
+@pytest.mark.parametrize('joint_gain', [0.0, 0.3])
+def test_panda_torque_is_minus_potential_gradient(panda_model, joint_gain):
+    """Show τ = -∇_q U by finite differences on the Panda without obstacles."""
+    params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(
+        joint_attraction_gain=joint_gain, self_collision=False)
+    world = CollisionWorld(RobotGeometry(panda_model, self_collision=False), [])
+    field = PotentialField(world, params, np.array(PANDA_GOAL))
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q = rng.uniform(*panda_model.sampling_bounds())
+        tau, _, metric = field.torque(q)
+        np.testing.assert_allclose(tau, -_fd_potential_gradient(field, q), atol=1e-6)
+        np.testing.assert_allclose(metric, metric.T, atol=1e-12)
+        assert np.all(np.linalg.eigvalsh(metric) >= joint_gain - 1e-9)
+
+
+def test_torque_vanishes_at_goal(two_link_model):
+    """Show τ = 0 and U = 0 at the goal of an obstacle-free field."""
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml'))
+    world = CollisionWorld(RobotGeometry(two_link_model), [])
+    goal = np.array([1.6, -0.6])
+    tau, U, _ = PotentialField(world, params, goal).torque(goal)
+    np.testing.assert_allclose(tau, 0.0, atol=1e-12)
+    assert U == pytest.approx(0.0, abs=1e-12)
+
+
+def test_repulsion_pushes_arm_away_from_obstacle(two_link_model):
+    """Show a ball just above link2 adds a τ that lowers the arm (negative joint torques)."""
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml')).replace(
+        attractive_gain=0.0, goal_influence_scaling=False)
+    ball = Obstacle('ball', 'sphere', pose_matrix((1.5, 0.2, 0.0)), radius=0.1)
+    world = CollisionWorld(RobotGeometry(two_link_model), [ball])
+    field = PotentialField(world, params, np.zeros(2))
+    tau, U, _ = field.torque(np.zeros(2))
+    assert U > 0.0
+    assert tau[0] < 0.0 and tau[1] < 0.0
+    # A small step along τ lowers U.
+    assert field.torque(1e-3 * tau / np.linalg.norm(tau))[1] < U
+
+
+def test_default_attractive_points_are_moving_link_origins(two_link_model):
+    """Show the default attractive points are link2 and tool_link origins (not link1's)."""
+    points = planner_module.attractive_control_points(two_link_model, PlannerParameters())
+    names = [two_link_model.link_names[i] for i in points.links]
+    assert names == ['link2', 'tool_link']
+    np.testing.assert_allclose(points.points, 0.0)
+
+
+# --- planning --------------------------------------------------------------------------------
+
+def test_two_link_free_space_reaches_goal(two_link_model):
+    """Show the two-link arm reaches its goal without obstacles, with a verified trajectory."""
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml'))
+    planner = Planner(CollisionWorld(RobotGeometry(two_link_model), []), params)
+    start, goal = np.array([-1.0, 0.5]), np.array([2.0, -1.5])
+    result = planner.plan(start, goal)
+    _check_reached_plan(planner, result, start, goal)
+
+
+def test_panda_free_space_reaches_goal(panda_model):
+    """Show the Panda reaches a goal in free space within a short time limit."""
+    params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(time_limit=3.0)
+    planner = Planner(CollisionWorld(RobotGeometry(panda_model), []), params)
+    start, goal = np.array(PANDA_READY), np.array(PANDA_GOAL)
+    result = planner.plan(start, goal)
+    _check_reached_plan(planner, result, start, goal)
+
+
+@pytest.mark.parametrize('scene_name, params_name', [
+    ('two_link_scene.yaml', 'two_link.yaml'),
+    ('planar_polygon_scene.yaml', 'planar_polygon.yaml'),
+])
+def test_seed_scenes_reach_goal_collision_free(scene_name, params_name):
+    """Show the seed scenes are solved with positive clearance and a collision-free motion."""
+    planner, start, goal = _scene_planner(scene_name, params_name)
+    result = planner.plan(start, goal)
+    _check_reached_plan(planner, result, start, goal)
+    assert result.iterations > 0 and result.planning_time > 0.0
+
+
+def test_plans_are_deterministic():
+    """Show equal seeds give equal paths."""
+    planner, start, goal = _scene_planner('two_link_scene.yaml', 'two_link.yaml')
+    first = planner.plan(start, goal)
+    second = planner.plan(start, goal)
+    np.testing.assert_array_equal(first.path, second.path)
+
+
+def _two_link_planner_with(obstacles, **changes):
+    """Planner of the two-link arm with config/two_link.yaml among the given obstacles."""
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml')).replace(**changes)
+    model = RobotModel.from_urdf_file(config_path('two_link.urdf'))
+    return Planner(CollisionWorld(RobotGeometry(model), obstacles), params)
+
+
+def test_goal_in_collision_is_reported():
+    """Show a goal inside an obstacle gives goal_in_collision naming the obstacle."""
+    planner = _two_link_planner_with([
+        Obstacle('post', 'cylinder', pose_matrix((1.5, 0.0, 0.0)), radius=0.1, length=1.0)])
+    start = np.array([1.6, -0.6])
+    result = planner.plan(start, np.zeros(2))
+    assert result.status == 'goal_in_collision'
+    assert 'goal' in result.message and 'post' in result.message
+    assert not result.reached and result.trajectory is None
+    np.testing.assert_allclose(result.path, start[None])
+
+
+def test_start_in_collision_is_reported():
+    """Show a start inside an obstacle gives start_in_collision naming the obstacle."""
+    planner = _two_link_planner_with([
+        Obstacle('post', 'cylinder', pose_matrix((1.5, 0.0, 0.0)), radius=0.1, length=1.0)])
+    result = planner.plan(np.zeros(2), np.array([1.6, -0.6]))
+    assert result.status == 'start_in_collision'
+    assert 'start' in result.message and 'post' in result.message
+
+
+def test_goal_out_of_limits_is_reported():
+    """Show a goal beyond a joint limit gives goal_out_of_limits naming the joint."""
+    planner, start, _ = _scene_planner('two_link_scene.yaml', 'two_link.yaml')
+    result = planner.plan(start, np.array([0.5, 3.0]))
+    assert result.status == 'goal_out_of_limits'
+    assert 'joint2' in result.message and 'limits' in result.message
+    result = planner.plan(start, np.array([0.5, np.nan]))
+    assert result.status == 'invalid_input'
+    result = planner.plan(start, np.array([0.5]))
+    assert result.status == 'invalid_input'
+
+
+def test_unreachable_within_time_limit_fails_with_reason():
+    """Show a plan stopped by a tiny time limit fails, keeps its path and says why."""
+    planner, start, goal = _scene_planner('planar_polygon_scene.yaml', 'planar_polygon.yaml',
+                                          time_limit=1e-3, escape_local_minima=False)
+    result = planner.plan(start, goal)
+    assert not result.reached
+    assert result.status in ('timeout', 'max_iterations', 'local_minimum')
+    assert result.message
+    np.testing.assert_allclose(result.path[0], start)

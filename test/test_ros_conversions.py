@@ -363,3 +363,20 @@ def test_plan_markers(reached):
     assert namespaces.count('obstacles') == 1 and 'path' in namespaces
     assert 'control_points' in namespaces and 'forces' in namespaces
     assert all(m.header.frame_id == 'base_link' for m in array.markers)
+
+
+def test_marker_names_that_clash_are_refused():
+    """Show that a CUBE 'a/1' id 0 cannot take the name 'a/1/0' of a list marker's point."""
+    store = conv.ObstacleStore()
+    points = _marker(Marker.SPHERE_LIST, (0.1, 0.1, 0.1), ns='a', marker_id=1,
+                     points=[(0, 0, 1), (0, 1, 1)])
+    assert store.apply(points, 0.0, _root) is None
+    cube = _marker(Marker.CUBE, (0.1, 0.1, 0.1), ns='a/1', marker_id=0)
+    error = store.apply(cube, 0.0, _root)
+    assert error is not None and error.cause == 'name' and "'a/1/0'" in error.message
+    obstacles, _ = store.snapshot(0.0, _root)
+    assert sorted(o.name for o in obstacles) == ['a/1/0', 'a/1/1']
+    points.action = Marker.DELETE
+    assert store.apply(points, 0.0, _root) is None
+    assert store.apply(cube, 0.0, _root) is None  # The name is free again.
+    assert [o.name for o in store.snapshot(0.0, _root)[0]] == ['a/1/0']

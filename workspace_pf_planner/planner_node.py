@@ -51,6 +51,19 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
         float, 1.0, 'a goal is refused when the newest joint state is older than this; '
         '0 disables the check [s]', 0.0, 3600.0),
     'publish_markers': ParameterSpec(bool, True, 'publish ~/markers after every plan'),
+    'mesh_max_file_size': ParameterSpec(
+        int, conv.MAX_MESH_FILE_SIZE, 'largest MESH_RESOURCE file a marker may name [bytes]',
+        1, 2 ** 31 - 1),
+    'mesh_max_triangles': ParameterSpec(
+        int, conv.MAX_TRIANGLES, 'most triangles of a MESH_RESOURCE or TRIANGLE_LIST marker',
+        1, 10_000_000),
+    'mesh_allowed_directories': ParameterSpec(
+        tuple, (), 'directories MESH_RESOURCE files must lie below (symbolic links resolved); '
+        'empty: file:// meshes are refused and package:// ones come only from the ament '
+        'index and package_paths', element=str),
+    'recheck_interval': ParameterSpec(
+        float, 0.05, 'shortest time between two re-checks of the executing trajectory '
+        'against changed obstacles; 0 disables the re-check [s]', 0.0, 60.0),
 }
 
 _TYPES = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
@@ -97,6 +110,41 @@ class _Goal(NamedTuple):
     params: PlannerParameters
     model: RobotModel
     model_version: int
+    description_version: int  # robot descriptions received when the goal arrived
+    replan: bool = False  # re-planned because obstacles now block its trajectory
+
+
+class _Published(NamedTuple):
+    """The trajectory last published, as the re-check needs it."""
+
+    goal: _Goal
+    model: RobotModel  # the planning model (planned and held joints)
+    times: np.ndarray  # (M,) [s]
+    positions: np.ndarray  # (M, n)
+    start: float  # time.monotonic() of publication [s]
+    fingerprint: int  # of the obstacles it was last checked against
+
+
+def obstacles_fingerprint(obstacles) -> int:
+    """A hash of obstacles' shapes and poses: equal obstacles give equal fingerprints."""
+    return hash(tuple((o.name, o.kind, o.T_world_obstacle.tobytes(), tuple(o.size),
+                       o.radius, o.length, o.mesh_path, tuple(o.mesh_scale))
+                      for o in obstacles))
+
+
+def remaining_path(times: np.ndarray, positions: np.ndarray, elapsed: float) -> np.ndarray:
+    """The configurations (K, n) of a trajectory from time ``elapsed`` [s] to its end.
+
+    The first row is the trajectory interpolated at ``elapsed``; then the later points.
+    """
+    times = np.asarray(times, dtype=float)
+    positions = np.asarray(positions, dtype=float).reshape(len(times), -1)
+    if elapsed >= times[-1]:
+        return positions[-1:].copy()
+    elapsed = max(float(elapsed), float(times[0]))
+    now = np.array([np.interp(elapsed, times, positions[:, j])
+                    for j in range(positions.shape[1])])
+    return np.vstack([now[None], positions[times > elapsed]])
 
 
 class _Description(NamedTuple):
@@ -151,6 +199,7 @@ class PlannerNode(Node):
         self._package_paths = tuple(self.get_parameter('package_paths').value)
         self._state_timeout = float(self.get_parameter('joint_state_timeout').value)
         self._publish_markers = bool(self.get_parameter('publish_markers').value)
+        self._recheck_interval = float(self.get_parameter('recheck_interval').value)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -162,13 +211,19 @@ class PlannerNode(Node):
         self._description_from_topic = False
         self._positions: Dict[str, float] = {}
         self._state_time = -math.inf  # time.monotonic() of the newest joint state [s]
-        self._store = conv.ObstacleStore(self._package_paths)
+        self._store = conv.ObstacleStore(self._package_paths, limits=self._mesh_limits())
         self._goal_seq = 0
         self._pending: Optional[_Goal] = None
         self._active_seq = 0
         self._latest_accepted = 0
         self._geometry_key = None
         self._geometry: Optional[RobotGeometry] = None
+        self._description_version = 0
+        self._obstacle_version = 0
+        self._published: Optional[_Published] = None
+        # Received and refused messages, reported in each 'accepted' status [count].
+        self._counts = {'joint_states_received': 0, 'joint_states_refused': 0,
+                        'obstacle_messages_received': 0, 'markers_refused': 0}
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                               history=HistoryPolicy.KEEP_LAST)
@@ -196,6 +251,11 @@ class PlannerNode(Node):
             self._description = _Description('urdf_path', urdf_path, self._package_paths)
         self._worker = threading.Thread(target=self._work, name='planner', daemon=True)
         self._worker.start()
+        # The re-check has its own thread and robot geometry (RobotGeometry is not
+        # thread-safe), so it never waits for a plan nor shares the planner's shapes.
+        self._monitor_geometry: Tuple[Any, Optional[RobotGeometry]] = (None, None)
+        self._monitor = threading.Thread(target=self._watch, name='recheck', daemon=True)
+        self._monitor.start()
         self.get_logger().info(
             f'ready: goals on {self.resolve_topic_name("~/goal")}, trajectories on '
             f'{self.resolve_topic_name("joint_trajectory")}')
@@ -213,6 +273,12 @@ class PlannerNode(Node):
         else:
             self.declare_parameter(name, spec.default, descriptor)
 
+    def _mesh_limits(self) -> conv.MeshLimits:
+        return conv.MeshLimits(
+            int(self.get_parameter('mesh_max_file_size').value),
+            int(self.get_parameter('mesh_max_triangles').value),
+            tuple(self.get_parameter('mesh_allowed_directories').value))
+
     def _read_planner_parameters(self) -> PlannerParameters:
         return PlannerParameters.from_mapping(
             {name: parameter_value(self.get_parameter(name)) for name in PARAMETERS})
@@ -224,11 +290,11 @@ class PlannerNode(Node):
         for parameter in parameters:
             if parameter.name in PARAMETERS:
                 values[parameter.name] = parameter_value(parameter)
-            elif parameter.name == 'package_paths':
+            elif parameter.name in ('package_paths', 'mesh_allowed_directories'):
                 paths = parameter_value(parameter)
                 if not all(isinstance(p, str) and p for p in paths):
-                    return SetParametersResult(successful=False,
-                                               reason='package_paths must be directories')
+                    return SetParametersResult(
+                        successful=False, reason=f'{parameter.name} must be directories')
         try:
             PlannerParameters.from_mapping(values)
         except PlannerError as error:
@@ -242,6 +308,8 @@ class PlannerNode(Node):
             self._params = params
             self._package_paths = tuple(self.get_parameter('package_paths').value)
             self._store.package_paths = self._package_paths
+            self._store.limits = self._mesh_limits()
+            self._recheck_interval = float(self.get_parameter('recheck_interval').value)
             self._state_timeout = float(self.get_parameter('joint_state_timeout').value)
             self._publish_markers = bool(self.get_parameter('publish_markers').value)
         self.get_logger().info('parameters changed: ' + ', '.join(
@@ -253,18 +321,27 @@ class PlannerNode(Node):
         with self._lock:
             self._description = _Description('topic', msg.data, self._package_paths)
             self._description_from_topic = True
+            self._description_version += 1  # Abandons the plan in flight.
             self._lock.notify_all()
 
     def _on_joint_state(self, msg: JointState) -> None:
         try:
             positions = conv.joint_state_positions(msg)
         except InputError as error:
+            with self._lock:
+                self._counts['joint_states_refused'] += 1
             self._log('warning', _cause('joint_states', str(error)),
                       f'joint_states refused: {error}')
             return
         with self._lock:
+            model = self._model
+            if model is not None:  # Other robots' joints are not kept.
+                positions = {n: p for n, p in positions.items() if n in model.variable_names}
+            elif len(self._positions) + len(positions) > conv.MAX_JOINTS:
+                self._positions.clear()  # Before a model, names are bounded, not guessed.
             self._positions.update(positions)
             self._state_time = time.monotonic()
+            self._counts['joint_states_received'] += 1
 
     def _on_markers(self, msg: MarkerArray) -> None:
         self._apply_markers(msg.markers, 'obstacles')
@@ -276,6 +353,10 @@ class PlannerNode(Node):
         with self._lock:
             resolve = self._resolver()
             errors = [self._store.apply(m, time.monotonic(), resolve) for m in markers]
+            self._counts['obstacle_messages_received'] += 1
+            self._counts['markers_refused'] += sum(e is not None for e in errors)
+            self._obstacle_version += 1
+            self._lock.notify_all()
         for error in errors:
             if error is not None:
                 self._log('warning', f'{topic}:{error.cause}:{_cause("", error.message)}',
@@ -302,20 +383,24 @@ class PlannerNode(Node):
                 obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
                 superseded = self._pending
                 self._pending = _Goal(seq, positions, dict(self._positions), tuple(obstacles),
-                                      self._params, self._model, self._model_version)
+                                      self._params, self._model, self._model_version,
+                                      self._description_version)
                 self._latest_accepted = seq
+                counts = {k: str(v) for k, v in self._counts.items()}
+                counts['obstacle_entries'] = str(len(self._store))
+                counts['joint_state_age'] = f'{time.monotonic() - self._state_time:.6f}'
                 self._lock.notify_all()
         if refusal is not None:
             self._reject(seq, *refusal)
             return
         for error in errors:
             self._log('warning', f'obstacles:{error.cause}', error.message)
-        if superseded is not None:
+        if superseded is not None and superseded.seq != seq:
             self._publish_status('preempted', superseded.seq, PREEMPTED,
                                  f'superseded by goal {seq} before planning started')
         self._publish_status('accepted', seq, 'accepted',
                              f'goal {seq} accepted: {len(positions)} joints, '
-                             f'{len(obstacles)} obstacles')
+                             f'{len(obstacles)} obstacles', extra=counts)
 
     def _refusal(self) -> Optional[Tuple[str, str]]:
         """Why a goal cannot be planned now (call under the lock), or None."""
@@ -364,18 +449,22 @@ class PlannerNode(Node):
             else:
                 model = RobotModel.from_urdf_string(description.text,
                                                     description.package_paths)
-        except PlannerError as error:
+        except Exception as error:  # yourdfpy and trimesh raise more than PlannerError.
+            if not isinstance(error, PlannerError):
+                error = f'{type(error).__name__}: {error}'
             with self._lock:
                 self._model = None
                 self._model_version += 1
                 self._model_error = f'the robot description from {description.source} ' \
                     f'cannot be used: {error}'
-            self.get_logger().error(self._model_error)
+            self._log('error', _cause('robot_description', str(error)), self._model_error)
             return
         with self._lock:
             self._model = model
             self._model_version += 1
             self._model_error = ''
+            self._positions = {n: p for n, p in self._positions.items()
+                               if n in model.variable_names}
         self.get_logger().info(
             f'robot {model.name!r} from {description.source}: movable joints '
             f'{list(model.variable_names)}, planning frame {model.root_link!r}')
@@ -399,12 +488,35 @@ class PlannerNode(Node):
             self._geometry_key = key
         return self._geometry.model, self._geometry
 
+    def _current_goal(self, goal: _Goal) -> Optional[_Goal]:
+        """The goal with the robot model parsed since it arrived (its description was pending).
+
+        Obstacles in link frames are placed again with that model. None: no usable model.
+        """
+        with self._lock:
+            if goal.model_version == self._model_version:
+                return goal
+            if self._model is None:
+                return None
+            obstacles, _ = self._store.snapshot(time.monotonic(), self._resolver())
+            return goal._replace(model=self._model, model_version=self._model_version,
+                                 obstacles=tuple(obstacles))
+
     def _run_goal(self, goal: _Goal) -> None:
         seq = goal.seq
         if self._stopped(goal):
             self._publish_status('preempted', seq, PREEMPTED, self._stop_reason(goal))
             return
-        self._publish_status('planning', seq, 'planning', f'planning goal {seq}')
+        current = self._current_goal(goal)
+        if current is None:
+            self._reject(seq, 'no_robot_model', self._model_error)
+            return
+        goal = current
+        if goal.replan:
+            self._publish_status('replanning', seq, 'obstacles_changed',
+                                 f'planning goal {seq} again from the current state')
+        else:
+            self._publish_status('planning', seq, 'planning', f'planning goal {seq}')
         try:
             model, geometry = self._planning_world(goal)
             q_goal = conv.goal_configuration(goal.positions, model.joint_names,
@@ -424,21 +536,110 @@ class PlannerNode(Node):
             self._publish_status('preempted', seq, PREEMPTED, self._stop_reason(goal),
                                  result)
             return
-        if not result.reached:
+        if not result.reached and goal.replan:
+            self._trajectory_pub.publish(conv.hold_trajectory_msg(
+                model.joint_names, start, self.get_clock().now().to_msg(), model.root_link))
+            with self._lock:
+                self._published = None
+            message = (f'goal {seq}: the changed obstacles block the trajectory and no new '
+                       f'plan was found ({result.status}: {result.message}); holding the '
+                       f'current position')
+            self._publish_status('stopped', seq, result.status, message, result)
+            self.get_logger().warning(message)
+        elif not result.reached:
             self._publish_status('failed', seq, result.status, result.message, result)
             self.get_logger().warning(f'goal {seq}: {result.status}: {result.message}')
         else:
             trajectory = conv.trajectory_to_msg(result, self.get_clock().now().to_msg(),
                                                 model.root_link)
+            with self._lock:
+                self._published = _Published(
+                    goal, model, np.asarray(result.trajectory.times),
+                    np.asarray(result.trajectory.positions), time.monotonic(),
+                    obstacles_fingerprint(goal.obstacles))
+                self._lock.notify_all()
             self._trajectory_pub.publish(trajectory)
-            self._publish_status('reached', seq, result.status, result.message, result)
+            message = result.message
+            if goal.replan:
+                message = f'replanned around the changed obstacles: {message}'
+            self._publish_status('reached', seq, result.status, message, result,
+                                 extra={'replanned': 'true'} if goal.replan else None)
             self.get_logger().info(
-                f'goal {seq}: reached; planning {result.planning_time * 1e3:.1f} ms, '
+                f'goal {seq}: reached{" (replanned)" if goal.replan else ""}; planning '
+                f'{result.planning_time * 1e3:.1f} ms, '
                 f'{result.trajectory.duration:.2f} s trajectory of '
                 f'{len(result.trajectory.times)} points, min clearance '
                 f'{result.min_clearance:.3f} m')
         if self._publish_markers:
             self._markers_pub.publish(self._markers(world, goal, start, q_goal, result))
+
+    # --- the re-check thread ------------------------------------------------------------
+
+    def _watch(self) -> None:
+        seen = -1
+        while True:
+            with self._lock:
+                self._lock.wait_for(lambda: self._closing or (
+                    self._published is not None and self._obstacle_version != seen))
+                if self._closing:
+                    return
+                seen = self._obstacle_version
+            try:
+                self._recheck()
+            except Exception as error:  # The thread must outlive any bug; say what broke.
+                self.get_logger().error(f're-check thread: {type(error).__name__}: {error}')
+            interval = self._recheck_interval
+            with self._lock:  # At most one re-check per interval, however fast markers come.
+                self._lock.wait_for(lambda: self._closing, timeout=interval or 1.0)
+
+    def _recheck(self) -> None:
+        """Check the rest of the published trajectory against the obstacles now known."""
+        with self._lock:
+            published = self._published
+            if published is None or not self._recheck_interval:
+                return
+            now = time.monotonic()
+            obstacles, _ = self._store.snapshot(now, self._resolver())
+            fingerprint = obstacles_fingerprint(obstacles)
+        elapsed = now - published.start
+        if elapsed > published.times[-1]:
+            with self._lock:  # Done: the trajectory has nothing left to check.
+                if self._published is published:
+                    self._published = None
+            return
+        if fingerprint == published.fingerprint:
+            return
+        goal = published.goal
+        key, geometry = self._monitor_geometry
+        if key is not published.model:
+            geometry = RobotGeometry(published.model, (), self_collision=False)
+            self._monitor_geometry = (published.model, geometry)
+        remaining = remaining_path(published.times, published.positions, elapsed)
+        try:
+            world = CollisionWorld(geometry, obstacles)
+            valid, _ = Planner(world, goal.params).path_valid(remaining)
+        except PlannerError as error:
+            valid = False
+            self.get_logger().warning(f'goal {goal.seq}: re-check failed: {error}')
+        with self._lock:
+            if self._published is not published:
+                return  # A newer trajectory was published meanwhile.
+            if valid:
+                self._published = published._replace(fingerprint=fingerprint)
+                return
+            self._published = None
+            stale = self._latest_accepted != goal.seq or self._pending is not None
+            if not stale:
+                self._pending = goal._replace(state=dict(self._positions),
+                                              obstacles=tuple(obstacles), replan=True)
+                self._lock.notify_all()
+        if stale:
+            return  # A newer goal is already on its way.
+        self._publish_status('blocked', goal.seq, 'obstacles_changed',
+                             f'goal {goal.seq}: the obstacles changed and now collide with '
+                             f'the rest of its trajectory (at {elapsed:.2f} s of '
+                             f'{published.times[-1]:.2f} s); replanning from the current '
+                             f'state')
 
     def _markers(self, world, goal: _Goal, start, q_goal, result) -> MarkerArray:
         model = world.model
@@ -455,12 +656,12 @@ class PlannerNode(Node):
     def _stopped(self, goal: _Goal) -> bool:
         """True when a newer goal, a new robot or shutdown makes this plan moot."""
         return (self._closing or self._latest_accepted != goal.seq
-                or self._model_version != goal.model_version)
+                or self._description_version != goal.description_version)
 
     def _stop_reason(self, goal: _Goal) -> str:
         if self._closing:
             return 'the node is shutting down'
-        if self._model_version != goal.model_version:
+        if self._description_version != goal.description_version:
             return 'abandoned: a new robot description arrived'
         return f'pre-empted by goal {self._latest_accepted}'
 
@@ -471,11 +672,11 @@ class PlannerNode(Node):
         self._publish_status('rejected', seq, status, message)
 
     def _publish_status(self, state: str, seq: int, status: str, message: str,
-                        result=None) -> None:
+                        result=None, extra=None) -> None:
         model = self._model
         msg = conv.status_to_msg(state, seq, name=self.get_fully_qualified_name(),
                                  hardware_id=model.name if model is not None else '',
-                                 status=status, message=message, result=result)
+                                 status=status, message=message, result=result, extra=extra)
         try:
             self._status_pub.publish(msg)
         except Exception as error:  # The context may be shutting down.
@@ -487,6 +688,7 @@ class PlannerNode(Node):
             self._closing = True
             self._lock.notify_all()
         self._worker.join(timeout=5.0)
+        self._monitor.join(timeout=5.0)
         super().destroy_node()
 
 

@@ -61,6 +61,7 @@ OBSTACLE_MARKER_TYPES = (Marker.CUBE, Marker.SPHERE, Marker.CYLINDER, Marker.CUB
                          Marker.TRIANGLE_LIST)
 # Upper bounds that keep one message from exhausting the planner [count].
 MAX_LIST_POINTS = 10000
+MAX_JOINTS = 1000
 MAX_TRIANGLES = 200000
 # Default bound of a MESH_RESOURCE file [bytes].
 MAX_MESH_FILE_SIZE = 20 * 1024 * 1024
@@ -111,10 +112,12 @@ def joint_state_positions(msg, what: str = 'joint state') -> Dict[str, float]:
     """Named positions of a sensor_msgs/JointState.
 
     Raises:
-        InputError: names and positions of different lengths, an empty or repeated name, or
-            a non-finite position.
+        InputError: names and positions of different lengths, more than ``MAX_JOINTS``
+            names, an empty or repeated name, or a non-finite position.
     """
     names, positions = list(msg.name), list(msg.position)
+    if len(names) > MAX_JOINTS:
+        raise InputError(f'{what} names {len(names)} joints; at most {MAX_JOINTS} are accepted')
     if len(names) != len(positions):
         raise InputError(f'{what} has {len(names)} names but {len(positions)} positions')
     if any(not isinstance(n, str) or not n for n in names):
@@ -382,6 +385,7 @@ class ObstacleStore:
         self.cache_dir = cache_dir
         self.limits = limits
         self._entries: Dict[Tuple[str, int], _Entry] = {}
+        self._owners: Dict[str, Tuple[str, int]] = {}  # obstacle name -> its entry's key
 
     def __len__(self) -> int:
         """Number of marker entries (a list marker is one entry)."""
@@ -395,14 +399,15 @@ class ObstacleStore:
         key = (marker.ns, int(marker.id))
         action = marker.action
         if action == Marker.DELETE:
-            self._entries.pop(key, None)
+            self._remove(key)
             return None
         if action == Marker.DELETEALL:
             if marker.ns:
                 for k in [k for k in self._entries if k[0] == marker.ns]:
-                    del self._entries[k]
+                    self._remove(k)
             else:
                 self._entries.clear()
+                self._owners.clear()
             return None
         if action != Marker.ADD:
             return MarkerError('action', f'marker {marker_name(marker)!r}: unknown action '
@@ -417,6 +422,12 @@ class ObstacleStore:
         except InputError as error:
             cause = 'type' if marker.type not in OBSTACLE_MARKER_TYPES else 'shape'
             return MarkerError(cause, str(error))
+        clash = [o.name for o in local if self._owners.get(o.name, key) != key]
+        if clash:
+            other = self._owners[clash[0]]
+            return MarkerError('name', f'marker {marker_name(marker)!r}: obstacle name '
+                                       f'{clash[0]!r} is already taken by marker '
+                                       f'{other[0]}/{other[1]}; use another ns or id')
         lifetime = duration_to_seconds(marker.lifetime)
         expires = now + lifetime if lifetime > 0 else math.inf
         entry = _Entry(frame, local, expires, None)
@@ -424,8 +435,16 @@ class ObstacleStore:
             entry = self._place(entry, resolve)
         except InputError as error:
             return MarkerError('frame', f'marker {marker_name(marker)!r}: {error}')
+        self._remove(key)
         self._entries[key] = entry
+        self._owners.update((o.name, key) for o in local)
         return None
+
+    def _remove(self, key: Tuple[str, int]) -> None:
+        entry = self._entries.pop(key, None)
+        if entry is not None:
+            for obstacle in entry.local:
+                self._owners.pop(obstacle.name, None)
 
     @staticmethod
     def _place(entry: _Entry, resolve: FrameResolver) -> _Entry:
@@ -437,7 +456,7 @@ class ObstacleStore:
     def prune(self, now: float) -> None:
         """Drop entries whose lifetime has passed."""
         for key in [k for k, e in self._entries.items() if e.expires <= now]:
-            del self._entries[key]
+            self._remove(key)
 
     def snapshot(self, now: float, resolve: FrameResolver
                  ) -> Tuple[List[Obstacle], List[MarkerError]]:
@@ -453,7 +472,7 @@ class ObstacleStore:
                 try:
                     entry = self._place(entry, resolve)
                 except InputError as error:
-                    del self._entries[key]
+                    self._remove(key)
                     errors.append(MarkerError('frame', f'marker {key[0]}/{key[1]}: {error}'))
                     continue
                 self._entries[key] = entry

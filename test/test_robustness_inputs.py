@@ -548,3 +548,25 @@ def test_callbacks_run_concurrently_with_the_planning_thread(planner):
     thread.join()
     planner.wait_idle()
     assert not errors and node._worker.is_alive() and node._monitor.is_alive()
+
+
+def test_repeated_obstacle_arrays_are_recognised_without_changing_meaning(planner):
+    """Show a byte-identical MarkerArray is skipped, yet re-adds what was deleted meanwhile."""
+    from rclpy.serialization import serialize_message
+    node = planner.node
+    box = Marker(ns='repeat', id=0, type=Marker.CUBE, action=Marker.ADD)
+    box.header.frame_id = 'base_link'
+    box.pose.position.x, box.pose.orientation.w = 2.5, 1.0
+    box.scale.x = box.scale.y = box.scale.z = 0.1
+    data = serialize_message(MarkerArray(markers=[box]))
+    node._on_raw_markers(data)
+    entry = node._store._entries[('repeat', 0)]
+    node._on_raw_markers(data)
+    assert node._store._entries[('repeat', 0)].local is entry.local  # not rebuilt
+    delete = Marker(ns='repeat', id=0, action=Marker.DELETE)
+    node._on_marker(delete)
+    assert ('repeat', 0) not in node._store._entries
+    node._on_raw_markers(data)
+    assert ('repeat', 0) in node._store._entries
+    node._on_raw_markers(b'\x00\x01garbage')  # unreadable CDR: refused, logged
+    node._on_marker(delete)

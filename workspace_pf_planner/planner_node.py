@@ -23,6 +23,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -239,7 +240,11 @@ class PlannerNode(Node):
         self._markers_pub = self.create_publisher(MarkerArray, '~/markers', latched)
         self.create_subscription(String, 'robot_description', self._on_description, latched)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, sensor)
-        self.create_subscription(MarkerArray, 'obstacles', self._on_markers, reliable)
+        # Raw: a byte-identical repeat of the last array (a scene republished as it is) is
+        # recognised without deserializing it, which costs ~30 ms for 500 markers.
+        self._last_raw: Dict[str, Tuple[bytes, Tuple]] = {}
+        self.create_subscription(MarkerArray, 'obstacles', self._on_raw_markers, reliable,
+                                 raw=True)
         self.create_subscription(Marker, 'obstacle', self._on_marker, reliable)
         self.create_subscription(JointState, '~/goal', self._on_goal, reliable)
 
@@ -343,8 +348,26 @@ class PlannerNode(Node):
             self._state_time = time.monotonic()
             self._counts['joint_states_received'] += 1
 
-    def _on_markers(self, msg: MarkerArray) -> None:
+    def _on_raw_markers(self, data: bytes) -> None:
+        with self._lock:
+            last, keys = self._last_raw.get('obstacles', (None, ()))
+            if data == last and keys is not None and self._store.refresh(keys,
+                                                                          time.monotonic()):
+                self._counts['obstacle_messages_received'] += 1
+                return
+        try:
+            msg = deserialize_message(data, MarkerArray)
+        except Exception as error:  # A malformed CDR buffer: say so, keep going.
+            self._log('warning', 'obstacles:deserialize', f'obstacles: unreadable message: '
+                      f'{type(error).__name__}: {error}')
+            return
+        self._on_markers(msg, data)
+
+    def _on_markers(self, msg: MarkerArray, data: Optional[bytes] = None) -> None:
         self._apply_markers(msg.markers, 'obstacles')
+        if data is not None:
+            with self._lock:  # Repeats can be skipped when every marker was a plain ADD.
+                self._last_raw['obstacles'] = (data, self._store.repeatable(msg.markers))
 
     def _on_marker(self, msg: Marker) -> None:
         self._apply_markers([msg], 'obstacle')
@@ -463,6 +486,7 @@ class PlannerNode(Node):
             self._model = model
             self._model_version += 1
             self._model_error = ''
+            self._last_raw.clear()
             self._positions = {n: p for n, p in self._positions.items()
                                if n in model.variable_names}
         self.get_logger().info(

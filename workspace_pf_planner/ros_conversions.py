@@ -365,6 +365,14 @@ class _Entry(NamedTuple):
     local: Tuple[Obstacle, ...]  # in the marker frame
     expires: float  # [s] on the store's clock; inf: never
     placed: Optional[Tuple[Obstacle, ...]]  # in the planning frame, once the frame is known
+    source: tuple = ()  # the marker's shape fields (marker_content), to spot a repeat
+
+
+def marker_content(marker: Marker) -> tuple:
+    """The fields of a marker that make its obstacles (not its stamp, colour or lifetime)."""
+    p, o, s = marker.pose.position, marker.pose.orientation, marker.scale
+    return (marker.type, marker.header.frame_id, p.x, p.y, p.z, o.x, o.y, o.z, o.w, s.x, s.y,
+            s.z, marker.mesh_resource, tuple((q.x, q.y, q.z) for q in marker.points))
 
 
 # Resolves a frame id to T_world_frame (4, 4); None while it cannot yet be known (no robot
@@ -386,6 +394,7 @@ class ObstacleStore:
         self.limits = limits
         self._entries: Dict[Tuple[str, int], _Entry] = {}
         self._owners: Dict[str, Tuple[str, int]] = {}  # obstacle name -> its entry's key
+        self._root: Optional[str] = None  # the planning frame, as the last resolver told
 
     def __len__(self) -> int:
         """Number of marker entries (a list marker is one entry)."""
@@ -398,6 +407,7 @@ class ObstacleStore:
         """
         key = (marker.ns, int(marker.id))
         action = marker.action
+        self._root = self._root_of(resolve)
         if action == Marker.DELETE:
             self._remove(key)
             return None
@@ -416,6 +426,15 @@ class ObstacleStore:
         if not frame:
             return MarkerError('frame', f'marker {marker_name(marker)!r} has no '
                                         f'header.frame_id; use the planning frame or a link')
+        lifetime = duration_to_seconds(marker.lifetime)
+        expires = now + lifetime if lifetime > 0 else math.inf
+        source = marker_content(marker)
+        previous = self._entries.get(key)
+        if previous is not None and previous.source == source and previous.placed is not None \
+                and frame == self._root_of(resolve):
+            # A repeat in the planning frame: same obstacles, only the lifetime restarts.
+            self._entries[key] = previous._replace(expires=expires)
+            return None
         try:
             local = tuple(marker_to_obstacles(marker, self.package_paths, self.cache_dir,
                                               self.limits))
@@ -428,9 +447,7 @@ class ObstacleStore:
             return MarkerError('name', f'marker {marker_name(marker)!r}: obstacle name '
                                        f'{clash[0]!r} is already taken by marker '
                                        f'{other[0]}/{other[1]}; use another ns or id')
-        lifetime = duration_to_seconds(marker.lifetime)
-        expires = now + lifetime if lifetime > 0 else math.inf
-        entry = _Entry(frame, local, expires, None)
+        entry = _Entry(frame, local, expires, None, source)
         try:
             entry = self._place(entry, resolve)
         except InputError as error:
@@ -439,6 +456,39 @@ class ObstacleStore:
         self._entries[key] = entry
         self._owners.update((o.name, key) for o in local)
         return None
+
+    def repeatable(self, markers: Sequence[Marker]) -> Optional[Tuple]:
+        """Keys and lifetimes to refresh when these markers come again unchanged, or None.
+
+        None when applying them again could differ from refreshing: an action other than
+        ADD, a refused marker, or a marker not placed in the planning frame.
+        """
+        out = []
+        for marker in markers:
+            key = (marker.ns, int(marker.id))
+            entry = self._entries.get(key)
+            if marker.action != Marker.ADD or entry is None or entry.placed is None or \
+                    entry.source != marker_content(marker) or entry.frame_id != self._root:
+                return None
+            out.append((key, duration_to_seconds(marker.lifetime)))
+        return tuple(out)
+
+    def refresh(self, keys: Sequence[Tuple[Tuple[str, int], float]], now: float) -> bool:
+        """Restart the lifetimes of entries of a repeated message.
+
+        Returns False (and changes nothing) when one of them is gone: apply it again then.
+        """
+        self.prune(now)
+        if not all(key in self._entries for key, _ in keys):
+            return False
+        for key, lifetime in keys:
+            self._entries[key] = self._entries[key]._replace(
+                expires=now + lifetime if lifetime > 0 else math.inf)
+        return True
+
+    @staticmethod
+    def _root_of(resolve: FrameResolver) -> Optional[str]:
+        return getattr(resolve, 'root_link', None)
 
     def _remove(self, key: Tuple[str, int]) -> None:
         entry = self._entries.pop(key, None)
@@ -510,6 +560,7 @@ def frame_resolver(model, root_link: str, positions: Optional[Mapping[str, float
             transforms.update(model.link_transforms(q))
         return transforms[frame]
 
+    resolve.root_link = root_link
     return resolve
 
 

@@ -1,0 +1,314 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Load the planner node on loopback and print what it held.
+
+The node runs as its own process (``python -m workspace_pf_planner.planner_node``, two-link
+robot); this process publishes joint states at 500 Hz, a MarkerArray of 500 obstacles at
+50 Hz and a goal every 0.5 s, follows each published trajectory like a robot would, and
+checks every trajectory received against the obstacles with its own CollisionWorld.
+
+    python benchmarks/load_test.py [--duration 60] [--json out.json]
+
+Prints rates, duration, the node's CPU and peak RSS (from /proc), goal-to-trajectory
+latency median/p95, and whether anything invalid was published. Exit status 0 when the
+node kept up, answered every goal and published only valid trajectories.
+"""
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from diagnostic_msgs.msg import DiagnosticStatus
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO_ROOT))
+
+from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+
+URDF = REPO_ROOT / 'config' / 'two_link.urdf'
+PARAMS = REPO_ROOT / 'config' / 'two_link.yaml'
+JOINTS = ['joint1', 'joint2']
+GOALS = [[1.6, -0.6], [-0.8, 0.4], [0.5, 1.2], [-1.5, -0.9]]
+FINAL = ('reached', 'failed', 'rejected', 'preempted', 'stopped')
+PAGE = os.sysconf('SC_PAGE_SIZE')
+TICKS = os.sysconf('SC_CLK_TCK')
+
+
+def obstacle_markers(count, seed=0):
+    """``count`` small boxes and spheres on a ring beyond the arm's 2 m reach."""
+    rng = np.random.default_rng(seed)
+    markers = []
+    for i in range(count):
+        angle, radius = rng.uniform(-math.pi, math.pi), rng.uniform(2.4, 3.5)
+        m = Marker(ns='load', id=i, type=Marker.CUBE if i % 2 else Marker.SPHERE,
+                   action=Marker.ADD)
+        m.header.frame_id = 'base_link'
+        m.pose.position.x, m.pose.position.y = radius * math.cos(angle), radius * math.sin(angle)
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = m.scale.z = float(rng.uniform(0.05, 0.2))
+        markers.append(m)
+    return MarkerArray(markers=markers)
+
+
+def proc_stats(pid):
+    """(user + system CPU seconds, RSS bytes) of a process, from /proc."""
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    cpu = (int(fields[11]) + int(fields[12])) / TICKS
+    with open(f'/proc/{pid}/statm') as f:
+        rss = int(f.read().split()[1]) * PAGE
+    return cpu, rss
+
+
+class Load:
+    """The publishing, following and checking side of the load test."""
+
+    def __init__(self, context, obstacles, model, world):
+        """Create publishers, subscriptions and timers (not started until ``start``)."""
+        self.node = rclpy.create_node('load_generator', context=context)
+        n = self.node
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.joint_pub = n.create_publisher(JointState, 'joint_states', 10)
+        self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', reliable)
+        self.goal_pub = n.create_publisher(JointState, 'workspace_pf_planner/goal', reliable)
+        n.create_subscription(DiagnosticStatus, 'workspace_pf_planner/status', self._status,
+                              QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        n.create_subscription(JointTrajectory, 'joint_trajectory', self._trajectory,
+                              QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        self.markers_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.obstacles, self.model, self.world = obstacles, model, world
+        self.obstacle_bytes = serialize_message(obstacles)  # The same scene each time.
+        self.lock = threading.Lock()
+        self.running = False
+        self.sent = {'joint_states': 0, 'obstacles': 0, 'goals': 0}
+        self.goal_time, self.final, self.accepted = {}, {}, {}
+        self.trajectories, self.traj_time = [], []
+        self.follow = None  # (t0, times, positions) of the trajectory being followed
+        self.state = np.zeros(2)
+
+    def start(self):
+        """Start the 500 Hz, 50 Hz and 2 Hz timers."""
+        self.running = True
+        self.node.create_timer(1 / 500, self._joint_tick)
+        self.node.create_timer(1 / 50, self._obstacle_tick)
+        self.node.create_timer(0.5, self._goal_tick)
+
+    def _joint_tick(self):
+        if not self.running:
+            return
+        with self.lock:
+            follow = self.follow
+        if follow is not None:
+            t0, times, q = follow
+            t = time.monotonic() - t0
+            self.state = np.array([np.interp(t, times, q[:, j]) for j in range(q.shape[1])])
+        self.joint_pub.publish(JointState(name=JOINTS, position=self.state.tolist()))
+        self.sent['joint_states'] += 1
+
+    def _obstacle_tick(self):
+        if self.running:
+            self.obstacle_pub.publish(self.obstacle_bytes)
+            self.sent['obstacles'] += 1
+
+    def _goal_tick(self):
+        if not self.running:
+            return
+        self.sent['goals'] += 1
+        seq = self.sent['goals']
+        with self.lock:
+            self.goal_time[seq] = time.monotonic()
+        self.goal_pub.publish(JointState(name=JOINTS, position=GOALS[seq % len(GOALS)]))
+
+    def _status(self, msg):
+        values = conv.status_values(msg)
+        seq = int(values['goal_id'])
+        with self.lock:
+            if values['state'] == 'accepted':
+                self.accepted[seq] = values
+            if values['state'] in FINAL and seq not in self.final:
+                self.final[seq] = (values['state'], values['status'], time.monotonic())
+
+    def _trajectory(self, msg):
+        now = time.monotonic()
+        times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
+        q = np.array([list(p.positions) for p in msg.points])
+        with self.lock:
+            self.trajectories.append(msg)
+            self.traj_time.append(now)
+            self.follow = (now, times, q)
+
+
+def verify(msg, model, world, step=0.005):
+    """Why a trajectory is invalid (times, limits, collisions), or None when it is valid."""
+    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
+    q = np.array([list(p.positions) for p in msg.points])
+    if len(times) == 0 or times[0] != 0 or np.any(np.diff(times) <= 0):
+        return 'times'
+    if not np.all(np.isfinite(q)) or not all(model.within_limits(x) for x in q):
+        return 'limits'
+    for a, b in zip(q[:-1], q[1:]):
+        for s in np.linspace(0, 1, max(2, int(math.ceil(np.abs(b - a).max() / step)) + 1)):
+            if world.in_collision(a + s * (b - a)):
+                return 'collision'
+    return None
+
+
+def run(duration=60.0, obstacles=500, log_path=None):
+    """Run the load for ``duration`` seconds; returns the figures as a dict."""
+    env = dict(os.environ)
+    env['PYTHONPATH'] = str(REPO_ROOT) + os.pathsep + env.get('PYTHONPATH', '')
+    log = open(log_path or os.devnull, 'w')
+    node = subprocess.Popen(
+        [sys.executable, '-m', 'workspace_pf_planner.planner_node', '--ros-args',
+         '--params-file', str(PARAMS), '-p', f'urdf_path:={URDF}', '-p',
+         'publish_markers:=false', '-p', 'joint_state_timeout:=0.5'],
+        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    model = RobotModel.from_urdf_file(str(URDF))
+    markers = obstacle_markers(obstacles)
+    store = conv.ObstacleStore()
+    for m in markers.markers:
+        assert store.apply(m, 0.0, lambda f: np.eye(4)) is None
+    world = CollisionWorld(RobotGeometry(model), store.snapshot(0.0, lambda f: np.eye(4))[0])
+    load = Load(context, markers, model, world)
+    executor = MultiThreadedExecutor(num_threads=2, context=context)
+    executor.add_node(load.node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    figures = {}
+    try:
+        deadline = time.monotonic() + 30
+        while load.goal_pub.get_subscription_count() == 0 or \
+                load.node.count_subscribers('joint_states') == 0:
+            if time.monotonic() > deadline or node.poll() is not None:
+                raise RuntimeError('the planner node did not come up')
+            time.sleep(0.1)
+        time.sleep(1.0)  # The node has parsed the robot.
+        cpu0, rss0 = proc_stats(node.pid)
+        rss_samples = [(0.0, rss0)]
+        start = time.monotonic()
+        load.start()
+        while time.monotonic() - start < duration:
+            time.sleep(0.5)
+            rss_samples.append((time.monotonic() - start, proc_stats(node.pid)[1]))
+        load.running = False
+        elapsed = time.monotonic() - start
+        cpu1, _ = proc_stats(node.pid)
+        # Let the last goals be answered.
+        wait = time.monotonic() + 10
+        while time.monotonic() < wait:
+            with load.lock:
+                if all(s in load.final for s in range(1, load.sent['goals'] + 1)):
+                    break
+            time.sleep(0.1)
+        with load.lock:
+            finals = dict(load.final)
+            accepted = dict(load.accepted)
+            trajectories = list(load.trajectories)
+            goal_time = dict(load.goal_time)
+        invalid = [reason for reason in (verify(t, model, world) for t in trajectories)
+                   if reason]
+        latencies = sorted(finals[s][2] - goal_time[s] for s in finals
+                           if finals[s][0] == 'reached' and s in goal_time)
+        last = accepted[max(accepted)] if accepted else {}
+        rss = [r for _, r in rss_samples]
+        half = [r for t, r in rss_samples if t >= elapsed / 2]
+        states = {}
+        for state, _, _ in finals.values():
+            states[state] = states.get(state, 0) + 1
+        received_js = int(last.get('joint_states_received', 0))
+        received_ob = int(last.get('obstacle_messages_received', 0))
+        figures = {
+            'duration_s': round(elapsed, 2),
+            'obstacles_per_message': obstacles,
+            'sent': dict(load.sent),
+            'rate_hz': {k: round(v / elapsed, 1) for k, v in load.sent.items()},
+            'node_received_by_last_goal': {'joint_states': received_js,
+                                           'obstacle_messages': received_ob},
+            'goals_answered': len([s for s in range(1, load.sent['goals'] + 1)
+                                   if s in finals]),
+            'final_states': states,
+            'trajectories': len(trajectories),
+            'invalid_trajectories': len(invalid),
+            'latency_ms': {
+                'median': round(1e3 * float(np.median(latencies)), 1) if latencies else None,
+                'p95': round(1e3 * float(np.percentile(latencies, 95)), 1)
+                if latencies else None},
+            'node_cpu_percent': round(100 * (cpu1 - cpu0) / elapsed, 1),
+            'rss_mb': {'start': round(rss0 / 2**20, 1), 'peak': round(max(rss) / 2**20, 1),
+                       'second_half_growth': round((half[-1] - half[0]) / 2**20, 1)
+                       if half else 0.0},
+            'node_alive': node.poll() is None,
+        }
+    finally:
+        executor.shutdown()
+        load.node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        if node.poll() is None:
+            node.send_signal(signal.SIGINT)
+            try:
+                node.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                node.kill()
+                node.wait()
+        log.close()
+    return figures
+
+
+def judge(figures):
+    """The failures among the figures: keeping up, answering, validity, memory."""
+    problems = []
+    sent = figures['sent']
+    if figures['goals_answered'] < sent['goals']:
+        problems.append(f'{sent["goals"] - figures["goals_answered"]} goals unanswered')
+    if figures['invalid_trajectories']:
+        problems.append(f'{figures["invalid_trajectories"]} invalid trajectories')
+    if figures['final_states'].get('rejected'):
+        problems.append(f'{figures["final_states"]["rejected"]} goals rejected')
+    if figures['rss_mb']['second_half_growth'] > 20:
+        problems.append('RSS grew by more than 20 MB in the second half')
+    if not figures['node_alive']:
+        problems.append('the node died')
+    return problems
+
+
+def main():
+    """Parse arguments, run, print the figures."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--duration', type=float, default=60.0, help='load duration [s]')
+    parser.add_argument('--obstacles', type=int, default=500, help='markers per MarkerArray')
+    parser.add_argument('--json', help='also write the figures to this file')
+    parser.add_argument('--log', help='write the node output to this file')
+    args = parser.parse_args()
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 90))
+    figures = run(args.duration, args.obstacles, args.log)
+    problems = judge(figures)
+    figures['problems'] = problems
+    print(json.dumps(figures, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2))
+    return 1 if problems else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

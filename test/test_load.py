@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""A bounded load on loopback (15 s of benchmarks/load_test.py) that the node must hold."""
+
+import importlib.util
+import os
+from pathlib import Path
+
+import pytest
+
+from robustness_support import record_counts, robustness_domain
+
+LOAD_TEST = Path(__file__).resolve().parent.parent / 'benchmarks' / 'load_test.py'
+DURATION = float(os.environ.get('LOAD_TEST_DURATION', '15'))  # [s]
+
+
+@pytest.fixture(scope='module')
+def load_test():
+    """The load test script as a module."""
+    spec = importlib.util.spec_from_file_location('load_test', LOAD_TEST)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_node_holds_the_load(load_test, monkeypatch):
+    """Show 500 Hz states, 50 Hz x 500 obstacles, 2 Hz goals: kept up, answered, valid."""
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(robustness_domain()))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    figures = load_test.run(DURATION, 500)
+    record_counts('test_load', figures)
+    assert load_test.judge(figures) == [], figures
+    sent, got = figures['sent'], figures['node_received_by_last_goal']
+    assert figures['rate_hz']['joint_states'] > 300, figures['rate_hz']  # the generator's
+    assert got['joint_states'] >= 0.8 * sent['joint_states'] - 1000, figures
+    assert got['obstacle_messages'] >= 0.8 * sent['obstacles'] - 100, figures
+    assert figures['goals_answered'] == sent['goals'] and figures['trajectories'] > 0
+    assert figures['invalid_trajectories'] == 0
+    assert figures['rss_mb']['second_half_growth'] < 20

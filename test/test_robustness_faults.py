@@ -237,8 +237,8 @@ def _reach(planner, robot, goal):
 
 
 def _tip(model, q):
-    return model.link_pose_array(np.asarray(q, dtype=float))[model.link_index('tool_link'),
-                                                              :3, 3]
+    T = model.link_pose_array(np.asarray(q, dtype=float))
+    return T[model.link_index('tool_link'), :3, 3]
 
 
 def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):

@@ -130,7 +130,7 @@ names = st.one_of(st.sampled_from(list(JOINTS) + ['', 'wrist', 'joint1 ', 'j\u00
 
 @st.composite
 def joint_states(draw):
-    """JointState messages: any lengths, names, duplicates, non-finite and huge arrays."""
+    """Joint state messages: any lengths, names, duplicates, non-finite and huge arrays."""
     if draw(st.integers(0, 19)) == 0:  # a huge array
         n = draw(st.sampled_from([conv.MAX_JOINTS + 1, 100_000]))
         return JointState(name=[f'j{i}' for i in range(n)], position=[0.0] * n)

@@ -351,8 +351,8 @@ class PlannerNode(Node):
     def _on_raw_markers(self, data: bytes) -> None:
         with self._lock:
             last, keys = self._last_raw.get('obstacles', (None, ()))
-            if data == last and keys is not None and self._store.refresh(keys,
-                                                                          time.monotonic()):
+            now = time.monotonic()
+            if data == last and keys is not None and self._store.refresh(keys, now):
                 self._counts['obstacle_messages_received'] += 1
                 return
         try:

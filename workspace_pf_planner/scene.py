@@ -143,6 +143,8 @@ def load_scene(path: str) -> Scene:
     urdf_path = None if urdf is None else (urdf if os.path.isabs(urdf) else
                                            os.path.join(base_dir, urdf))
     srdf = robot.get('srdf')
+    if srdf is not None and not isinstance(srdf, str):
+        raise InputError('robot.srdf must be a path')
     srdf_path = None if srdf is None else (srdf if os.path.isabs(srdf) else
                                            os.path.join(base_dir, srdf))
     joints = document.get('joints')

@@ -34,6 +34,7 @@
     influence_distance: 0.05         # rho0, obstacle distance of influence [m]
     floating_repulsive: true         # add each link's point closest to an obstacle [bool]
     # Gradient descent.
+    joint_attraction_gain: 0.1       # pull toward the goal configuration in joint space
     step_size: 0.02                  # alpha, step length in joint space [rad]
     goal_tolerance: 0.01             # epsilon, joint-space distance to the goal [rad]
     max_iterations: 3000             # descent iteration limit [count]

@@ -15,7 +15,7 @@ import functools
 import itertools
 import math
 import os
-from typing import Dict, FrozenSet, List, NamedTuple, Sequence, Tuple
+from typing import Dict, FrozenSet, List, NamedTuple, Optional, Sequence, Tuple
 
 import fcl
 import numpy as np
@@ -166,6 +166,112 @@ def _fcl_transform(T: np.ndarray) -> fcl.Transform:
     return fcl.Transform(T[:3, :3], T[:3, 3])
 
 
+# Largest radius of the spheres that cover each link element [m]: smaller is tighter and
+# costs more spheres.
+COVER_RADIUS = 0.04
+_MAX_COVER_SPHERES = 32
+
+
+def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
+    """Vertices and triangles whose surface a cover must contain, and a radius margin.
+
+    Meshes give their triangles and their convex hull's (the descent checks the hull, the
+    validation the mesh); a cylinder is a 32-sided prism, so its cover gets the sagitta of
+    one side as margin.
+    """
+    if kind == 'box':
+        box = trimesh.creation.box(extents=size)
+        return np.asarray(box.vertices), np.asarray(box.faces), 0.0
+    if kind == 'cylinder':
+        sections = 32
+        cylinder = trimesh.creation.cylinder(radius=radius, height=length, sections=sections)
+        margin = radius * (1.0 - math.cos(math.pi / sections))
+        return np.asarray(cylinder.vertices), np.asarray(cylinder.faces), margin
+    vertices, faces, hull_vertices, hull_faces = mesh
+    return (np.vstack([vertices, hull_vertices]),
+            np.vstack([faces, np.asarray(hull_faces) + len(vertices)]), 0.0)
+
+
+def covering_spheres(vertices: np.ndarray, faces: np.ndarray, max_radius: float,
+                     margin: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
+    """Spheres whose union contains every triangle of a mesh (its surface).
+
+    Triangles are subdivided until no edge is longer than ``max_radius``; centres are chosen
+    among triangle centroids by farthest-point sampling, each triangle belongs to its nearest
+    centre, and a sphere's radius reaches the farthest vertex of its triangles (a triangle
+    lies in the convex hull of its vertices, so inside the sphere).
+
+    Returns:
+        centres (S, 3) and radii (S,), in the mesh frame.
+    """
+    v, f = trimesh.remesh.subdivide_to_size(np.asarray(vertices, float),
+                                            np.asarray(faces, dtype=np.int64),
+                                            max_edge=max_radius, max_iter=30)
+    triangles = v[f]  # (F, 3, 3)
+    centroids = triangles.mean(axis=1)
+    chosen = [int(np.argmin(np.linalg.norm(centroids - centroids.mean(axis=0), axis=1)))]
+    nearest = np.linalg.norm(centroids - centroids[chosen[0]], axis=1)
+    owner = np.zeros(len(centroids), dtype=int)
+    while True:
+        centres = centroids[chosen]
+        reach = np.linalg.norm(triangles - centres[owner][:, None, :], axis=2).max(axis=1)
+        radii = np.zeros(len(chosen))
+        np.maximum.at(radii, owner, reach)
+        if radii.max() <= max_radius or len(chosen) >= _MAX_COVER_SPHERES:
+            return centres, radii + margin
+        candidate = int(np.argmax(nearest))
+        chosen.append(candidate)
+        distance = np.linalg.norm(centroids - centroids[candidate], axis=1)
+        closer = distance < nearest
+        owner[closer] = len(chosen) - 1
+        nearest = np.minimum(nearest, distance)
+
+
+def _norms(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms over the last axis of length 3 (faster than np.linalg.norm there)."""
+    return np.sqrt(np.square(vectors[..., 0]) + np.square(vectors[..., 1])
+                   + np.square(vectors[..., 2]))
+
+
+def _frame_arrays(R: np.ndarray, t: np.ndarray):
+    """(3, 3B) and (B, 3) arrays such that ``(p @ A).reshape(-1, B, 3) - b`` is p in each frame.
+
+    One matrix product then transforms all points into all obstacle frames.
+    """
+    return R.transpose(1, 0, 2).reshape(3, -1), np.einsum('bk,bkj->bj', t, R)
+
+
+def signed_distances_to_obstacles(points: np.ndarray, shapes) -> np.ndarray:
+    """Signed distances (M, O) from points (M, 3) to analytic obstacle shapes.
+
+    ``shapes`` is the tuple built by ``CollisionWorld``: boxes and cylinders in their frames,
+    spheres, and mesh obstacles as their bounding spheres (a lower bound).
+    """
+    count, boxes, cylinders, spheres = shapes
+    out = np.empty((len(points), count))
+    if len(boxes[0]):
+        index, A, b, half = boxes
+        q = np.abs((points @ A).reshape(len(points), -1, 3) - b) - half
+        # Component-wise: numpy reductions over a length-3 axis are slow.
+        qx, qy, qz = q[..., 0], q[..., 1], q[..., 2]
+        outside = np.sqrt(np.square(np.maximum(qx, 0.0)) + np.square(np.maximum(qy, 0.0))
+                          + np.square(np.maximum(qz, 0.0)))
+        out[:, index] = outside + np.minimum(np.maximum(np.maximum(qx, qy), qz), 0.0)
+    if len(cylinders[0]):
+        index, A, b, radius, half = cylinders
+        local = (points @ A).reshape(len(points), -1, 3) - b
+        radial = np.hypot(local[..., 0], local[..., 1]) - radius
+        axial = np.abs(local[..., 2]) - half
+        outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+        out[:, index] = outside + np.minimum(np.maximum(radial, axial), 0.0)
+    if len(spheres[0]):
+        index, centre, radius = spheres
+        diff = points[:, None, :] - centre[None]
+        out[:, index] = np.sqrt(np.square(diff[..., 0]) + np.square(diff[..., 1])
+                                + np.square(diff[..., 2])) - radius
+    return out
+
+
 class Proximity(NamedTuple):
     """The nearest points of one link and one obstacle (or another link)."""
 
@@ -186,14 +292,28 @@ class _Element(NamedTuple):
     radius: float
 
 
-def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject):
-    """Distance and nearest points (world frame); negative with depth when penetrating."""
+def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject, b_is_mesh: bool = False):
+    """Distance and nearest points (world frame, a's then b's); negative when penetrating.
+
+    The unsigned query comes first: python-fcl's signed query is wrong for separated
+    point-like shapes (it reports a box corner instead of the face). With a mesh second, FCL
+    returns the nearest points swapped, so a mesh is always passed first. FCL's GJK can stop
+    early and overestimate separated distances by a few per cent (seen: 0.556 m for 0.538 m
+    between two boxes): callers that need a safe bound scale it (see Planner.motion_valid).
+    """
+    if b_is_mesh:
+        distance, p_b, p_a, penetrating = _signed_distance(b, a)
+        return distance, p_a, p_b, penetrating
+    request = fcl.DistanceRequest(enable_nearest_points=True)
+    result = fcl.DistanceResult()
+    distance = fcl.distance(a, b, request, result)
+    if distance > 0.0:
+        points = result.nearest_points
+        return distance, np.array(points[0]), np.array(points[1]), False
     request = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     result = fcl.DistanceResult()
     distance = fcl.distance(a, b, request, result)
     points = result.nearest_points
-    if distance > 0.0:
-        return distance, np.array(points[0]), np.array(points[1]), False
     if distance < 0.0 and distance != -1.0:
         # Signed distance from GJK/EPA (convex shapes): a real penetration depth.
         return distance, np.array(points[0]), np.array(points[1]), True
@@ -207,7 +327,40 @@ def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject):
         depth = depth if math.isfinite(depth) and depth > 1e-12 else 1e-9
         pos = np.array(contact.pos)
         return -depth, pos, pos, True
-    return 0.0, np.array(points[0]), np.array(points[1]), True
+    return -1e-9, np.array(points[0]), np.array(points[1]), True
+
+
+def _closest_on_box(T: np.ndarray, half: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """The point of a solid box (pose T, half extents) nearest to ``point``."""
+    local = T[:3, :3].T @ (point - T[:3, 3])
+    return T[:3, :3] @ np.clip(local, -half, half) + T[:3, 3]
+
+
+def _refine_box_box(T_a, half_a, T_b, half_b, p_a, p_b):
+    """Polish FCL's nearest points of two separated boxes by alternating projections.
+
+    FCL's GJK stops early on boxes with parallel faces (0.556 m reported for 0.538 m);
+    projecting each point onto the other box in turn converges to the true nearest pair of
+    two convex sets, from below FCL's answer.
+    """
+    for _ in range(50):
+        new_a = _closest_on_box(T_a, half_a, p_b)
+        new_b = _closest_on_box(T_b, half_b, new_a)
+        moved = float(np.abs(new_a - p_a).max() + np.abs(new_b - p_b).max())
+        p_a, p_b = new_a, new_b
+        if moved < 1e-12:
+            break
+    return float(np.linalg.norm(p_a - p_b)), p_a, p_b
+
+
+def _sphere_sphere(centre_a, radius_a, centre_b, radius_b):
+    """Analytic distance and nearest points of two spheres (FCL hangs on equal centres)."""
+    offset = centre_a - centre_b
+    norm = float(np.linalg.norm(offset))
+    direction = offset / norm if norm > 1e-12 else np.array([0.0, 0.0, 1.0])
+    distance = norm - radius_a - radius_b
+    return (distance, centre_a - radius_a * direction, centre_b + radius_b * direction,
+            distance <= 0.0)
 
 
 class RobotGeometry:
@@ -240,6 +393,7 @@ class RobotGeometry:
         self.element_radii = np.array([e.radius for e in self.elements])
         self._T_link_geometry = np.array([e.T_link_geometry for e in self.elements]).reshape(
             -1, 4, 4)
+        self._build_covers(model)
         self._posed_key = None
         self._T_links = None
         self._T_elements = None
@@ -257,6 +411,45 @@ class RobotGeometry:
                          for j in np.nonzero(self.element_links == b)[0]]
         self._self_i = np.array([p[0] for p in element_pairs], dtype=int)
         self._self_j = np.array([p[1] for p in element_pairs], dtype=int)
+
+    def _build_covers(self, model: RobotModel) -> None:
+        """Cover every element's surface with small spheres (in the link frame).
+
+        Sphere distances give tight, vectorized lower bounds of link-obstacle and link-link
+        distances: FCL is asked only about pairs whose bound is small.
+        """
+        links, local, radii, owners = [], [], [], []
+        for e, element in enumerate(model.collision_elements):
+            T = element.T_link_geometry
+            if element.kind == 'sphere':
+                centres, r = np.zeros((1, 3)), np.array([element.radius])
+            else:
+                mesh = None
+                if element.kind == 'mesh':
+                    mesh = (*load_mesh(element.mesh_path, element.mesh_scale),
+                            *load_convex_hull(element.mesh_path, element.mesh_scale))
+                vertices, faces, margin = _element_triangles(
+                    element.kind, element.size, element.radius, element.length, mesh)
+                centres, r = covering_spheres(vertices, faces, COVER_RADIUS, margin)
+            local.append(centres @ T[:3, :3].T + T[:3, 3])
+            radii.append(r)
+            links.append(np.full(len(r), self.elements[e].link))
+            owners.append(np.full(len(r), e))
+        self.cover_links = np.concatenate(links) if links else np.zeros(0, dtype=int)
+        self.cover_centres = np.vstack(local) if local else np.zeros((0, 3))
+        self.cover_radii = np.concatenate(radii) if radii else np.zeros(0)
+        self.cover_owner = np.concatenate(owners) if owners else np.zeros(0, dtype=int)
+        # Owners are consecutive: reduceat over these starts gives per-element minima.
+        self._cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
+
+    def cover_positions(self, T_links: np.ndarray) -> np.ndarray:
+        """World centres of the cover spheres: (S, 3) for (L, 4, 4), (K, S, 3) for batches."""
+        T = T_links[..., self.cover_links, :, :]
+        return (T[..., :3, :3] @ self.cover_centres[:, :, None])[..., 0] + T[..., :3, 3]
+
+    def reduce_to_elements(self, per_sphere: np.ndarray) -> np.ndarray:
+        """Minimum over each element's spheres, along the sphere axis (-2 for (S, O))."""
+        return np.minimum.reduceat(per_sphere, self._cover_starts, axis=-2)
 
     @staticmethod
     def _link_elements(model: RobotModel) -> List[_Element]:
@@ -304,7 +497,7 @@ class RobotGeometry:
                     contacts[pair] += 1
         return [pair for pair in candidates if contacts[pair] < samples]
 
-    def pose(self, q: np.ndarray) -> np.ndarray:
+    def pose(self, q: np.ndarray, T_links: Optional[np.ndarray] = None) -> np.ndarray:
         """Make ``q`` the pose of later queries; returns T_world_link (L, 4, 4).
 
         Only the link transforms are computed here; an element's FCL object is moved when a
@@ -312,15 +505,41 @@ class RobotGeometry:
         """
         key = np.asarray(q, float).tobytes()
         if key != self._posed_key:
-            self._T_links = self.model.link_pose_array(q)
+            # T_links, when given, are this q's link poses from a batched FK.
+            self._T_links = self.model.link_pose_array(q) if T_links is None else T_links
             self._T_elements = np.matmul(self._T_links[self.element_links],
                                          self._T_link_geometry)
-            self._centres = (np.einsum('eij,ej->ei', self._T_links[self.element_links, :3, :3],
-                                       self.element_centres)
+            self._centres = ((self._T_links[self.element_links, :3, :3]
+                             @ self.element_centres[:, :, None])[:, :, 0]
                              + self._T_links[self.element_links, :3, 3])
             self._stamp += 1
             self._posed_key = key
         return self._T_links
+
+    def sphere_of(self, element: int):
+        """World centre and radius of a sphere element at the current pose, else None."""
+        if self.model.collision_elements[element].kind != 'sphere':
+            return None
+        return (self._T_elements[element][:3, 3].copy(),
+                self.model.collision_elements[element].radius)
+
+    def box_of(self, element: int):
+        """World pose and half extents of a box element at the current pose, else None."""
+        item = self.model.collision_elements[element]
+        if item.kind != 'box':
+            return None
+        return self._T_elements[element], 0.5 * np.asarray(item.size)
+
+    def element_distance(self, i: int, j: int):
+        """Signed distance and nearest points of two elements' convex hulls."""
+        a, b = self.sphere_of(i), self.sphere_of(j)
+        if a is not None and b is not None:
+            return _sphere_sphere(a[0], a[1], b[0], b[1])
+        result = _signed_distance(self.shape(i, False), self.shape(j, False))
+        box_a, box_b = self.box_of(i), self.box_of(j)
+        if result[0] > 0.0 and box_a is not None and box_b is not None:
+            return (*_refine_box_box(*box_a, *box_b, result[1], result[2]), False)
+        return result
 
     def shape(self, element: int, exact: bool) -> fcl.CollisionObject:
         """The exact or convex FCL object of an element, placed at the current pose."""
@@ -338,7 +557,7 @@ class RobotGeometry:
         if T_links is self._T_links:
             return self._centres
         T = T_links[self.element_links]
-        return np.einsum('eij,ej->ei', T[:, :3, :3], self.element_centres) + T[:, :3, 3]
+        return (T[:, :3, :3] @ self.element_centres[:, :, None])[:, :, 0] + T[:, :3, 3]
 
     def _links_collide(self, a: int, b: int, exact: bool) -> bool:
         request = fcl.CollisionRequest()
@@ -354,7 +573,7 @@ class RobotGeometry:
         if not len(self._self_i):
             return np.zeros(0, dtype=int)
         centres = self.element_sphere_centres(T_links)
-        gap = (np.linalg.norm(centres[self._self_i] - centres[self._self_j], axis=1)
+        gap = (_norms(centres[self._self_i] - centres[self._self_j])
                - self.element_radii[self._self_i] - self.element_radii[self._self_j])
         return np.nonzero(gap < cutoff)[0]
 
@@ -364,8 +583,7 @@ class RobotGeometry:
         best: Dict[Tuple[int, int], Proximity] = {}
         for k in self._self_candidates(T_links, cutoff).tolist():
             i, j = self._self_i[k], self._self_j[k]
-            distance, p_a, p_b, penetrating = _signed_distance(
-                self.shape(i, False), self.shape(j, False))
+            distance, p_a, p_b, penetrating = self.element_distance(i, j)
             key = (self.elements[i].link, self.elements[j].link)
             if distance < cutoff and (key not in best or distance < best[key].distance):
                 best[key] = Proximity(key[0], key[1], distance, p_a, p_b, penetrating)
@@ -418,6 +636,8 @@ class CollisionWorld:
             radii.append(radius)
         self._centres = np.array(centres).reshape(-1, 3)
         self._radii = np.array(radii)
+        self._shapes = self._analytic_shapes()
+        self._gaps_stamp = -1
         # A fixed repulsive control point is probed as a tiny sphere.
         self._point_probe = fcl.Sphere(1e-6)
 
@@ -437,12 +657,62 @@ class CollisionWorld:
         """Names of the obstacles, in index order."""
         return tuple(o.name for o in self.obstacles)
 
+    def _analytic_shapes(self):
+        """Obstacles grouped by kind as arrays for ``signed_distances_to_obstacles``."""
+        def frames(indices):
+            T = np.array([self.obstacles[i].T_world_obstacle for i in indices]).reshape(-1, 4, 4)
+            return T[:, :3, :3], T[:, :3, 3]
+        kinds = [o.kind for o in self.obstacles]
+        box = [i for i, k in enumerate(kinds) if k == 'box']
+        cylinder = [i for i, k in enumerate(kinds) if k == 'cylinder']
+        # Spheres exactly; meshes by their bounding spheres (a lower bound of the distance).
+        sphere = [i for i, k in enumerate(kinds) if k in ('sphere', 'mesh')]
+        R_box, t_box = frames(box)
+        R_cyl, t_cyl = frames(cylinder)
+        half = np.array([self.obstacles[i].size for i in box], float).reshape(-1, 3) / 2.0
+        return (len(kinds),
+                (np.array(box, dtype=int), *_frame_arrays(R_box, t_box), half),
+                (np.array(cylinder, dtype=int), *_frame_arrays(R_cyl, t_cyl),
+                 np.array([self.obstacles[i].radius for i in cylinder], float),
+                 np.array([self.obstacles[i].length for i in cylinder], float) / 2.0),
+                (np.array(sphere, dtype=int), self._centres[sphere],
+                 np.array([self.obstacles[i].radius if self.obstacles[i].kind == 'sphere'
+                           else self._radii[i] for i in sphere], float)))
+
     def _gaps(self, T_links: np.ndarray) -> np.ndarray:
-        """Lower bounds (E, O) of element-obstacle distances, from bounding spheres."""
+        """Lower bounds (E, O) of element-obstacle distances, from the cover spheres."""
         robot = self.robot
-        centres = robot.element_sphere_centres(T_links)
-        return (np.linalg.norm(centres[:, None, :] - self._centres[None, :, :], axis=2)
-                - robot.element_radii[:, None] - self._radii[None, :])
+        if T_links is robot._T_links and self._gaps_stamp == robot._stamp:
+            return self._gaps_cache.copy()
+        centres = robot.cover_positions(T_links)
+        shape = centres.shape
+        distances = signed_distances_to_obstacles(centres.reshape(-1, 3), self._shapes)
+        distances = distances.reshape(*shape[:-1], -1) - robot.cover_radii[:, None]
+        gaps = robot.reduce_to_elements(distances)
+        if T_links is robot._T_links:
+            self._gaps_cache, self._gaps_stamp = gaps, robot._stamp
+        return gaps.copy()
+
+    def _element_obstacle_distance(self, element: int, obstacle: int, exact: bool = False):
+        """Signed distance and nearest points (link's, obstacle's) of an element-obstacle pair.
+
+        Sphere pairs are analytic; mesh obstacles go to FCL first (see _signed_distance).
+        """
+        kind = self.obstacles[obstacle].kind
+        if kind == 'sphere':
+            sphere = self.robot.sphere_of(element)
+            if sphere is not None:
+                item = self.obstacles[obstacle]
+                return _sphere_sphere(sphere[0], sphere[1], item.T_world_obstacle[:3, 3],
+                                      item.radius)
+        result = _signed_distance(self.robot.shape(element, exact), self._objects[obstacle],
+                                  b_is_mesh=kind == 'mesh')
+        box = self.robot.box_of(element)
+        if result[0] > 0.0 and kind == 'box' and box is not None:
+            item = self.obstacles[obstacle]
+            return (*_refine_box_box(*box, item.T_world_obstacle, 0.5 * np.asarray(item.size),
+                                     result[1], result[2]), False)
+        return result
 
     def obstacle_proximities(self, q: np.ndarray, cutoff: np.ndarray) -> List[Proximity]:
         """Nearest points of every link to every obstacle within ``cutoff`` of it.
@@ -464,8 +734,7 @@ class CollisionWorld:
         best: Dict[Tuple[int, int], Proximity] = {}
         for e, o in zip(elements.tolist(), obstacles.tolist()):
             element = self.robot.elements[e]
-            distance, p_link, p_other, penetrating = _signed_distance(
-                self.robot.shape(e, False), self._objects[o])
+            distance, p_link, p_other, penetrating = self._element_obstacle_distance(e, o)
             if distance >= cutoff[o]:
                 continue
             key = (element.link, o)
@@ -478,11 +747,17 @@ class CollisionWorld:
         if not self._objects:
             return []
         cutoff = np.asarray(cutoff, float)
-        gap = np.linalg.norm(self._centres - p_world, axis=1) - self._radii
+        gap = _norms(self._centres - p_world) - self._radii
         probe = fcl.CollisionObject(self._point_probe, fcl.Transform(np.asarray(p_world, float)))
         out = []
         for o in np.nonzero(gap < cutoff)[0].tolist():
-            distance, _, p_other, _ = _signed_distance(probe, self._objects[o])
+            item = self.obstacles[o]
+            if item.kind == 'sphere':
+                distance, _, p_other, _ = _sphere_sphere(
+                    np.asarray(p_world, float), 0.0, item.T_world_obstacle[:3, 3], item.radius)
+            else:
+                distance, _, p_other, _ = _signed_distance(probe, self._objects[o],
+                                                           b_is_mesh=item.kind == 'mesh')
             if distance < cutoff[o]:
                 out.append((distance, p_other, o))
         return out
@@ -504,44 +779,73 @@ class CollisionWorld:
                     return True
         return self.robot.self_collision and self.robot.self_collides(q, exact)
 
-    def free_distance(self, q: np.ndarray, probe: float = 0.05) -> float:
-        """A lower bound of how far any robot point may move from ``q`` without contact [m].
+    def first_collision(self, configurations: np.ndarray, exact: bool = True,
+                        chunk: int = 64) -> int:
+        """Index of the first configuration (in the given order) in collision, or -1.
 
-        Per element-obstacle pair the bounding-sphere gap is already a lower bound; only
-        pairs whose gap is under ``probe`` are measured with FCL (convex hulls, which contain
-        the exact meshes). Checked link pairs count half, as two links approach each other at
-        twice a point's speed. Zero or less means the hulls touch: check the exact meshes.
+        Forward kinematics runs batched, a chunk at a time, so a densely interpolated motion
+        costs mostly its broad phase and the few FCL calls it needs.
+        """
+        configurations = np.asarray(configurations, float)
+        # A vectorized broad phase over the block measured slower: near-contact paths leave
+        # most configurations suspect, which then pay twice.
+        for begin in range(0, len(configurations), chunk):
+            block = configurations[begin:begin + chunk]
+            poses = self.model.link_pose_batch(block)
+            for k, q in enumerate(block):
+                self.robot.pose(q, poses[k])
+                if self.in_collision(q, exact=exact):
+                    return begin + k
+        return -1
+
+    def free_distance(self, q: np.ndarray, probe: float = 0.02) -> float:
+        """An estimate, from below where FCL is exact, of how far robot points may move [m].
+
+        Per element-obstacle pair the bounding-sphere gap is a lower bound; only pairs whose
+        gap is under ``probe`` are measured with FCL (convex hulls, which contain the exact
+        meshes). Checked link pairs count half, as two links approach each other at twice a
+        point's speed. Zero means the hulls touch: check the exact meshes to decide. FCL's
+        distances may be a few per cent high (see _signed_distance): scale before trusting.
         """
         robot = self.robot
         T_links = robot.pose(q)
         best = np.inf
         if self._objects:
             gap = self._gaps(T_links)
+            for e, o in zip(*np.nonzero(gap < probe)):
+                distance = self._pair_distance(e, o)
+                if distance <= 0.0:
+                    return 0.0
+                gap[e, o] = distance
             best = float(gap.min())
-            if best < probe:
-                elements, obstacles = np.nonzero(gap < probe)
-                for e, o in zip(elements.tolist(), obstacles.tolist()):
-                    request = fcl.DistanceRequest(enable_signed_distance=True)
-                    distance = fcl.distance(robot.shape(e, False), self._objects[o], request,
-                                            fcl.DistanceResult())
-                    gap[e, o] = distance
-                    if distance <= 0.0:
-                        return distance
-                best = float(gap.min())
         if robot.self_collision and len(robot._self_i):
             centres = robot.element_sphere_centres(T_links)
             i, j = robot._self_i, robot._self_j
-            gap = (np.linalg.norm(centres[i] - centres[j], axis=1) - robot.element_radii[i]
+            gap = (_norms(centres[i] - centres[j]) - robot.element_radii[i]
                    - robot.element_radii[j])
             for k in np.nonzero(gap < 2.0 * probe)[0].tolist():
-                distance = fcl.distance(robot.shape(i[k], False), robot.shape(j[k], False),
-                                        fcl.DistanceRequest(enable_signed_distance=True),
-                                        fcl.DistanceResult())
+                a, b = robot.sphere_of(i[k]), robot.sphere_of(j[k])
+                if a is not None and b is not None:
+                    distance = _sphere_sphere(a[0], a[1], b[0], b[1])[0]
+                else:
+                    distance = fcl.distance(robot.shape(i[k], False), robot.shape(j[k], False),
+                                            fcl.DistanceRequest(), fcl.DistanceResult())
                 if distance <= 0.0:
-                    return distance
+                    return 0.0
                 gap[k] = distance
             best = min(best, 0.5 * float(gap.min()))
         return best
+
+    def _pair_distance(self, element: int, obstacle: int) -> float:
+        """Unsigned distance of an element's hull to an obstacle (<= 0 in contact)."""
+        if self.obstacles[obstacle].kind == 'sphere':
+            sphere = self.robot.sphere_of(element)
+            if sphere is not None:
+                item = self.obstacles[obstacle]
+                return _sphere_sphere(sphere[0], sphere[1], item.T_world_obstacle[:3, 3],
+                                      item.radius)[0]
+        return fcl.distance(self.robot.shape(element, False), self._objects[obstacle],
+                            fcl.DistanceRequest(), fcl.DistanceResult())
 
     def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf) -> float:
         """Smallest robot-obstacle distance at ``q`` [m]; negative when penetrating.
@@ -557,7 +861,7 @@ class CollisionWorld:
             e, o = divmod(flat, gap.shape[1])
             if gap[e, o] >= best:
                 break
-            distance, *_ = _signed_distance(self.robot.shape(e, exact), self._objects[o])
+            distance, *_ = self._element_obstacle_distance(e, o, exact)
             best = min(best, distance)
         return best
 

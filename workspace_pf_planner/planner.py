@@ -44,6 +44,10 @@ PREEMPTED = 'preempted'
 
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 _MIN_DISTANCE = 1e-4
+# Resolution of the motion checks of the search (descent connects, walks, tree edges,
+# shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
+# collision_resolution.
+_SEARCH_RESOLUTION = 0.02
 
 
 @dataclass(frozen=True)
@@ -78,7 +82,7 @@ class ControlPoints:
     def positions(self, T_links: np.ndarray) -> np.ndarray:
         """Return the world positions (P, 3) of the points, given link poses (L, 4, 4)."""
         T = T_links[self.links]
-        return np.einsum('pij,pj->pi', T[:, :3, :3], self.points) + T[:, :3, 3]
+        return (T[:, :3, :3] @ self.points[:, :, None])[:, :, 0] + T[:, :3, 3]
 
 
 def default_attractive_links(model: RobotModel) -> List[str]:
@@ -176,8 +180,8 @@ class PotentialField:
         U_att, F_att = attractive(p_att - self.goal_positions, points.gains,
                                   params.switch_distance)
         J_att = model.points_jacobians(q, points.links, p_att)
-        tau = np.einsum('pcn,pc->n', J_att, F_att)
-        metric = np.einsum('pcn,pcm->nm', J_att * points.gains[:, None, None], J_att)
+        tau = np.tensordot(J_att, F_att, axes=([0, 1], [0, 1]))
+        metric = np.tensordot(J_att * points.gains[:, None, None], J_att, axes=([0, 1], [0, 1]))
         U = float(U_att.sum())
         links, p_link, distances, directions, gains, influences = [], [], [], [], [], []
         if params.floating_repulsive:
@@ -217,7 +221,7 @@ class PotentialField:
             U_rep, F_rep = repulsive(np.array(distances), np.array(directions),
                                      np.array(gains), np.array(influences), _MIN_DISTANCE)
             J_rep = model.points_jacobians(q, np.array(links), np.array(p_link))
-            tau = tau + np.einsum('pcn,pc->n', J_rep, F_rep)
+            tau = tau + np.tensordot(J_rep, F_rep, axes=([0, 1], [0, 1]))
             U += float(U_rep.sum())
         if params.joint_attraction_gain > 0.0:
             error = self.q_goal - q
@@ -283,19 +287,25 @@ class Planner:
         return max(1, int(math.ceil(bound / resolution)))
 
     def motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
-                     exact: bool = True) -> bool:
+                     exact: bool = True, rigorous: bool = False) -> bool:
         """True when the straight joint-space motion q_a → q_b is free (q_a not checked).
 
-        Conservative advancement: at each checked configuration the convex-hull free
-        distance d bounds how far any robot point may move without contact, so the next
-        check is d further along (robot point displacement bounded through the lever arms),
-        and never more than ``resolution`` closer. Where the hulls touch, the exact meshes
-        (or the hulls, with ``exact=False``) decide at that configuration. In free space a
-        few distance queries cover a long segment; near obstacles checks are at most
-        ``resolution`` apart.
+        ``rigorous``: every configuration at most ``resolution`` of robot-point motion apart
+        (bounded through the lever arms) is checked, in bisection order; this is how paths
+        are verified before they are returned.
+
+        Otherwise, for the search: conservative advancement. At each checked configuration
+        half the free distance d (half, because FCL's GJK distances can be a few per cent
+        high) bounds how far robot points may move without contact, so the next check is
+        d/2 further, and never less than ``resolution``. In free space a few queries cover a
+        long segment.
         """
         delta = np.asarray(q_b, float) - np.asarray(q_a, float)
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
+        if rigorous:
+            steps = max(1, int(math.ceil(total / resolution)))
+            configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
+            return self.world.first_collision(configurations, exact=exact) < 0
         if total <= 0.0:
             return not self.world.in_collision(q_b, exact=exact)
         travelled = 0.0
@@ -303,13 +313,11 @@ class Planner:
             fraction = min(travelled / total, 1.0)
             q = q_a + delta * fraction
             free = self.world.free_distance(q)
-            if free <= 0.0:
-                if self.world.in_collision(q, exact=exact):
-                    return False
-                free = 0.0
+            if free <= 0.0 and self.world.in_collision(q, exact=exact):
+                return False
             if fraction >= 1.0:
                 return True
-            travelled = min(travelled + max(free, resolution), total)
+            travelled = min(travelled + max(0.5 * free, resolution), total)
 
     def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
         """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
@@ -319,15 +327,20 @@ class Planner:
             if not model.within_limits(q) or self.world.in_collision(q, exact=True):
                 return False, max(i - 1, 0)
         for i in range(len(path) - 1):
-            if not self.motion_valid(path[i], path[i + 1], resolution, exact=True):
+            if not self.motion_valid(path[i], path[i + 1], resolution, exact=True,
+                                     rigorous=True):
                 return False, i
         return True, -1
 
     def path_clearance(self, path: np.ndarray) -> float:
-        """Smallest exact robot-obstacle distance over the path's configurations [m]."""
+        """Smallest robot-obstacle distance over the path's configurations [m].
+
+        Measured on the links' convex hulls, which contain the exact meshes: a lower bound of
+        the exact clearance (equal to it for convex link meshes such as the Panda's).
+        """
         if not len(self.world.obstacles):
             return float('inf')
-        return float(min(self.world.clearance(q, exact=True) for q in path))
+        return float(min(self.world.clearance(q, exact=False) for q in path))
 
     # --- planning ----------------------------------------------------------------------
 
@@ -360,24 +373,15 @@ class Planner:
         if reason != REACHED and params.escape_local_minima and not budget.spent():
             path, reason = self._escape(field_, path, goal, budget, rng, stats)
         if reason == REACHED:
-            path, ok = self._verify_and_repair(np.array(path), field_, goal, budget, rng, stats)
-            if not ok:
-                reason = TIMEOUT if budget.spent() else LOCAL_MINIMUM
+            path, reason = self._finish_path(np.array(path), field_, goal, budget, rng, stats)
         path = np.array(path)
         if reason != REACHED:
             return self._failure(reason, path, goal, budget, stats)
-        descent_points = len(path)
-        # Shortcutting may run past the budget by a fifth of it: a verified but jagged
-        # descent path would give a slow stop-and-go trajectory.
-        deadline = max(budget.deadline, time.perf_counter() + 0.2 * params.time_limit)
-        path = shortcut_path(path, lambda a, b: self.motion_valid(
-            a, b, params.collision_resolution), params.shortcut_iterations, rng, deadline)
         velocity = model.velocity_limits * params.velocity_scaling
         trajectory = time_parameterize(path, velocity, params.acceleration_limit,
                                        params.trajectory_sample_time)
         clearance = self.path_clearance(trajectory.positions)
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-        stats['descent_points'] = descent_points
         return PlanResult(
             REACHED, f'goal reached in {budget.iterations} iterations '
             f'({stats["descents"]} descents, {stats["random_walks"]} random walks, '
@@ -456,7 +460,7 @@ class Planner:
         path = [q0.copy()]
         q = q0.copy()
         window = params.stall_window
-        coarse = max(params.collision_resolution, 0.02)
+        coarse = max(params.collision_resolution, _SEARCH_RESOLUTION)
         local_iterations = 0
         limit = max_iterations if max_iterations is not None else params.max_iterations
         tried_connect_at = np.inf
@@ -542,7 +546,7 @@ class Planner:
     def _random_walk(self, q0, amplitude, steps, rng):
         """A collision-free random walk of ``steps`` moves of at most ±``amplitude``/steps."""
         lower, upper = self.model.lower_limits, self.model.upper_limits
-        coarse = max(self.params.collision_resolution, 0.02)
+        coarse = max(self.params.collision_resolution, _SEARCH_RESOLUTION)
         walk = [q0]
         q = q0
         for _ in range(steps):
@@ -564,7 +568,7 @@ class Planner:
         """
         model = self.model
         low, high = model.sampling_bounds()
-        coarse = max(self.params.collision_resolution, 0.02)
+        coarse = max(self.params.collision_resolution, _SEARCH_RESOLUTION)
         max_step = 0.1 * float(np.linalg.norm(high - low)) / math.sqrt(model.dof) * 2.0
         # Trees: node arrays and parent indices. The start tree keeps the descent path.
         start_nodes = [np.asarray(q) for q in start_path[::max(1, len(start_path) // 50)]]
@@ -641,6 +645,31 @@ class Planner:
             path.append(tree['nodes'][index])
             index = tree['parents'][index]
         return path[::-1]
+
+    def _finish_path(self, path, field_, goal, budget, rng, stats):
+        """Shortcut a found path, then verify it rigorously; (path, reason).
+
+        Shortcuts are searched with the fast hull checks for at most 15 % of the time limit,
+        even past the budget (a jagged descent path would give a slow stop-and-go
+        trajectory). The
+        result is verified at ``collision_resolution`` on the exact meshes; if it fails, the
+        unshortened path is verified instead and repaired where needed.
+        """
+        params = self.params
+        raw = _drop_duplicates(path)
+        stats['descent_points'] = len(raw)
+        deadline = time.perf_counter() + 0.15 * params.time_limit
+        # The search uses hull checks at a coarse resolution; the rigorous check follows.
+        coarse = max(params.collision_resolution, _SEARCH_RESOLUTION)
+        short = shortcut_path(raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False),
+                              params.shortcut_iterations, rng, deadline)
+        if self.path_valid(short)[0]:
+            return short, REACHED
+        stats['shortcuts_rejected'] = stats.get('shortcuts_rejected', 0) + 1
+        repaired, ok = self._verify_and_repair(raw, field_, goal, budget, rng, stats)
+        if ok:
+            return repaired, REACHED
+        return raw, TIMEOUT if budget.spent() else LOCAL_MINIMUM
 
     def _verify_and_repair(self, path, field_, goal, budget, rng, stats):
         """Exact dense check of the path; a failing segment is re-planned by the tree."""

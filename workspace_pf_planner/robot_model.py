@@ -408,9 +408,10 @@ class RobotModel:
             local[self._revolute, :3, :3] = self._joint_origin[self._revolute, :3, :3] @ \
                 _rotations_about(self._joint_axis[self._revolute], values[self._revolute_in])
         if len(self._prismatic):
-            local[self._prismatic, :3, 3] += np.einsum(
-                'jik,jk->ji', self._joint_origin[self._prismatic, :3, :3],
-                self._joint_axis[self._prismatic] * values[self._prismatic_in, None])
+            local[self._prismatic, :3, 3] += (
+                self._joint_origin[self._prismatic, :3, :3]
+                @ (self._joint_axis[self._prismatic] * values[self._prismatic_in, None])[
+                    :, :, None])[:, :, 0]
         T = np.empty((len(self.link_names), 4, 4))
         T[0] = np.eye(4)
         for parent, child, transform in zip(self._parent_list, self._child_list, local):
@@ -418,7 +419,7 @@ class RobotModel:
         # The joint axis is fixed in the child frame; the joint origin is the child origin
         # (less the prismatic travel).
         children = self._joint_child[self._movable]
-        z = np.einsum('jik,jk->ji', T[children, :3, :3], self._joint_axis[self._movable])
+        z = (T[children, :3, :3] @ self._joint_axis[self._movable][:, :, None])[:, :, 0]
         o = T[children, :3, 3] - z * (values * self._movable_is_prismatic)[:, None]
         order = self._joint_variable[self._movable]
         z_out = np.empty_like(z)
@@ -463,7 +464,7 @@ class RobotModel:
                            np.cross(z[None, :, :], p[:, None, :] - o[None, :, :]),
                            z[None, :, :])  # (P, V, 3)
         columns = columns * moves[:, :, None]
-        return np.einsum('pvc,vn->pcn', columns, self._A)
+        return columns.transpose(0, 2, 1) @ self._A
 
     def point_jacobian(self, q: np.ndarray, link: str, point: Sequence[float]) -> np.ndarray:
         """Linear-velocity Jacobian (3 x n) of ``point`` (in ``link``'s frame) at ``q``."""

@@ -109,6 +109,12 @@ def model():
     return RobotModel.from_urdf_file(str(TWO_LINK_URDF))
 
 
+@pytest.fixture(scope='module')
+def geometry(model):
+    """The test's own robot geometry (built once; the node's is never touched)."""
+    return RobotGeometry(model)
+
+
 def _causes_logged_once(log, prefix, interval=pn.LOG_INTERVAL, elapsed=None):
     """Assert each cause of the recorded messages was logged at most once per interval."""
     with log.lock:
@@ -248,7 +254,7 @@ def marker_strategy(meshes):
 @_settings(400)
 @given(data=st.data())
 def test_markers_never_raise_and_accepted_ones_can_be_planned_around(
-        planner, model, marker_strategy, data):
+        planner, geometry, marker_strategy, data):
     """Show that any Marker or MarkerArray is applied or refused, and the store stays usable."""
     COUNTS['markers'] += 1
     node = planner.node
@@ -265,7 +271,7 @@ def test_markers_never_raise_and_accepted_ones_can_be_planned_around(
         obstacles, _ = node._store.snapshot(time.monotonic(), node._resolver())
         assert len(node._store) <= 5 * 5  # one entry per (ns, id)
     # Whatever was accepted must build a world and answer a query: goals stay plannable.
-    world = CollisionWorld(RobotGeometry(model), obstacles)
+    world = CollisionWorld(geometry, obstacles)
     world.in_collision(np.zeros(2))
     for obstacle in obstacles:
         assert np.all(np.isfinite(obstacle.T_world_obstacle))

@@ -170,6 +170,9 @@ def _fcl_transform(T: np.ndarray) -> fcl.Transform:
 # costs more spheres.
 COVER_RADIUS = 0.04
 _MAX_COVER_SPHERES = 32
+# Obstacles whose bounding sphere comes this close to an element's get the cover-sphere bound
+# [m]; farther ones keep the bounding-sphere gap (beyond any influence distance in use).
+_REFINE_WITHIN = 0.5
 
 
 def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
@@ -637,6 +640,7 @@ class CollisionWorld:
         self._centres = np.array(centres).reshape(-1, 3)
         self._radii = np.array(radii)
         self._shapes = self._analytic_shapes()
+        self._near_key = None
         self._gaps_stamp = -1
         # A fixed repulsive control point is probed as a tiny sphere.
         self._point_probe = fcl.Sphere(1e-6)
@@ -656,6 +660,27 @@ class CollisionWorld:
     def obstacle_names(self) -> Tuple[str, ...]:
         """Names of the obstacles, in index order."""
         return tuple(o.name for o in self.obstacles)
+
+    def _near_shapes(self, near: np.ndarray):
+        """The analytic shapes of the obstacles ``near`` (indices), numbered 0..len(near)-1."""
+        key = near.tobytes()
+        if key == self._near_key:
+            return self._near_cache
+        count, boxes, cylinders, spheres = self._shapes
+        remap = np.full(count, -1)
+        remap[near] = np.arange(len(near))
+
+        def framed(group):
+            index, A, b, *rest = group
+            keep = remap[index] >= 0
+            A = A.reshape(3, -1, 3)[:, keep].reshape(3, -1)
+            return (remap[index[keep]], A, b[keep], *[r[keep] for r in rest])
+        index, centre, radius = spheres
+        keep = remap[index] >= 0
+        self._near_key = key
+        self._near_cache = (len(near), framed(boxes), framed(cylinders),
+                            (remap[index[keep]], centre[keep], radius[keep]))
+        return self._near_cache
 
     def _analytic_shapes(self):
         """Obstacles grouped by kind as arrays for ``signed_distances_to_obstacles``."""
@@ -680,15 +705,24 @@ class CollisionWorld:
                            else self._radii[i] for i in sphere], float)))
 
     def _gaps(self, T_links: np.ndarray) -> np.ndarray:
-        """Lower bounds (E, O) of element-obstacle distances, from the cover spheres."""
+        """Lower bounds (E, O) of element-obstacle distances.
+
+        Two stages: element bounding spheres against obstacle bounding spheres for all pairs
+        (cheap), then, only for obstacles within ``_REFINE_WITHIN`` of some element, the
+        cover spheres against the exact obstacle shape. Far obstacles cost one sphere test.
+        """
         robot = self.robot
         if T_links is robot._T_links and self._gaps_stamp == robot._stamp:
             return self._gaps_cache.copy()
-        centres = robot.cover_positions(T_links)
-        shape = centres.shape
-        distances = signed_distances_to_obstacles(centres.reshape(-1, 3), self._shapes)
-        distances = distances.reshape(*shape[:-1], -1) - robot.cover_radii[:, None]
-        gaps = robot.reduce_to_elements(distances)
+        centres = robot.element_sphere_centres(T_links)
+        gaps = (_norms(centres[:, None, :] - self._centres[None, :, :])
+                - robot.element_radii[:, None] - self._radii[None, :])
+        near = np.nonzero(gaps.min(axis=0) < _REFINE_WITHIN)[0] if gaps.size else gaps
+        if len(near):
+            cover = robot.cover_positions(T_links)
+            distances = signed_distances_to_obstacles(cover, self._near_shapes(near))
+            fine = robot.reduce_to_elements(distances - robot.cover_radii[:, None])
+            gaps[:, near] = np.maximum(gaps[:, near], fine)
         if T_links is robot._T_links:
             self._gaps_cache, self._gaps_stamp = gaps, robot._stamp
         return gaps.copy()

@@ -48,6 +48,12 @@ _MIN_DISTANCE = 1e-4
 # shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
 # collision_resolution.
 _SEARCH_RESOLUTION = 0.02
+# Escape layer: random walks before the tree; the tree's straight-extension length as a
+# fraction of the joint ranges' RMS; a descent extension every so many rounds, and its length.
+_RANDOM_WALKS = 1
+_TREE_STEP = 0.1
+_DESCENT_EVERY = 10
+_TREE_DESCENT_ITERATIONS = 60
 
 
 @dataclass(frozen=True)
@@ -290,34 +296,20 @@ class Planner:
                      exact: bool = True, rigorous: bool = False) -> bool:
         """True when the straight joint-space motion q_a → q_b is free (q_a not checked).
 
-        ``rigorous``: every configuration at most ``resolution`` of robot-point motion apart
-        (bounded through the lever arms) is checked, in bisection order; this is how paths
-        are verified before they are returned.
-
-        Otherwise, for the search: conservative advancement. At each checked configuration
-        half the free distance d (half, because FCL's GJK distances can be a few per cent
-        high) bounds how far robot points may move without contact, so the next check is
-        d/2 further, and never less than ``resolution``. In free space a few queries cover a
-        long segment.
+        Configurations at most ``resolution`` of robot-point motion apart (bounded through
+        the lever arms) are checked, in bisection order, with batched kinematics. For the
+        search (not ``rigorous``), half the free distance at q_a, when it exceeds the whole
+        motion's bound, certifies the segment in one query (half, because FCL's GJK distances
+        can be a few per cent high). Returned paths are verified ``rigorous``: every
+        configuration checked, nothing inferred from distances.
         """
         delta = np.asarray(q_b, float) - np.asarray(q_a, float)
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
-        if rigorous:
-            steps = max(1, int(math.ceil(total / resolution)))
-            configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
-            return self.world.first_collision(configurations, exact=exact) < 0
-        if total <= 0.0:
-            return not self.world.in_collision(q_b, exact=exact)
-        travelled = 0.0
-        while True:
-            fraction = min(travelled / total, 1.0)
-            q = q_a + delta * fraction
-            free = self.world.free_distance(q)
-            if free <= 0.0 and self.world.in_collision(q, exact=exact):
-                return False
-            if fraction >= 1.0:
-                return True
-            travelled = min(travelled + max(0.5 * free, resolution), total)
+        if not rigorous and 0.5 * self.world.free_distance(q_a) >= total:
+            return True
+        steps = max(1, int(math.ceil(total / resolution)))
+        configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
+        return self.world.first_collision(configurations, exact=exact) < 0
 
     def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
         """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
@@ -518,7 +510,7 @@ class Planner:
         best_path = list(path)
         best_error = float(np.linalg.norm(best_path[-1] - goal))
         # Barraquand-Latombe walks sized to the problem: a tenth of each joint's range.
-        for walk in range(1):
+        for walk in range(_RANDOM_WALKS):
             if budget.spent():
                 break
             stats['random_walks'] += 1
@@ -569,7 +561,7 @@ class Planner:
         model = self.model
         low, high = model.sampling_bounds()
         coarse = max(self.params.collision_resolution, _SEARCH_RESOLUTION)
-        max_step = 0.1 * float(np.linalg.norm(high - low)) / math.sqrt(model.dof) * 2.0
+        max_step = _TREE_STEP * float(np.linalg.norm(high - low)) / math.sqrt(model.dof)
         # Trees: node arrays and parent indices. The start tree keeps the descent path.
         start_nodes = [np.asarray(q) for q in start_path[::max(1, len(start_path) // 50)]]
         if not np.array_equal(start_nodes[-1], start_path[-1]):
@@ -581,11 +573,12 @@ class Planner:
         round_ = 0
         while not budget.spent():
             round_ += 1
-            if round_ % 10 == 0:
+            if round_ % _DESCENT_EVERY == 0:
                 # Descent as an extension: from the newest start node, toward the goal.
                 source = len(trees[0]['nodes']) - 1
                 descent, reason = self._descend(field_, trees[0]['nodes'][source], goal,
-                                                budget, stats, max_iterations=60)
+                                                budget, stats,
+                                                max_iterations=_TREE_DESCENT_ITERATIONS)
                 stats['descents'] += 1
                 parent = source
                 for q in descent[1::5] + ([descent[-1]] if len(descent) % 5 != 1 else []):

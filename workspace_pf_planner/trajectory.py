@@ -15,6 +15,10 @@ from typing import Callable, Optional
 
 import numpy as np
 
+# Random shortcutting stops after this many failed attempts in a row: by then the path is
+# close to what more attempts would give, and each costs a motion check.
+_SHORTCUT_PATIENCE = 10
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -36,8 +40,8 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
     """Shorten a path by straight moves that ``motion_valid`` accepts.
 
     First a greedy pass joins each kept waypoint to the farthest later one it can reach
-    (searched by doubling, then bisection); then ``attempts`` random shortcuts between points
-    on two different segments.
+    (searched by doubling, then bisection); then up to ``attempts`` random shortcuts between
+    points on two different segments, stopping after ten failures in a row.
 
     Args:
         path: (N, n) waypoints whose consecutive segments are valid.
@@ -74,8 +78,10 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         kept.append(good)
         i = good
     waypoints = [path[k] for k in kept]
+    failures = 0
     for _ in range(attempts):
-        if len(waypoints) <= 2 or (deadline is not None and time.perf_counter() > deadline):
+        if len(waypoints) <= 2 or failures >= _SHORTCUT_PATIENCE or (
+                deadline is not None and time.perf_counter() > deadline):
             break
         a, b = sorted(rng.choice(len(waypoints) - 1, size=2, replace=False))
         if b == a:
@@ -85,6 +91,9 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         q_b = waypoints[b] + t * (waypoints[b + 1] - waypoints[b])
         if motion_valid(q_a, q_b):
             waypoints = waypoints[:a + 1] + [q_a, q_b] + waypoints[b + 1:]
+            failures = 0
+        else:
+            failures += 1
     cleaned = [waypoints[0]]
     for q in waypoints[1:]:
         if np.linalg.norm(q - cleaned[-1]) > 1e-12:

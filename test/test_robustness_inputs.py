@@ -111,7 +111,7 @@ def model():
 
 @pytest.fixture(scope='module')
 def geometry(model):
-    """The test's own robot geometry (built once; the node's is never touched)."""
+    """Build the test's own robot geometry once; the node's is never touched."""
     return RobotGeometry(model)
 
 

@@ -86,7 +86,7 @@ class ControlPoints:
     gains: np.ndarray  # (P,)
 
     def positions(self, T_links: np.ndarray) -> np.ndarray:
-        """Return the world positions (P, 3) of the points, given link poses (L, 4, 4)."""
+        """Return the points in the world frame, shape (P, 3), given link poses (L, 4, 4)."""
         T = T_links[self.links]
         return (T[:, :3, :3] @ self.points[:, :, None])[:, :, 0] + T[:, :3, 3]
 

@@ -9,6 +9,9 @@ meshes, benchmarks/check_mbm_scenes.py) at a dense joint-space interpolation, an
 URDF limits.
 
     python benchmarks/run_mbm.py --per-type 15 --budget 2.0
+    # problems for another robot (benchmarks/generate_problems.py), its parameters:
+    python benchmarks/run_mbm.py --scenes benchmarks/out/generated_ur5 \\
+        --params config/ur5.yaml --per-type 10 --budget 2.0
 
 Prints a progress line per problem on stderr and a table per scene type on stdout.
 """
@@ -43,8 +46,23 @@ class IndependentVerifier:
 
     def __init__(self, urdf, package_paths, step):
         """Load the robot; ``step`` is the largest joint change between checks [rad]."""
-        self.checker = PandaChecker(urdf, list(package_paths))
+        self.checker = PandaChecker(urdf, list(package_paths))  # any URDF, despite the name
         self.step = step
+        self.robot_name = os.path.splitext(os.path.basename(urdf))[0]
+        # Mimic joint -> (master, multiplier, offset), resolved through mimic chains.
+        direct = {name: (joint.mimic.joint,
+                         1.0 if joint.mimic.multiplier is None else float(joint.mimic.multiplier),
+                         0.0 if joint.mimic.offset is None else float(joint.mimic.offset))
+                  for name, joint in self.checker.robot.joint_map.items()
+                  if joint.mimic is not None}
+        self.mimic = {}
+        for name, (master, multiplier, offset) in direct.items():
+            seen = {name}
+            while master in direct and master not in seen:
+                seen.add(master)
+                up, m2, o2 = direct[master]
+                master, multiplier, offset = up, multiplier * m2, multiplier * o2 + offset
+            self.mimic[name] = (master, multiplier, offset)
 
     def verify(self, scene_doc, joint_names, waypoints):
         """(ok, reason) for a path of joint vectors, interpolated densely."""
@@ -72,9 +90,10 @@ class IndependentVerifier:
                         return False, f'{name}={value:.4f} outside [{low}, {high}]'
                 cfg = dict(fixed)
                 cfg.update(zip(joint_names, q))
-                # Mimic finger follows finger 1 in the URDF; set both for yourdfpy.
-                if 'panda_finger_joint1' in cfg:
-                    cfg['panda_finger_joint2'] = cfg['panda_finger_joint1']
+                # Every mimic joint follows its master, by the URDF's mimic tags.
+                for name, (master, multiplier, offset) in self.mimic.items():
+                    if master in cfg:
+                        cfg[name] = multiplier * cfg[master] + offset
                 self.checker.set_configuration(cfg)
                 for label, _, _, robot_object in self.checker.nodes:
                     for name, obstacle in obstacles:
@@ -233,7 +252,10 @@ def main(argv=None):
                       f'{result["planning_time"] * 1e3:.0f} ms'
                       + (f' verify FAILED: {reason}' if reached and not verified else ''),
                       file=sys.stderr, flush=True)
-    print(f'MotionBenchMaker Panda, {args.per_type} problems per type, budget {args.budget} s,'
+    robot = verifier.robot_name if verifier else '?'
+    source = ('MotionBenchMaker' if os.path.abspath(args.scenes) == os.path.join(
+        HERE, 'out', 'mbm_scenes') else f'{index_path}')
+    print(f'{source}, robot {robot}, {args.per_type} problems per type, budget {args.budget} s,'
           f' verify step {args.verify_step} rad')
     print('| scene type | planner | success | median time [ms] | p95 time [ms] | '
           'median path length [rad] | reported but failed verification |')

@@ -1,0 +1,45 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+#
+# Planner parameters for the UFACTORY xArm7 of the PyPI package example-robot-data:
+#   <site-packages>/cmeel.prefix/share/example-robot-data/robots/xarm_description/urdf/xarm7.urdf
+# (its meshes use package://example-robot-data/..., resolved from
+#  <site-packages>/cmeel.prefix/share). ROS 2 form, the same parameters as config/panda.yaml;
+# gains and limits are the Panda's. Problems: benchmarks/generate_problems.py --robot xarm7.
+# ROS cannot infer the type of an empty list, so list parameters that would be empty
+# ([] = use the default) are left out and their defaults apply:
+#   attractive_gains    -> attractive_gain for every attractive point
+#   influence_override_names / influence_override_distances -> influence_distance everywhere
+#   repulsive_links / repulsive_offsets -> the default repulsive points (link frame origins)
+# urdf_path is left out: the site-packages location differs per install; pass it on the
+# command line, in the scene file, or as a parameter override.
+/**:
+  ros__parameters:
+    # The seven arm joints.
+    planned_joints: [joint1, joint2, joint3, joint4, joint5, joint6, joint7]
+    # Attractive control points: origins of links 3, 4 and 5 (link 2's and link 6's coincide
+    # with links 1's and 5's, link 7's with the tool frame) and of the tool frame link_eef,
+    # plus two points 0.1 m along link_eef's x and y axes that pin the tool orientation (a
+    # 7-joint arm, as the Panda: frame origins alone leave the wrist free to turn).
+    attractive_gain: 1.0             # zeta, attractive gain per point [N/m]
+    attractive_links: [link3, link4, link5, link_eef, link_eef, link_eef]
+    attractive_offsets: [0.0, 0.0, 0.0,    # link3 origin, link frame [m]
+                         0.0, 0.0, 0.0,    # link4 origin
+                         0.0, 0.0, 0.0,    # link5 origin
+                         0.0, 0.0, 0.0,    # link_eef origin (flange)
+                         0.1, 0.0, 0.0,    # 0.1 m along link_eef x
+                         0.0, 0.1, 0.0]    # 0.1 m along link_eef y
+    switch_distance: 0.1             # d, quadratic-to-conic switch distance [m]
+    repulsive_gain: 0.0001           # eta, repulsive gain [N m]
+    influence_distance: 0.05         # rho0, obstacle distance of influence [m]
+    floating_repulsive: true         # add each link's point closest to an obstacle [bool]
+    # Gradient descent.
+    joint_attraction_gain: 0.1       # pull toward the goal configuration in joint space
+    step_size: 0.02                  # alpha, step length in joint space [rad]
+    goal_tolerance: 0.01             # epsilon, joint-space distance to the goal [rad]
+    max_iterations: 3000             # descent iteration limit [count]
+    time_limit: 2.0                  # wall-clock planning budget [s]
+    random_seed: 0                   # seed of the random-walk escape [int]
+    # Time parameterization.
+    velocity_scaling: 0.5            # fraction of the URDF velocity limits, in (0, 1] [-]
+    acceleration_limit: 2.0          # joint acceleration limit [rad/s^2]

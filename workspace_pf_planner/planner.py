@@ -51,6 +51,7 @@ _SEARCH_RESOLUTION = 0.02
 # Escape layer: random walks before the tree; the tree's straight-extension length as a
 # fraction of the joint ranges' RMS; a descent extension every so many rounds, and its length.
 _RANDOM_WALKS = 1
+_TWO_WAY_DESCENTS = True
 _TREE_STEP = 0.1
 _DESCENT_EVERY = 10
 _TREE_DESCENT_ITERATIONS = 60
@@ -550,13 +551,14 @@ class Planner:
         return walk if len(walk) > 1 else None
 
     def _bidirectional_tree(self, field_, start_path, goal, budget, rng, stats):
-        """RRT-Connect whose start tree also grows by short descents toward the goal.
+        """RRT-Connect whose trees also grow by short descents.
 
         The start tree is seeded with the descent path so far. Each round samples a
         configuration, extends one tree toward it by a straight move, and connects the other
-        tree to the new node; every few rounds the start tree's newest node descends toward
-        the goal. Edges are checked on the convex hulls at a coarse resolution; the final
-        path is verified exactly by the caller.
+        tree to the new node. Every few rounds a tree's newest node descends instead: the
+        start tree toward the goal, the goal tree toward the start (in the reversed field),
+        and the other tree tries to connect to where the descent ended. Edges are checked on
+        the convex hulls at a coarse resolution; the caller verifies the final path exactly.
         """
         model = self.model
         low, high = model.sampling_bounds()
@@ -570,23 +572,42 @@ class Planner:
             {'nodes': start_nodes, 'parents': [-1] + list(range(len(start_nodes) - 1))},
             {'nodes': [goal.copy()], 'parents': [-1]},
         ]
+        # Descents run both ways: the start tree toward the goal in the problem's field, the
+        # goal tree toward the start in the reversed field (built on first use).
+        fields = [field_, None]
+        targets = [goal, start_nodes[0]]
         round_ = 0
+        descents = 0
         while not budget.spent():
             round_ += 1
             if round_ % _DESCENT_EVERY == 0:
-                # Descent as an extension: from the newest start node, toward the goal.
-                source = len(trees[0]['nodes']) - 1
-                descent, reason = self._descend(field_, trees[0]['nodes'][source], goal,
-                                                budget, stats,
+                side = descents % 2 if _TWO_WAY_DESCENTS else 0
+                descents += 1
+                if fields[side] is None:
+                    fields[side] = PotentialField(self.world, self.params, targets[side])
+                tree = trees[side]
+                source = len(tree['nodes']) - 1
+                descent, reason = self._descend(fields[side], tree['nodes'][source],
+                                                targets[side], budget, stats,
                                                 max_iterations=_TREE_DESCENT_ITERATIONS)
                 stats['descents'] += 1
                 parent = source
                 for q in descent[1::5] + ([descent[-1]] if len(descent) % 5 != 1 else []):
-                    trees[0]['nodes'].append(np.asarray(q))
-                    trees[0]['parents'].append(parent)
-                    parent = len(trees[0]['nodes']) - 1
+                    tree['nodes'].append(np.asarray(q))
+                    tree['parents'].append(parent)
+                    parent = len(tree['nodes']) - 1
                 if reason == REACHED:
-                    return self._tree_path(trees[0], parent)
+                    path = self._tree_path(tree, parent)
+                    return path if side == 0 else path[::-1]
+                if parent != source and _TWO_WAY_DESCENTS:
+                    # The descent's end may see the other tree: try to connect to it.
+                    other = 1 - side
+                    connected = self._connect(trees[other], tree['nodes'][parent], max_step,
+                                              coarse)
+                    if connected is not None:
+                        joined = self._tree_path(tree, parent) + \
+                            self._tree_path(trees[other], connected)[::-1][1:]
+                        return joined if side == 0 else joined[::-1]
                 continue
             a, b = (0, 1) if round_ % 2 else (1, 0)
             sample = rng.uniform(low, high)

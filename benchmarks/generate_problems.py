@@ -9,7 +9,7 @@ of collision and self-collision with at least 1 cm obstacle clearance, at least 
 and the straight joint-space motion between them collides, so no problem is trivial. Checks
 use this package's CollisionWorld on the exact link meshes. Seeded and reproducible.
 
-    python benchmarks/generate_problems.py --robot ur5 --count 10 --seed 0 \\
+    python benchmarks/generate_problems.py --robot ur5 --count 10 --seed 0
         --out benchmarks/out/generated_ur5
 
 Writes ``DIR/<robot>_generated/NNNN.yaml`` and ``DIR/index.json``

@@ -10,7 +10,7 @@ URDF limits.
 
     python benchmarks/run_mbm.py --per-type 15 --budget 2.0
     # problems for another robot (benchmarks/generate_problems.py), its parameters:
-    python benchmarks/run_mbm.py --scenes benchmarks/out/generated_ur5 \\
+    python benchmarks/run_mbm.py --scenes benchmarks/out/generated_ur5
         --params config/ur5.yaml --per-type 10 --budget 2.0
 
 Prints a progress line per problem on stderr and a table per scene type on stdout.

@@ -187,8 +187,10 @@ class PotentialField:
         U_att, F_att = attractive(p_att - self.goal_positions, points.gains,
                                   params.switch_distance)
         J_att = model.points_jacobians(q, points.links, p_att)
-        tau = np.tensordot(J_att, F_att, axes=([0, 1], [0, 1]))
-        metric = np.tensordot(J_att * points.gains[:, None, None], J_att, axes=([0, 1], [0, 1]))
+        # (P, 3, n) stacked to (3P, n): one matrix product each (tensordot is slower here).
+        J_flat = J_att.reshape(-1, n)
+        tau = J_flat.T @ F_att.reshape(-1)
+        metric = (J_flat * np.repeat(points.gains, 3)[:, None]).T @ J_flat
         U = float(U_att.sum())
         links, p_link, distances, directions, gains, influences = [], [], [], [], [], []
         if params.floating_repulsive:
@@ -228,7 +230,7 @@ class PotentialField:
             U_rep, F_rep = repulsive(np.array(distances), np.array(directions),
                                      np.array(gains), np.array(influences), _MIN_DISTANCE)
             J_rep = model.points_jacobians(q, np.array(links), np.array(p_link))
-            tau = tau + np.tensordot(J_rep, F_rep, axes=([0, 1], [0, 1]))
+            tau = tau + J_rep.reshape(-1, n).T @ F_rep.reshape(-1)
             U += float(U_rep.sum())
         if params.joint_attraction_gain > 0.0:
             error = self.q_goal - q

@@ -460,9 +460,12 @@ class RobotModel:
         moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
         revolute = (self._joint_kind[self._joint_variable >= 0] == _REVOLUTE)
         # Variable order equals the order of movable joints in self._joints.
-        columns = np.where(revolute[None, :, None],
-                           np.cross(z[None, :, :], p[:, None, :] - o[None, :, :]),
-                           z[None, :, :])  # (P, V, 3)
+        r = p[:, None, :] - o[None, :, :]  # (P, V, 3)
+        zx, zy, zz = z[:, 0], z[:, 1], z[:, 2]
+        # z x r written out: np.cross costs ~50 µs on arrays this small.
+        cross = np.stack([zy * r[..., 2] - zz * r[..., 1], zz * r[..., 0] - zx * r[..., 2],
+                          zx * r[..., 1] - zy * r[..., 0]], axis=-1)
+        columns = np.where(revolute[None, :, None], cross, z[None, :, :])  # (P, V, 3)
         columns = columns * moves[:, :, None]
         return columns.transpose(0, 2, 1) @ self._A
 

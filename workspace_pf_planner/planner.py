@@ -48,6 +48,8 @@ _MIN_DISTANCE = 1e-4
 # shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
 # collision_resolution.
 _SEARCH_RESOLUTION = 0.02
+# Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
+_MIN_VERIFIED_CLEARANCE = 1e-4
 # Escape layer: random walks before the tree; the tree's straight-extension length as a
 # fraction of the joint ranges' RMS; a descent extension every so many rounds, and its length.
 _RANDOM_WALKS = 1
@@ -299,20 +301,48 @@ class Planner:
                      exact: bool = True, rigorous: bool = False) -> bool:
         """True when the straight joint-space motion q_a → q_b is free (q_a not checked).
 
-        Configurations at most ``resolution`` of robot-point motion apart (bounded through
-        the lever arms) are checked, in bisection order, with batched kinematics. For the
-        search (not ``rigorous``), half the free distance at q_a, when it exceeds the whole
-        motion's bound, certifies the segment in one query (half, because FCL's GJK distances
-        can be a few per cent high). Returned paths are verified ``rigorous``: every
-        configuration checked, nothing inferred from distances.
+        For the search: configurations at most ``resolution`` of robot-point motion apart
+        (bounded through the lever arms) are checked, in bisection order, with batched
+        kinematics; half the free distance at q_a, when it exceeds the whole motion's
+        bound, certifies the segment in one query.
+
+        ``rigorous`` (how returned paths are verified): conservative advancement, so that no
+        contact can hide between two checks. At each checked configuration the free distance
+        d (a lower bound from the convex hulls, which contain the exact meshes) bounds how far
+        any robot point may move without contact; the next check is 0.8 d further (the
+        margin covers FCL's small distance errors). Where the hulls touch, the exact meshes
+        decide at that configuration and the check continues at ``resolution`` steps (only
+        non-convex links get there). A motion that comes within ``_MIN_VERIFIED_CLEARANCE``
+        of contact is refused: it cannot be told from one that touches.
         """
         delta = np.asarray(q_b, float) - np.asarray(q_a, float)
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
-        if not rigorous and 0.5 * self.world.free_distance(q_a) >= total:
+        if rigorous:
+            return self._verified_motion(q_a, delta, total, resolution)
+        if 0.5 * self.world.free_distance(q_a) >= total:
             return True
         steps = max(1, int(math.ceil(total / resolution)))
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
         return self.world.first_collision(configurations, exact=exact) < 0
+
+    def _verified_motion(self, q_a, delta, total, resolution) -> bool:
+        """Conservative advancement along q_a + s delta; see ``motion_valid``."""
+        travelled = 0.0
+        while True:
+            fraction = min(travelled / total, 1.0) if total > 0.0 else 1.0
+            q = q_a + delta * fraction
+            free = self.world.free_distance(q)
+            if free <= 0.0:
+                if self.world.in_collision(q, exact=True):
+                    return False
+                step = resolution
+            elif free < _MIN_VERIFIED_CLEARANCE:
+                return False
+            else:
+                step = 0.8 * free
+            if fraction >= 1.0:
+                return True
+            travelled = min(travelled + step, total)
 
     def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
         """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""

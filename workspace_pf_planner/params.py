@@ -94,8 +94,9 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'stall_window': ParameterSpec(
         _I, 30, 'iterations over which progress is measured to detect a stall', 2, 100000),
     'collision_resolution': ParameterSpec(
-        _F, 0.005, 'largest workspace displacement of any robot point between two checked '
-        'configurations of a published path [m]', 1e-5, 1.0),
+        _F, 0.005, 'robot-point motion between checked configurations where the links\' '
+        'convex hulls touch (elsewhere verification steps follow the free distance), and '
+        'the floor of the search checks\' 2 cm resolution [m]', 1e-5, 1.0),
     'shortcut_iterations': ParameterSpec(
         _I, 100, 'random shortcut attempts on a found path', 0, 100000),
     'velocity_scaling': ParameterSpec(

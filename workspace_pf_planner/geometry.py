@@ -5,8 +5,9 @@
 Two versions of every link mesh are kept: its convex hull (``fcl.Convex``), which gives fast
 signed distances with nearest points for the descent, and the exact triangle mesh
 (``fcl.BVHModel``), against which every published path is validated. Obstacles are always
-exact. A broad phase of bounding spheres, vectorized over all link-obstacle pairs, keeps
-obstacles out of reach of every influence distance from costing an FCL call.
+exact. A two-stage broad phase keeps FCL calls to the pairs that are close: bounding spheres
+for all link-obstacle pairs, then, for obstacles within ``_REFINE_WITHIN``, small spheres
+covering each link mesh against the exact analytic shape of boxes, cylinders and spheres.
 """
 
 import collections

@@ -11,10 +11,12 @@ by a parameter, is what the textbook leaves open:
   arms (the wrist) move as usefully as the shoulder, and a full Gauss-Newton step near the goal;
 - joint limits kept by projection, self-collision repelled and checked;
 - obstacles whose influence reaches the robot at its goal get a smaller ρ0 and η;
+- a joint-space pull toward the goal configuration (frame origins alone do not pin down a
+  redundant arm);
 - stalls (and creep) detected over a window; escapes by random walks, then a bidirectional
-  tree whose extensions are straight moves and descents;
-- every returned path checked against the exact link meshes, configuration by configuration
-  and along every segment at a workspace resolution, shortcut, and timed.
+  tree whose extensions are straight moves and descents from both ends;
+- every returned path shortcut, then checked against the exact link meshes configuration by
+  configuration and along every segment by conservative advancement, and timed.
 """
 
 from dataclasses import dataclass, field

@@ -19,7 +19,6 @@ import json
 import math
 import os
 from pathlib import Path
-import signal
 import subprocess
 import sys
 import threading
@@ -40,6 +39,7 @@ sys.path.insert(0, str(REPO_ROOT))
 
 from workspace_pf_planner import ros_conversions as conv  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.processes import stop_process  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 
 URDF = REPO_ROOT / 'config' / 'two_link.urdf'
@@ -263,13 +263,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
         executor.shutdown()
         load.node.destroy_node()
         rclpy.try_shutdown(context=context)
-        if node.poll() is None:
-            node.send_signal(signal.SIGINT)
-            try:
-                node.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                node.kill()
-                node.wait()
+        stop_process(node)
         log.close()
     return figures
 

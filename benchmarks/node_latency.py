@@ -21,7 +21,6 @@ are planned among them, and the node's VmRSS (/proc/<pid>/status) is shown at ea
 
 import argparse
 import os
-import signal
 import statistics
 import subprocess
 import sys
@@ -47,6 +46,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 import robots  # noqa: E402
 
 from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.processes import stop_process  # noqa: E402
 
 NODE = '/workspace_pf_planner'
 FRAME = 'panda_link0'
@@ -267,13 +267,7 @@ def main(argv=None):
         client.executor.shutdown()
         client.node.destroy_node()
         rclpy.try_shutdown(context=context)
-        if node.poll() is None:
-            node.send_signal(signal.SIGINT)
-            try:
-                node.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                node.kill()
-                node.wait()
+        stop_process(node)
         log.close()
     return 0
 

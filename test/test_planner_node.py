@@ -11,7 +11,6 @@ import math
 import os
 from pathlib import Path
 import shlex
-import signal
 import subprocess
 import sys
 import threading
@@ -33,6 +32,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from workspace_pf_planner import ros_conversions as conv
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
@@ -100,13 +100,7 @@ def node_process(workspace, dds_domain):
                             env=env, stdout=log, stderr=subprocess.STDOUT,
                             start_new_session=True)
     yield proc
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    stop_process(proc)
     log.close()
 
 

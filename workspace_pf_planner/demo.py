@@ -13,7 +13,6 @@ itself; the exit code is 0 only when the robot reached the goal.
 import argparse
 import os
 from pathlib import Path
-import signal
 import subprocess
 import sys
 import sysconfig
@@ -32,6 +31,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from . import ros_conversions as conv
+from .processes import stop_process
 from .robot_model import RobotModel
 from .scene import load_scene, resolve_problem
 
@@ -362,13 +362,7 @@ def run(argv=None) -> int:
         graph.executor.shutdown()
         graph.node.destroy_node()
         rclpy.try_shutdown(context=context)
-        if node_proc.poll() is None:
-            node_proc.send_signal(signal.SIGINT)
-            try:
-                node_proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                node_proc.kill()
-                node_proc.wait()
+        stop_process(node_proc, timeout=5.0)
     return code
 
 

@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from workspace_pf_planner.potentials import attractive, joint_limit_margin, repulsive
+from workspace_pf_planner.potentials import attractive, repulsive
 
 
 def _fd_gradient(f, x, h=1e-7):
@@ -120,10 +120,3 @@ def test_repulsion_grows_toward_the_obstacle():
     rho = np.linspace(0.29, 0.001, 50)
     _, F = repulsive(rho, np.tile([1.0, 0.0, 0.0], (50, 1)), np.ones(50), np.full(50, 0.3))
     assert np.all(np.diff(F[:, 0]) > 0.0)
-
-
-def test_joint_limit_margin():
-    """Show the margin is the distance to the nearer limit, inf for unlimited joints."""
-    margin = joint_limit_margin(np.array([0.5, -0.9, 3.0]), np.array([-1.0, -1.0, -np.inf]),
-                                np.array([1.0, 1.0, np.inf]))
-    np.testing.assert_allclose(margin, [0.5, 0.1, np.inf])

@@ -22,11 +22,10 @@ by a parameter, is what the textbook leaves open:
 from dataclasses import dataclass, field
 import math
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .exceptions import InputError
 from .geometry import CollisionWorld
 from .params import PlannerParameters
 from .potentials import attractive, repulsive
@@ -289,15 +288,6 @@ class Planner:
         self.lever_arms = _lever_arms(self.model, world.robot.link_bounding_radii())
 
     # --- validity ----------------------------------------------------------------------
-
-    def segment_steps(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float) -> int:
-        """Interpolation steps that keep every robot point's motion under ``resolution``.
-
-        The displacement of any robot point is bounded by Σ_k |Δq_k| r_k, with r_k the
-        largest distance of robot geometry from joint k's axis (1 for prismatic joints).
-        """
-        bound = float(np.abs(np.asarray(q_b) - np.asarray(q_a)) @ self.lever_arms)
-        return max(1, int(math.ceil(bound / resolution)))
 
     def motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
                      exact: bool = True, rigorous: bool = False) -> bool:
@@ -770,15 +760,6 @@ def _lever_arms(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
             levers[k] = 1.0
             continue
         reach = np.where(moves[k], distance[k] + link_radii, 0.0)
+        # chain_offsets counts the whole travel of prismatic joints below joint k.
         levers[k] = float(reach.max()) if reach.size else 0.0
-        # A prismatic joint below this one in the tree can carry geometry further out.
     return np.maximum(levers, 1e-3)
-
-
-def plan_path(world: CollisionWorld, params: PlannerParameters, start: Sequence[float],
-              goal: Sequence[float], should_stop=None) -> PlanResult:
-    """Plan with a fresh Planner; see ``Planner.plan``."""
-    if world.model.dof == 0:
-        raise InputError('no joints are planned')
-    return Planner(world, params).plan(np.asarray(start, float), np.asarray(goal, float),
-                                       should_stop)

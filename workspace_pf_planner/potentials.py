@@ -60,8 +60,3 @@ def repulsive(distance: np.ndarray, direction: np.ndarray, gain: np.ndarray,
     U = 0.5 * gain * inverse_gap ** 2
     magnitude = gain * inverse_gap / rho ** 2
     return U, magnitude[:, None] * np.asarray(direction, float).reshape(-1, 3)
-
-
-def joint_limit_margin(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Distance of each joint to its nearest limit [rad or m] (inf for unlimited joints)."""
-    return np.minimum(q - lower, upper - q)

@@ -8,7 +8,6 @@ Names are frame-explicit: ``T_world_link`` maps link coordinates to the root lin
 
 from dataclasses import dataclass
 import io
-import math
 import os
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 from xml.etree import ElementTree
@@ -49,17 +48,6 @@ def _rotations_about(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
         c + x * x * C, x * y * C - z * s, x * z * C + y * s,
         y * x * C + z * s, c + y * y * C, y * z * C - x * s,
         z * x * C - y * s, z * y * C + x * s, c + z * z * C], axis=1).reshape(-1, 3, 3)
-
-
-def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues' formula: the 3x3 rotation by ``angle`` about the unit vector ``axis``."""
-    x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
-    C = 1.0 - c
-    return np.array([
-        [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-        [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-        [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
 
 
 class RobotModel:

@@ -5,7 +5,7 @@
 from dataclasses import dataclass
 import math
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -264,8 +264,3 @@ def input_error_result(error: PlannerError, joint_names: Sequence[str] = ()) -> 
 def _json_number(value: float) -> Optional[float]:
     """JSON has no inf or NaN: no obstacle gives a null clearance."""
     return float(value) if math.isfinite(value) else None
-
-
-def scene_mapping_to_yaml(mapping: Mapping[str, Any]) -> str:
-    """YAML text of a scene mapping (used by converters and tests)."""
-    return yaml.safe_dump(dict(mapping), sort_keys=False)

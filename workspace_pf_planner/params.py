@@ -12,9 +12,9 @@ import math
 from typing import Any, Dict, Mapping, NamedTuple, Optional, Tuple
 
 import numpy as np
-import yaml
 
 from .exceptions import ParameterError
+from .resources import load_yaml_file
 
 
 class ParameterSpec(NamedTuple):
@@ -204,14 +204,7 @@ class PlannerParameters:
 
         A plain mapping of parameter names is accepted too.
         """
-        try:
-            with open(path, 'r', encoding='utf-8') as stream:
-                document = yaml.safe_load(stream)
-        except OSError as error:
-            raise ParameterError(f'cannot read parameter file {path!r}: {error}') from error
-        except yaml.YAMLError as error:
-            raise ParameterError(f'parameter file {path!r} is not valid YAML: {error}') \
-                from error
+        document = load_yaml_file(path, 'parameter file', ParameterError)
         return cls.from_mapping(ros_parameters_section(document, node_name, path))
 
 

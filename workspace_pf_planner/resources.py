@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Resolve mesh and robot resources named by ``package://``, ``file://`` or plain paths."""
+"""Resolve resources named by ``package://``, ``file://`` or plain paths, and read YAML files."""
 
 import os
 from typing import Optional, Sequence
 from urllib.parse import unquote, urlparse
 
-from .exceptions import ResourceError
+import yaml
+
+from .exceptions import InputError, ResourceError
 
 
 def _ament_package_share(package: str) -> Optional[str]:
@@ -74,3 +76,20 @@ def resolve_uri(uri: str, package_paths: Sequence[str] = (),
     if not os.path.isfile(path):
         raise ResourceError(f'resource {uri!r} names no existing file ({path})')
     return path
+
+
+def load_yaml_file(path: str, what: str, error: type = InputError):
+    """Parse a YAML file; an unreadable file or bad YAML raises ``error`` naming ``what``.
+
+    Args:
+        path: the file.
+        what: words for the file in messages, e.g. ``'scene file'``.
+        error: the InputError subclass to raise.
+    """
+    try:
+        with open(path, 'r', encoding='utf-8') as stream:
+            return yaml.safe_load(stream)
+    except OSError as cause:
+        raise error(f'cannot read {what} {path!r}: {cause}') from cause
+    except yaml.YAMLError as cause:
+        raise error(f'{what} {path!r} is not valid YAML: {cause}') from cause

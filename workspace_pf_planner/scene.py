@@ -8,12 +8,11 @@ import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
-import yaml
 
 from .exceptions import InputError, PlannerError
 from .geometry import Obstacle, OBSTACLE_KINDS, pose_matrix
 from .planner import PlanResult
-from .resources import resolve_uri
+from .resources import load_yaml_file, resolve_uri
 from .robot_model import RobotModel
 
 _SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles'}
@@ -113,13 +112,7 @@ def load_scene(path: str) -> Scene:
     Raises:
         InputError: unreadable YAML, unknown keys or types, non-finite numbers, bad sizes.
     """
-    try:
-        with open(path, 'r', encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except OSError as error:
-        raise InputError(f'cannot read scene file {path!r}: {error}') from error
-    except yaml.YAMLError as error:
-        raise InputError(f'scene file {path!r} is not valid YAML: {error}') from error
+    document = load_yaml_file(path, 'scene file')
     if not isinstance(document, dict):
         raise InputError(f'scene file {path!r} must hold a mapping')
     unknown = sorted(set(document) - _SCENE_KEYS)

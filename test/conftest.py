@@ -6,6 +6,7 @@ import os
 import sysconfig
 
 import pytest
+import yaml
 
 from workspace_pf_planner.robot_model import RobotModel
 
@@ -20,6 +21,13 @@ PANDA_URDF = os.path.join(PANDA_SHARE, 'example-robot-data', 'robots', 'panda_de
 PANDA_ARM_JOINTS = tuple(f'panda_joint{i}' for i in range(1, 8))
 # A comfortable, collision-free Panda configuration (the usual "ready" pose) [rad].
 PANDA_READY = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
+
+
+def write_yaml(tmp_path, document, name='scene.yaml') -> str:
+    """Write ``document`` as YAML into ``tmp_path``; returns the file's path."""
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(document))
+    return str(path)
 
 
 def config_path(name: str) -> str:

@@ -9,18 +9,12 @@ import pytest
 import trimesh
 import yaml
 
-from conftest import config_path, PANDA_READY, PANDA_URDF, TWO_LINK_URDF
+from conftest import config_path, PANDA_READY, PANDA_URDF, TWO_LINK_URDF, write_yaml
 from workspace_pf_planner.cli import run
 
 RESULT_KEYS = {'status', 'message', 'joint_names', 'path', 'trajectory', 'iterations',
                'planning_time', 'min_clearance'}
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
-
-
-def _write(tmp_path, document, name='scene.yaml'):
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(document))
-    return str(path)
 
 
 def _two_link(**changes):
@@ -42,14 +36,14 @@ def _panda_scene(tmp_path, panda_share, **changes):
                 'obstacles': [{'name': 'table', 'type': 'box', 'size': [1.0, 1.0, 0.04],
                                'position': [0.5, 0.0, -0.05]}]}
     document.update(changes)
-    return _write(tmp_path, document)
+    return write_yaml(tmp_path, document)
 
 
 def _fast_params(tmp_path, base, **values):
     """A parameter file: ``base`` from config/ with some values changed."""
     document = yaml.safe_load(open(config_path(base), encoding='utf-8'))
     document['/**']['ros__parameters'].update(values)
-    return _write(tmp_path, document, 'params.yaml')
+    return write_yaml(tmp_path, document, 'params.yaml')
 
 
 def test_seed_scene_reaches_and_writes_result(tmp_path, capsys):
@@ -81,7 +75,7 @@ def test_urdf_on_command_line(tmp_path):
     """Show --urdf supplies the robot of a scene without robot.urdf."""
     document = _two_link()
     del document['robot']
-    assert run([_write(tmp_path, document), '--urdf', TWO_LINK_URDF, '--quiet']) == 0
+    assert run([write_yaml(tmp_path, document), '--urdf', TWO_LINK_URDF, '--quiet']) == 0
 
 
 @pytest.mark.parametrize('changes, words', [
@@ -96,7 +90,7 @@ def test_urdf_on_command_line(tmp_path):
 def test_malformed_scene_exits_2_with_message(tmp_path, capsys, changes, words):
     """Show malformed scenes exit 2 with an error on stderr naming the problem."""
     output = tmp_path / 'result.json'
-    code = run([_write(tmp_path, _two_link(**changes)), '--output', str(output)])
+    code = run([write_yaml(tmp_path, _two_link(**changes)), '--output', str(output)])
     assert code == 2
     err = capsys.readouterr().err
     assert err.startswith('error:') and words in err
@@ -110,7 +104,7 @@ def test_bad_yaml_and_bad_params_exit_2(tmp_path, capsys):
     assert run([str(bad)]) == 2
     assert 'YAML' in capsys.readouterr().err
     params = _fast_params(tmp_path, 'two_link.yaml', step_size=0.0)
-    assert run([_write(tmp_path, _two_link()), '--params', params]) == 2
+    assert run([write_yaml(tmp_path, _two_link()), '--params', params]) == 2
     assert 'step_size' in capsys.readouterr().err
 
 
@@ -118,7 +112,7 @@ def test_mesh_obstacle_relative_to_scene(tmp_path):
     """Show a mesh obstacle's file is found relative to the scene file and planned around."""
     (tmp_path / 'meshes').mkdir()
     trimesh.creation.box((0.2, 0.2, 1.0)).export(str(tmp_path / 'meshes' / 'crate.stl'))
-    scene = _write(tmp_path, _two_link(obstacles=[
+    scene = write_yaml(tmp_path, _two_link(obstacles=[
         {'name': 'crate', 'type': 'mesh', 'file': 'meshes/crate.stl',
          'position': [0.0, 1.6, 0.0]}]))
     output = tmp_path / 'result.json'
@@ -130,7 +124,7 @@ def test_mesh_obstacle_relative_to_scene(tmp_path):
 def test_goal_out_of_limits_exits_1(tmp_path, capsys):
     """Show a goal beyond the limits is planned-but-not-reached: exit 1 and its status."""
     output = tmp_path / 'result.json'
-    scene = _write(tmp_path, _two_link(goal={'joint1': 0.5, 'joint2': 3.0}))
+    scene = write_yaml(tmp_path, _two_link(goal={'joint1': 0.5, 'joint2': 3.0}))
     assert run([scene, '--output', str(output)]) == 1
     document = json.loads(output.read_text())
     assert document['status'] == 'goal_out_of_limits'
@@ -195,6 +189,6 @@ def test_plot_panda_scene(tmp_path, panda_share):
 def test_plot_failed_plan(tmp_path):
     """Show --plot also draws a plan that did not reach its goal."""
     picture = tmp_path / 'failed.png'
-    scene = _write(tmp_path, _two_link(goal={'joint1': 0.5, 'joint2': 3.0}))
+    scene = write_yaml(tmp_path, _two_link(goal={'joint1': 0.5, 'joint2': 3.0}))
     assert run([scene, '--plot', str(picture), '--quiet']) == 1
     _assert_png(picture)

@@ -5,21 +5,14 @@
 import numpy as np
 import pytest
 import trimesh
-import yaml
 
-from conftest import config_path, PANDA_URDF, TWO_LINK_URDF
+from conftest import config_path, PANDA_URDF, TWO_LINK_URDF, write_yaml
 from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.planner import PlanResult
 from workspace_pf_planner.scene import load_scene, resolve_problem, result_to_dict
 
 RESULT_KEYS = {'status', 'message', 'joint_names', 'path', 'trajectory', 'iterations',
                'planning_time', 'min_clearance'}
-
-
-def _write(tmp_path, document, name='scene.yaml'):
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(document))
-    return str(path)
 
 
 def _two_link(**changes):
@@ -48,7 +41,7 @@ def test_every_obstacle_type_and_pose(tmp_path):
     (tmp_path / 'meshes').mkdir()
     trimesh.creation.box((0.1, 0.2, 0.3)).export(str(tmp_path / 'meshes' / 'part.stl'))
     c = float(np.cos(np.pi / 4))
-    path = _write(tmp_path, _two_link(obstacles=[
+    path = write_yaml(tmp_path, _two_link(obstacles=[
         {'name': 'table', 'type': 'box', 'size': [1, 2, 0.05], 'position': [0.5, 0, -0.3],
          'orientation': [0, 0, c, c]},
         {'name': 'can', 'type': 'cylinder', 'radius': 0.03, 'length': 0.14,
@@ -84,7 +77,7 @@ def test_every_obstacle_type_and_pose(tmp_path):
 def test_malformed_scene_raises_input_error(tmp_path, changes, words):
     """Show malformed scenes raise InputError with a message naming the problem."""
     with pytest.raises(InputError, match=words):
-        load_scene(_write(tmp_path, _two_link(**changes)))
+        load_scene(write_yaml(tmp_path, _two_link(**changes)))
 
 
 def test_bad_yaml_and_missing_goal(tmp_path):
@@ -96,7 +89,7 @@ def test_bad_yaml_and_missing_goal(tmp_path):
     document = _two_link()
     del document['goal']
     with pytest.raises(InputError, match='goal'):
-        load_scene(_write(tmp_path, document))
+        load_scene(write_yaml(tmp_path, document))
 
 
 def test_resolve_problem_vectors(two_link_model):
@@ -110,10 +103,10 @@ def test_resolve_problem_vectors(two_link_model):
 
 def test_resolve_unknown_and_missing_joints(tmp_path, two_link_model):
     """Show unknown joint names and missing goal values are input errors naming the joints."""
-    scene = load_scene(_write(tmp_path, _two_link(goal={'joint1': 0.1, 'joint7': 0.0})))
+    scene = load_scene(write_yaml(tmp_path, _two_link(goal={'joint1': 0.1, 'joint7': 0.0})))
     with pytest.raises(InputError, match='joint7'):
         resolve_problem(scene, two_link_model)
-    scene = load_scene(_write(tmp_path, _two_link(goal={'joint1': 0.1})))
+    scene = load_scene(write_yaml(tmp_path, _two_link(goal={'joint1': 0.1})))
     with pytest.raises(InputError, match='joint2'):
         resolve_problem(scene, two_link_model)
 
@@ -126,7 +119,7 @@ def _panda_scene(tmp_path, panda_share, **changes):
                 'goal': {f'panda_joint{i}': v for i, v in enumerate(
                     (0.8, -0.3, 0.4, -1.9, -0.3, 1.9, 0.2), start=1)}}
     document.update(changes)
-    return load_scene(_write(tmp_path, document))
+    return load_scene(write_yaml(tmp_path, document))
 
 
 def test_fixed_and_mimic_joints(tmp_path, panda_model, panda_share):

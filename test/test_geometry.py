@@ -297,3 +297,37 @@ def test_srdf_disabled_pairs_parse_and_apply(panda_model, panda_geometry):
     assert after == before - {frozenset(p) for p in pairs}
     with pytest.raises(InputError, match='SRDF'):
         parse_srdf_disabled_pairs('<robot><disable_collisions link1="a"</robot>')
+
+
+def _panda_scene_world(panda_geometry):
+    """The Panda among a table, a post and a shelf (config/panda_scene.yaml's layout)."""
+    return CollisionWorld(panda_geometry, [
+        _box('table', (0.5, 0.0, -0.08), (1.2, 1.2, 0.04)),
+        _box('post', (0.6, 0.0, 0.2), (0.1, 0.1, 0.5)),
+        _box('shelf', (0.45, 0.0, 0.75), (0.3, 0.3, 0.02))])
+
+
+def test_batched_collision_check_agrees_with_single_checks(panda_model, panda_geometry):
+    """Show first_collision's batched broad phases give in_collision's verdicts."""
+    world = _panda_scene_world(panda_geometry)
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (150, 7))
+    single = np.array([world.in_collision(q, exact=True) for q in Q])
+    assert 0 < single.sum() < len(Q)  # both verdicts occur
+    batched = np.array([world.first_collision(Q[k:k + 1]) == 0 for k in range(len(Q))])
+    np.testing.assert_array_equal(batched, single)
+    first = int(np.argmax(single))
+    assert world.first_collision(Q) == first
+
+
+def test_padding_counts_near_configurations_as_collisions(two_link_model, two_link_geometry):
+    """Show a configuration 3 mm from a box collides with 5 mm padding and not with 1 mm."""
+    # The arm stretched along x reaches x = 2.02 (l1 = l2 = 1, 2 cm end caps); the box face
+    # is at x = 2.023.
+    world = CollisionWorld(two_link_geometry, [_box('wall', (2.123, 0.0, 0.0), (0.2, 1, 1))])
+    q = np.zeros(2)
+    clearance = world.clearance(q)
+    assert 0.0 < clearance < 0.005
+    assert world.first_collision([q], padding=0.005) == 0
+    assert world.first_collision([q], padding=0.5 * clearance) == -1
+    assert world.first_collision([q]) == -1

@@ -222,3 +222,68 @@ def test_unreachable_within_time_limit_fails_with_reason():
     assert result.status in ('timeout', 'max_iterations', 'local_minimum')
     assert result.message
     np.testing.assert_allclose(result.path[0], start)
+
+
+def _panda_scene_planner():
+    """Planner of config/panda_scene.yaml with config/panda.yaml (the demo's problem)."""
+    from conftest import PANDA_SHARE, PANDA_URDF
+    params = PlannerParameters.from_yaml(config_path('panda.yaml'))
+    scene = load_scene(config_path('panda_scene.yaml'))
+    model = RobotModel.from_urdf_file(PANDA_URDF, [PANDA_SHARE])
+    problem = resolve_problem(scene, model, params.planned_joints or None)
+    world = CollisionWorld(RobotGeometry(problem.model), problem.obstacles)
+    return Planner(world, params), problem.start, problem.goal
+
+
+def test_safe_fraction_is_free_of_contact():
+    """Show the advancement step never skips a contact: dense samples up to it are free."""
+    planner, start, goal = _panda_scene_planner()
+    model, world = planner.model, planner.world
+    rng = np.random.default_rng(11)
+    steps_checked = 0
+    while steps_checked < 25:
+        q = rng.uniform(model.lower_limits, model.upper_limits)
+        if world.in_collision(q):
+            continue
+        delta = rng.uniform(model.lower_limits, model.upper_limits) - q
+        fraction = planner._safe_fraction(q, delta, 1.0)
+        if fraction <= 0.0:
+            continue
+        steps_checked += 1
+        reach = min(fraction, 1.0)
+        clearance = [world.clearance(q + s * delta, exact=True)
+                     for s in np.linspace(0.0, reach, 40)]
+        assert min(clearance) > 0.0
+        assert not any(world.in_collision(q + s * delta) for s in np.linspace(0.0, reach, 40))
+
+
+def test_link_pairs_ignore_the_joints_that_carry_both():
+    """Show joints above both links of a pair do not count toward closing their distance."""
+    planner, _, _ = _panda_scene_planner()
+    model, robot = planner.model, planner.world.robot
+    links_a = robot.element_links[robot.self_element_pairs[0]]
+    links_b = robot.element_links[robot.self_element_pairs[1]]
+    names = [(model.link_names[a], model.link_names[b]) for a, b in zip(links_a, links_b)]
+    pair = names.index(('panda_link5', 'panda_link7'))
+    # Joints 1-5 carry links 5 and 7 together; joints 6 and 7 move link 7 only.
+    np.testing.assert_array_equal(planner._pair_joints[pair], [0, 0, 0, 0, 0, 1, 1])
+
+
+def test_rigorous_check_finds_a_plate_the_search_steps_over():
+    """Show conservative advancement catches a 2 mm plate between two free configurations."""
+    def plate(angle):
+        # A thin wall along the ray at ``angle``, 1.2-1.8 m from the base.
+        centre = 1.5 * np.array([np.cos(angle), np.sin(angle), 0.0])
+        return Obstacle('plate', 'box', pose_matrix(centre, (0, 0, np.sin(angle / 2),
+                                                             np.cos(angle / 2))),
+                        size=(0.6, 0.002, 1.0))
+    planner = _two_link_planner_with([plate(0.75)])
+    q_a, q_b = np.array([0.6, 0.0]), np.array([0.9, 0.0])
+    assert not planner.world.in_collision(q_a) and not planner.world.in_collision(q_b)
+    assert planner.world.in_collision(np.array([0.75, 0.0]))
+    # Search samples about 20 cm of arm-tip motion apart step over the plate; the
+    # verification does not.
+    assert planner.motion_valid(q_a, q_b, 0.25, exact=False)
+    assert not planner.motion_valid(q_a, q_b, 0.005, rigorous=True)
+    # With the plate beyond the motion's end, the same motion is verified.
+    assert _two_link_planner_with([plate(1.2)]).motion_valid(q_a, q_b, 0.005, rigorous=True)

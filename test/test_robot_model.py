@@ -388,3 +388,26 @@ def test_relative_mesh_resolves_against_urdf_directory(tmp_path):
     model = RobotModel.from_urdf_file(str(urdf))
     assert os.path.samefile(model.collision_elements[0].mesh_path,
                             str(tmp_path / 'meshes' / 'cube.stl'))
+
+
+def test_axis_lever_arms_bound_sphere_speeds(panda_model):
+    """Show |q̇| @ lever arms bounds sphere centre speeds, tightly for single joints."""
+    rng = np.random.default_rng(5)
+    links = np.array([panda_model.link_index('panda_link4'), panda_model.link_index('panda_hand')])
+    radii = np.array([0.05, 0.1])
+    for _ in range(20):
+        q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits)
+        T = panda_model.link_pose_array(q)
+        centres = T[links, :3, 3] + T[links, :3, :3] @ np.array([0.02, 0.01, 0.03])
+        levers = panda_model.axis_lever_arms(q, links, centres, radii)
+        J = panda_model.points_jacobians(q, links, centres)
+        velocity = rng.normal(size=7)
+        speed = np.linalg.norm(J @ velocity, axis=1)
+        assert np.all(speed + radii * 0.0 <= levers @ np.abs(velocity) + 1e-12)
+        # One joint at a time: the centre's speed is its distance from the axis.
+        moved = levers > 0.0
+        np.testing.assert_allclose((np.linalg.norm(J, axis=1) + radii[:, None])[moved],
+                                   levers[moved], atol=1e-12)
+    hand = panda_model.axis_lever_arms(q, links[1:], centres[1:], radii[1:])
+    assert np.all(hand > 0.0)  # every arm joint moves the hand
+    assert np.count_nonzero(levers[0]) == 4  # joints 1-4 move link 4

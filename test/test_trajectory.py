@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from workspace_pf_planner.trajectory import shortcut_path, time_parameterize
+from workspace_pf_planner.trajectory import segment_duration, shortcut_path, time_parameterize
 
 
 def _on_segments(path, q, tolerance=1e-9):
@@ -96,3 +96,43 @@ def test_shortcut_respects_validity():
         assert valid(a, b)
     length = np.linalg.norm(np.diff(out, axis=0), axis=1).sum()
     assert length <= np.linalg.norm(np.diff(path, axis=0), axis=1).sum() + 1e-12
+
+
+def test_duration_cost_keeps_shortcuts_that_save_time():
+    """Show shortcuts judged by duration never give a slower trajectory than the greedy pass.
+
+    Around a wall, random shortcuts by joint-space length add waypoints (each a stop of the
+    rest-to-rest timing); judged by ``segment_duration`` they are taken only when faster.
+    """
+    path = np.array([[0.0, 0.0], [0.0, 1.5], [0.5, 1.5], [1.0, 1.5], [1.0, 0.0]])
+    path = np.vstack([np.linspace(a, b, 10, endpoint=False) for a, b in zip(path[:-1], path[1:])]
+                     + [path[-1:]])
+
+    def valid(a, b):
+        for s in np.linspace(0.0, 1.0, 101):
+            q = a + s * (b - a)
+            if abs(q[0] - 0.5) < 0.02 and abs(q[1]) < 1.0:
+                return False
+        return True
+
+    velocity, acceleration = np.array([1.0, 1.0]), 2.0
+
+    def duration(p):
+        return time_parameterize(p, velocity, acceleration, 0.01).duration
+
+    greedy = shortcut_path(path, valid, 0, np.random.default_rng(0))
+    for seed in range(5):
+        timed = shortcut_path(path, valid, 100, np.random.default_rng(seed), None,
+                              lambda a, b: segment_duration(a, b, velocity, acceleration))
+        assert duration(timed) <= duration(greedy) + 1e-12
+        for a, b in zip(timed[:-1], timed[1:]):
+            assert valid(a, b)
+
+
+def test_segment_duration_matches_the_timed_trajectory():
+    """Show segment_duration is the duration time_parameterize gives one segment."""
+    velocity = np.array([1.0, 0.5, 2.0])
+    for q_b in ([0.1, 0.0, 0.0], [2.0, -1.0, 0.3], [0.0, 0.0, 0.0]):
+        q_a, q_b = np.zeros(3), np.array(q_b)
+        expected = time_parameterize(np.array([q_a, q_b]), velocity, 1.5, 0.01).duration
+        assert segment_duration(q_a, q_b, velocity, 1.5) == pytest.approx(expected)

@@ -443,13 +443,23 @@ class RobotGeometry:
         self.cover_centres = np.vstack(local) if local else np.zeros((0, 3))
         self.cover_radii = np.concatenate(radii) if radii else np.zeros(0)
         self.cover_owner = np.concatenate(owners) if owners else np.zeros(0, dtype=int)
+        self._cover_groups = [
+            (int(link), np.nonzero(self.cover_links == link)[0],
+             np.hstack([self.cover_centres[self.cover_links == link],
+                        np.ones((int(np.sum(self.cover_links == link)), 1))]).T)
+            for link in np.unique(self.cover_links)]
         # Owners are consecutive: reduceat over these starts gives per-element minima.
         self._cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
+        self.cover_starts = self._cover_starts
+        self.cover_counts = np.bincount(self.cover_owner, minlength=len(self.elements))
 
     def cover_positions(self, T_links: np.ndarray) -> np.ndarray:
         """World centres of the cover spheres: (S, 3) for (L, 4, 4), (K, S, 3) for batches."""
-        T = T_links[..., self.cover_links, :, :]
-        return (T[..., :3, :3] @ self.cover_centres[:, :, None])[..., 0] + T[..., :3, 3]
+        out = np.empty(T_links.shape[:-3] + self.cover_centres.shape)
+        # One product per link: gathering a transform per sphere costs three times more.
+        for link, index, homogeneous in self._cover_groups:
+            out[..., index, :] = np.swapaxes(T_links[..., link, :3, :] @ homogeneous, -1, -2)
+        return out
 
     def reduce_to_elements(self, per_sphere: np.ndarray) -> np.ndarray:
         """Minimum over each element's spheres, along the sphere axis (-2 for (S, O))."""
@@ -593,16 +603,35 @@ class RobotGeometry:
                 best[key] = Proximity(key[0], key[1], distance, p_a, p_b, penetrating)
         return list(best.values())
 
-    def self_collides(self, q: np.ndarray, exact: bool = True) -> bool:
-        """True when two checked links touch at ``q``."""
+    def self_collides(self, q: np.ndarray, exact: bool = True, candidates=None) -> bool:
+        """True when two checked links touch at ``q``.
+
+        ``candidates``: indices of the element pairs to test, when a batched broad phase
+        already chose them (default: those whose bounding spheres touch).
+        """
         T_links = self.pose(q)
+        if candidates is None:
+            candidates = self._self_candidates(T_links, 1e-9)
         request = fcl.CollisionRequest()
-        for k in self._self_candidates(T_links, 1e-9).tolist():
+        for k in np.asarray(candidates, dtype=int).tolist():
             i, j = self._self_i[k], self._self_j[k]
             if fcl.collide(self.shape(i, exact), self.shape(j, exact), request,
                            fcl.CollisionResult()):
                 return True
         return False
+
+    def element_pair_gaps(self, poses: np.ndarray) -> np.ndarray:
+        """Bounding-sphere gaps (K, P) of the checked element pairs at K poses (K, L, 4, 4)."""
+        T = poses[:, self.element_links]
+        centres = (T[..., :3, :3] @ self.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
+        i, j = self._self_i, self._self_j
+        return (_norms(centres[:, i] - centres[:, j]) - self.element_radii[i]
+                - self.element_radii[j])
+
+    @property
+    def self_element_pairs(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The checked element pairs as two index arrays (P,), (P,)."""
+        return self._self_i, self._self_j
 
     def link_bounding_radii(self) -> np.ndarray:
         """Per link, the radius about its origin of a sphere holding all its geometry (L,)."""
@@ -805,71 +834,131 @@ class CollisionWorld:
             exact: check the exact link meshes (True) or their convex hulls.
         """
         T_links = self.robot.pose(q)
-        if self._objects:
-            elements, obstacles = np.nonzero(self._gaps(T_links) <= 0.0)
-            request = fcl.CollisionRequest()
-            for e, o in zip(elements.tolist(), obstacles.tolist()):
-                if fcl.collide(self.robot.shape(e, exact), self._objects[o], request,
-                               fcl.CollisionResult()):
+        obstacle_pairs = np.nonzero(self._gaps(T_links) <= 0.0) if self._objects else ()
+        return self._touching(q, obstacle_pairs, self.robot.self_collision, exact)
+
+    def _touching(self, q, obstacle_pairs, check_self: bool, exact: bool,
+                  self_candidates=None, padding: float = 0.0) -> bool:
+        """Ask FCL about the pairs the bounds could not clear, at the posed ``q``.
+
+        ``obstacle_pairs`` are (elements, obstacles) index arrays; ``self_candidates`` the
+        checked element pairs to test (None: those whose bounding spheres touch). With a
+        ``padding``, an obstacle pair closer than it counts as touching (measured on the
+        convex hulls, which contain the exact meshes).
+        """
+        request = fcl.CollisionRequest()
+        if len(obstacle_pairs):
+            for e, o in zip(*(index.tolist() for index in obstacle_pairs)):
+                if padding > 0.0:
+                    if self._pair_distance(e, o) <= padding:
+                        return True
+                elif fcl.collide(self.robot.shape(e, exact), self._objects[o], request,
+                                 fcl.CollisionResult()):
                     return True
-        return self.robot.self_collision and self.robot.self_collides(q, exact)
+        return check_self and self.robot.self_collides(q, exact, self_candidates)
 
     def first_collision(self, configurations: np.ndarray, exact: bool = True,
-                        chunk: int = 64) -> int:
+                        chunk: int = 64, padding: float = 0.0) -> int:
         """Index of the first configuration (in the given order) in collision, or -1.
 
-        Forward kinematics runs batched, a chunk at a time, so a densely interpolated motion
-        costs mostly its broad phase and the few FCL calls it needs.
+        With a ``padding`` [m], coming closer than it to an obstacle counts as collision.
+
+        Kinematics and both broad phases (bounding spheres, then cover spheres for near
+        obstacles) run batched, a chunk at a time; FCL then sees only the pairs of each
+        configuration that the bounds could not clear. Chunks grow from 8 to ``chunk``:
+        a colliding motion (checked in bisection order) is usually caught in the first.
         """
         configurations = np.asarray(configurations, float)
-        # A vectorized broad phase over the block measured slower: near-contact paths leave
-        # most configurations suspect, which then pay twice.
-        for begin in range(0, len(configurations), chunk):
-            block = configurations[begin:begin + chunk]
+        robot = self.robot
+        check_self = robot.self_collision and len(robot.self_element_pairs[0]) > 0
+        begin, size = 0, min(8, chunk)
+        while begin < len(configurations):
+            block = configurations[begin:begin + size]
             poses = self.model.link_pose_batch(block)
+            touching = (self.batch_gaps(poses, padding) <= padding) if self._objects \
+                else None
+            self_gaps = robot.element_pair_gaps(poses) if check_self else None
             for k, q in enumerate(block):
-                self.robot.pose(q, poses[k])
-                if self.in_collision(q, exact=exact):
+                obstacle_pairs = np.nonzero(touching[k]) if touching is not None else ()
+                candidates = np.nonzero(self_gaps[k] < 1e-9)[0] if check_self else ()
+                if not (len(obstacle_pairs) and len(obstacle_pairs[0])) and not len(candidates):
+                    continue
+                robot.pose(q, poses[k])
+                if self._touching(q, obstacle_pairs, check_self, exact, candidates, padding):
                     return begin + k
+            begin += size
+            size = min(2 * size, chunk)
         return -1
 
-    def free_distance(self, q: np.ndarray, probe: float = 0.02) -> float:
-        """An estimate, from below where FCL is exact, of how far robot points may move [m].
+    def batch_gaps(self, poses: np.ndarray, refine_below: float) -> np.ndarray:
+        """Lower bounds (K, E, O) of element-obstacle distances at K poses (K, L, 4, 4).
 
-        Per element-obstacle pair the bounding-sphere gap is a lower bound; only pairs whose
-        gap is under ``probe`` are measured with FCL (convex hulls, which contain the exact
-        meshes). Checked link pairs count half, as two links approach each other at twice a
-        point's speed. Zero means the hulls touch: check the exact meshes to decide. FCL's
-        distances may be a few per cent high (see _signed_distance): scale before trusting.
+        Bounding spheres for every pair; the cover spheres of an element against the exact
+        obstacle shapes only where some of its bounding gaps is under ``refine_below`` (a
+        collision check needs 0), so the cost follows the elements near obstacles.
+        """
+        robot = self.robot
+        T = poses[:, robot.element_links]
+        centres = (T[..., :3, :3] @ robot.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
+        gaps = (_norms(centres[:, :, None, :] - self._centres[None, None])
+                - robot.element_radii[None, :, None] - self._radii[None, None, :])
+        near = gaps < refine_below
+        rows, elements = np.nonzero(near.any(axis=2))
+        if not len(rows):
+            return gaps
+        obstacles = np.nonzero(near.any(axis=(0, 1)))[0]
+        counts = robot.cover_counts[elements]
+        # Every cover sphere of every (pose, element) to refine, as flat gathers.
+        first = np.repeat(robot.cover_starts[elements] - np.cumsum(counts) + counts, counts)
+        spheres = first + np.arange(int(counts.sum()))
+        pose_of = np.repeat(rows, counts)
+        cover = robot.cover_positions(poses)[pose_of, spheres]
+        distances = signed_distances_to_obstacles(cover, self._near_shapes(obstacles))
+        distances -= robot.cover_radii[spheres][:, None]
+        starts = np.cumsum(counts) - counts
+        fine = np.minimum.reduceat(distances, starts, axis=0)  # (pairs, len(obstacles))
+        block = gaps[rows, elements][:, obstacles]
+        gaps[rows[:, None], elements[:, None], obstacles[None, :]] = np.maximum(block, fine)
+        return gaps
+
+    def contact_bounds(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Lower bounds, without FCL, of the distances that a motion from ``q`` may close [m].
+
+        Returns the element-obstacle bounds (E, O) of ``_gaps`` (cover spheres against the
+        exact shapes where near) and the checked element pairs' bounding-sphere gaps (P,).
+        ``obstacle_distance`` and ``element_pair_distance`` measure any of them with FCL.
         """
         robot = self.robot
         T_links = robot.pose(q)
-        best = np.inf
-        if self._objects:
-            gap = self._gaps(T_links)
-            for e, o in zip(*np.nonzero(gap < probe)):
-                distance = self._pair_distance(e, o)
-                if distance <= 0.0:
-                    return 0.0
-                gap[e, o] = distance
-            best = float(gap.min())
+        gaps = self._gaps(T_links) if self._objects else np.zeros((len(robot.elements), 0))
         if robot.self_collision and len(robot._self_i):
             centres = robot.element_sphere_centres(T_links)
             i, j = robot._self_i, robot._self_j
-            gap = (_norms(centres[i] - centres[j]) - robot.element_radii[i]
-                   - robot.element_radii[j])
-            for k in np.nonzero(gap < 2.0 * probe)[0].tolist():
-                a, b = robot.sphere_of(i[k]), robot.sphere_of(j[k])
-                if a is not None and b is not None:
-                    distance = _sphere_sphere(a[0], a[1], b[0], b[1])[0]
-                else:
-                    distance = fcl.distance(robot.shape(i[k], False), robot.shape(j[k], False),
-                                            fcl.DistanceRequest(), fcl.DistanceResult())
-                if distance <= 0.0:
-                    return 0.0
-                gap[k] = distance
-            best = min(best, 0.5 * float(gap.min()))
-        return best
+            pair_gaps = (_norms(centres[i] - centres[j]) - robot.element_radii[i]
+                         - robot.element_radii[j])
+        else:
+            pair_gaps = np.zeros(0)
+        return gaps, pair_gaps
+
+    def element_pair_distance(self, pair: int) -> float:
+        """Distance of checked element pair ``pair``'s convex hulls at the posed q.
+
+        <= 0 in contact; FCL's may be a few per cent high (see _signed_distance).
+        """
+        robot = self.robot
+        i, j = robot._self_i[pair], robot._self_j[pair]
+        a, b = robot.sphere_of(i), robot.sphere_of(j)
+        if a is not None and b is not None:
+            return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
+        return fcl.distance(robot.shape(i, False), robot.shape(j, False),
+                            fcl.DistanceRequest(), fcl.DistanceResult())
+
+    def obstacle_distance(self, element: int, obstacle: int) -> float:
+        """Distance of an element's convex hull to an obstacle at the posed q.
+
+        <= 0 in contact; FCL's may be a few per cent high (see _signed_distance).
+        """
+        return self._pair_distance(element, obstacle)
 
     def _pair_distance(self, element: int, obstacle: int) -> float:
         """Unsigned distance of an element's hull to an obstacle (<= 0 in contact)."""

@@ -30,7 +30,7 @@ from .geometry import CollisionWorld
 from .params import PlannerParameters
 from .potentials import attractive, repulsive
 from .robot_model import RobotModel
-from .trajectory import shortcut_path, time_parameterize, Trajectory
+from .trajectory import segment_duration, shortcut_path, time_parameterize, Trajectory
 
 REACHED = 'reached'
 LOCAL_MINIMUM = 'local_minimum'
@@ -58,6 +58,7 @@ _TWO_WAY_DESCENTS = True
 _TREE_STEP = 0.1
 _DESCENT_EVERY = 10
 _TREE_DESCENT_ITERATIONS = 60
+_SHORTCUT_PADDING = 0.005
 
 
 @dataclass(frozen=True)
@@ -285,56 +286,122 @@ class Planner:
         self.world = world
         self.model = world.model
         self.params = params
-        self.lever_arms = _lever_arms(self.model, world.robot.link_bounding_radii())
+        self.link_levers = _link_levers(self.model, world.robot.link_bounding_radii())
+        self.lever_arms = np.maximum(self.link_levers.max(axis=1), 1e-3)
+        robot = world.robot
+        self._element_levers = self.link_levers[:, robot.element_links]  # (n, E)
+        pair_a, pair_b = robot.self_element_pairs
+        self._pair_a, self._pair_b = pair_a, pair_b
+        # Joints that carry both elements of a checked pair together do not change their
+        # distance: (P, n) masks of the joints that do.
+        self._pair_joints = _pair_joints(self.model, self._element_levers[:, pair_a],
+                                         self._element_levers[:, pair_b])
+        self._element_joints = (self._element_levers > 0.0).T.astype(float)  # (E, n)
 
     # --- validity ----------------------------------------------------------------------
 
     def motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
-                     exact: bool = True, rigorous: bool = False) -> bool:
+                     exact: bool = True, rigorous: bool = False, padding: float = 0.0) -> bool:
         """True when the straight joint-space motion q_a → q_b is free (q_a not checked).
+
+        ``padding`` (search checks only): closer than this to an obstacle counts as contact.
 
         For the search: configurations at most ``resolution`` of robot-point motion apart
         (bounded through the lever arms) are checked, in bisection order, with batched
-        kinematics; half the free distance at q_a, when it exceeds the whole motion's
-        bound, certifies the segment in one query.
+        kinematics; when the distances at q_a already outlast the whole motion (see
+        ``_safe_fraction``), that one query certifies the segment.
 
         ``rigorous`` (how returned paths are verified): conservative advancement, so that no
-        contact can hide between two checks. At each checked configuration the free distance
-        d (a lower bound from the convex hulls, which contain the exact meshes) bounds how far
-        any robot point may move without contact; the next check is 0.8 d further (the
-        margin covers FCL's small distance errors). Where the hulls touch, the exact meshes
-        decide at that configuration and the check continues at ``resolution`` steps (only
-        non-convex links get there). A motion that comes within ``_MIN_VERIFIED_CLEARANCE``
-        of contact is refused: it cannot be told from one that touches.
+        contact can hide between two checks. At each checked configuration every distance
+        that may close (each link element to the obstacles, each checked element pair) is
+        bounded from below on the convex hulls, which contain the exact meshes, and divided
+        by how fast the motion can close it; the next check is at 0.8 of the smallest such
+        fraction (the margin covers FCL's small distance errors). Where the hulls touch,
+        the exact meshes decide at that configuration and the check continues at
+        ``resolution`` steps of robot-point motion (only non-convex links get there). A
+        motion that comes within ``_MIN_VERIFIED_CLEARANCE`` of contact is refused: it
+        cannot be told from one that touches.
         """
         delta = np.asarray(q_b, float) - np.asarray(q_a, float)
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
         if rigorous:
             return self._verified_motion(q_a, delta, total, resolution)
-        if 0.5 * self.world.free_distance(q_a) >= total:
+        if padding == 0.0 and self._safe_fraction(q_a, delta, 1.0) >= 1.0:
             return True
         steps = max(1, int(math.ceil(total / resolution)))
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
-        return self.world.first_collision(configurations, exact=exact) < 0
+        return self.world.first_collision(configurations, exact=exact, padding=padding) < 0
+
+    def _safe_fraction(self, q: np.ndarray, delta: np.ndarray, remaining: float) -> float:
+        """How much of the motion ``delta`` may follow ``q`` with no contact (a fraction).
+
+        Along q + s·delta a link point moves at speed at most Σ_k |Δq_k|·r_k, with r_k its
+        distance from joint k's axis; r_k is measured at q (element bounding spheres) and
+        grows by at most the point's motion relative to that axis (bounded by the chain
+        lengths), so a point travels at most s·A + s²·B/2. Two links close at most at the
+        speeds of the joints between them (joints above both carry them together). Each
+        distance that may close gives its own fraction; 0.8 of the smallest is returned
+        (the margin covers FCL's small distance errors). 0 when the hulls touch, -1 when
+        closer than _MIN_VERIFIED_CLEARANCE.
+
+        Distances start as cheap lower bounds; FCL measures the pair with the smallest
+        fraction, best first, until the smallest is measured or reaches ``remaining``:
+        only the few pairs that limit the step cost an FCL call.
+        """
+        robot = self.world.robot
+        magnitude = np.abs(delta)
+        T_links = robot.pose(q)
+        levers = self.model.axis_lever_arms(q, robot.element_links,
+                                            robot.element_sphere_centres(T_links),
+                                            robot.element_radii)  # (E, n)
+        bound = magnitude @ self._element_levers  # chain-length speed bound (E,)
+        speed = levers @ magnitude  # (E,)
+        growth = (self._element_joints @ magnitude) * bound
+        pair_joints = self._pair_joints * magnitude  # (P, n)
+        a, b = self._pair_a, self._pair_b
+        pair_speed = np.sum(pair_joints * (levers[a] + levers[b]), axis=1)
+        pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
+        gaps, pair_gaps = self.world.contact_bounds(q)
+        elements, obstacles = gaps.shape
+        # One flat list: element-obstacle pairs, then element pairs.
+        distances = np.concatenate([gaps.ravel(), pair_gaps])
+        speeds = np.concatenate([np.repeat(speed, obstacles), pair_speed])
+        growths = np.concatenate([np.repeat(growth, obstacles), pair_growth])
+        fractions = _travel_fractions(distances, speeds, growths)
+        measured = np.zeros(len(distances), dtype=bool)
+        enough = remaining / 0.8
+        while len(fractions):
+            k = int(np.argmin(fractions))
+            if measured[k] or fractions[k] >= enough:
+                break
+            if k < gaps.size:
+                distance = self.world.obstacle_distance(*divmod(k, obstacles))
+            else:
+                distance = self.world.element_pair_distance(k - gaps.size)
+            if distance <= 0.0:
+                return 0.0
+            if distance < _MIN_VERIFIED_CLEARANCE:
+                return -1.0
+            measured[k] = True
+            fractions[k] = _travel_fractions(np.array([distance]), speeds[k:k + 1],
+                                             growths[k:k + 1])[0]
+        return 0.8 * float(fractions.min(initial=np.inf))
 
     def _verified_motion(self, q_a, delta, total, resolution) -> bool:
         """Conservative advancement along q_a + s delta; see ``motion_valid``."""
-        travelled = 0.0
+        s = 0.0
         while True:
-            fraction = min(travelled / total, 1.0) if total > 0.0 else 1.0
-            q = q_a + delta * fraction
-            free = self.world.free_distance(q)
-            if free <= 0.0:
+            q = q_a + delta * s
+            fraction = self._safe_fraction(q, delta, 1.0 - s)
+            if fraction < 0.0:
+                return False
+            if fraction == 0.0:
                 if self.world.in_collision(q, exact=True):
                     return False
-                step = resolution
-            elif free < _MIN_VERIFIED_CLEARANCE:
-                return False
-            else:
-                step = 0.8 * free
-            if fraction >= 1.0:
+                fraction = resolution / total
+            if s >= 1.0:
                 return True
-            travelled = min(travelled + step, total)
+            s = min(s + fraction, 1.0)
 
     def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
         """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
@@ -699,8 +766,12 @@ class Planner:
         deadline = time.perf_counter() + 0.15 * params.time_limit
         # The search uses hull checks at a coarse resolution; the rigorous check follows.
         coarse = max(params.collision_resolution, _SEARCH_RESOLUTION)
-        short = shortcut_path(raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False),
-                              params.shortcut_iterations, rng, deadline)
+        velocity = self.model.velocity_limits * params.velocity_scaling
+        short = shortcut_path(
+            raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False,
+                                                padding=_SHORTCUT_PADDING),
+            params.shortcut_iterations, rng, deadline,
+            lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
         if self.path_valid(short)[0]:
             return short, REACHED
         stats['shortcuts_rejected'] = stats.get('shortcuts_rejected', 0) + 1
@@ -748,18 +819,36 @@ def _bisection_order(steps: int) -> List[int]:
     return order
 
 
-def _lever_arms(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
-    """Per planned joint, a bound of how far robot geometry lies from its axis [m].
+def _link_levers(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
+    """Per planned joint and link (n, L), a bound of the link geometry's distance to the axis.
 
-    Prismatic joints move every point by exactly the joint change: their lever is 1.
+    In metres, 0 when the joint does not move the link. A link's points then move at most
+    |Δq| · (its column) along a straight joint motion. Prismatic joints move every point by
+    exactly the joint change: their lever is 1.
     """
     distance, moves = model.chain_offsets()
-    levers = np.zeros(model.dof)
+    levers = np.where(moves, distance + link_radii[None, :], 0.0)
     for k in range(model.dof):
         if model.is_prismatic(model.joint_names[k]):
-            levers[k] = 1.0
-            continue
-        reach = np.where(moves[k], distance[k] + link_radii, 0.0)
-        # chain_offsets counts the whole travel of prismatic joints below joint k.
-        levers[k] = float(reach.max()) if reach.size else 0.0
-    return np.maximum(levers, 1e-3)
+            levers[k] = moves[k].astype(float)
+    return levers
+
+
+def _pair_joints(model: RobotModel, levers_a: np.ndarray, levers_b: np.ndarray) -> np.ndarray:
+    """(P, n): 1 for the joints that can change the distance of each element pair.
+
+    A joint that moves both elements through one URDF joint carries them together; a mimic
+    joint (several URDF joints) may not.
+    """
+    together = (levers_a.T > 0.0) & (levers_b.T > 0.0) & ~model.drives_several_joints()[None]
+    return (((levers_a.T > 0.0) | (levers_b.T > 0.0)) & ~together).astype(float)
+
+
+def _travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarray
+                      ) -> np.ndarray:
+    """Per entry, the s with s·speed + s²·growth/2 = distance (inf when nothing closes it)."""
+    out = np.full(len(distance), np.inf)
+    closing = np.isfinite(distance) & ((speed > 0.0) | (growth > 0.0))
+    d, v, g = np.maximum(distance[closing], 0.0), speed[closing], growth[closing]
+    out[closing] = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
+    return out

@@ -457,6 +457,27 @@ class RobotModel:
         columns = columns * moves[:, :, None]
         return columns.transpose(0, 2, 1) @ self._A
 
+    def axis_lever_arms(self, q: np.ndarray, link_indices: np.ndarray,
+                        p_world_centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """How fast each planned joint moves spheres attached to links, at ``q``: (P, n).
+
+        Entry (p, k) bounds the distance of sphere p from joint k's axis (revolute: distance
+        from the centre to the axis line plus the radius; prismatic: 1, as the joint moves
+        every point by its own change), 0 when the joint does not move the sphere's link;
+        mimic joints add to their master. |q̇| @ row bounds the sphere's point speeds.
+        """
+        _, z, o = self._forward(q)
+        c = np.asarray(p_world_centres, float).reshape(-1, 3)
+        moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
+        revolute = (self._joint_kind[self._joint_variable >= 0] == _REVOLUTE)
+        r = c[:, None, :] - o[None, :, :]  # (P, V, 3)
+        along = r[..., 0] * z[:, 0] + r[..., 1] * z[:, 1] + r[..., 2] * z[:, 2]
+        square = np.square(r[..., 0]) + np.square(r[..., 1]) + np.square(r[..., 2])
+        off_axis = np.sqrt(np.maximum(square - np.square(along), 0.0)) + \
+            np.asarray(radii, float)[:, None]
+        levers = np.where(revolute[None, :], off_axis, 1.0) * moves
+        return levers @ np.abs(self._A)
+
     def point_jacobian(self, q: np.ndarray, link: str, point: Sequence[float]) -> np.ndarray:
         """Linear-velocity Jacobian (3 x n) of ``point`` (in ``link``'s frame) at ``q``."""
         index = self.link_index(link)
@@ -511,6 +532,10 @@ class RobotModel:
                                         abs(self._variable_upper[var_j]))
                         stack.append((self._joint_child[j], length + step))
         return distance, moves
+
+    def drives_several_joints(self) -> np.ndarray:
+        """Per planned joint, True when it moves more than one URDF joint (mimic joints)."""
+        return np.count_nonzero(self._A, axis=0) > 1
 
     def moving_joints_between(self, link_a: str, link_b: str) -> int:
         """Number of joints moved by the planned joints on the tree path between two links."""

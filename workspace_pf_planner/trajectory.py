@@ -36,12 +36,17 @@ class Trajectory:
 
 def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarray], bool],
                   attempts: int, rng: np.random.Generator,
-                  deadline: Optional[float] = None) -> np.ndarray:
+                  deadline: Optional[float] = None,
+                  segment_cost: Optional[Callable[[np.ndarray, np.ndarray], float]] = None
+                  ) -> np.ndarray:
     """Shorten a path by straight moves that ``motion_valid`` accepts.
 
     First a greedy pass joins each kept waypoint to the farthest later one it can reach
     (searched by doubling, then bisection); then up to ``attempts`` random shortcuts between
-    points on two different segments, stopping after ten failures in a row.
+    points on two different segments that lower the path's cost, stopping after ten
+    failures in a row. The cost is the sum of ``segment_cost`` over the segments (default:
+    joint-space length); with rest-to-rest timing, pass ``segment_duration`` so that a
+    shortcut that adds stops without saving time is not taken.
 
     Args:
         path: (N, n) waypoints whose consecutive segments are valid.
@@ -50,6 +55,7 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         rng: random generator (seeded by the caller).
         deadline: ``time.perf_counter()`` value after which no more shortcuts are tried;
             the waypoints not yet reached are then kept as they are.
+        segment_cost: cost of the straight segment between two configurations.
 
     Returns:
         (K, n) waypoints, K <= N, with the same first and last configuration.
@@ -57,6 +63,7 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
     path = np.asarray(path, float)
     if len(path) <= 2:
         return path.copy()
+    cost = segment_cost or (lambda q_a, q_b: float(np.linalg.norm(q_b - q_a)))
     kept = [0]
     i, last = 0, len(path) - 1
     while i < last:
@@ -89,6 +96,10 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
         s, t = rng.uniform(), rng.uniform()
         q_a = waypoints[a] + s * (waypoints[a + 1] - waypoints[a])
         q_b = waypoints[b] + t * (waypoints[b + 1] - waypoints[b])
+        replaced = sum(cost(waypoints[k], waypoints[k + 1]) for k in range(a, b + 1))
+        if cost(waypoints[a], q_a) + cost(q_a, q_b) + cost(q_b, waypoints[b + 1]) >= replaced:
+            failures += 1
+            continue
         if motion_valid(q_a, q_b):
             waypoints = waypoints[:a + 1] + [q_a, q_b] + waypoints[b + 1:]
             failures = 0
@@ -108,6 +119,25 @@ def _trapezoid(length: float, velocity: float, acceleration: float):
         t_accel = math.sqrt(length / acceleration)
         return 2.0 * t_accel, t_accel, acceleration * t_accel
     return length / velocity + t_accel, t_accel, velocity
+
+
+def _segment_limits(delta: np.ndarray, velocity_limits: np.ndarray,
+                    acceleration_limit: float):
+    """Bounds of s-dot and s-ddot along q_a + s·delta, s in [0, 1], from the joint limits."""
+    moving = np.abs(delta) > 1e-15
+    if not np.any(moving):
+        return None
+    magnitude = np.abs(delta[moving])
+    return (float(np.min(velocity_limits[moving] / magnitude)),
+            float(acceleration_limit / magnitude.max()))
+
+
+def segment_duration(q_a: np.ndarray, q_b: np.ndarray, velocity_limits: np.ndarray,
+                     acceleration_limit: float) -> float:
+    """Duration [s] of the rest-to-rest straight move q_a -> q_b that time_parameterize gives."""
+    limits = _segment_limits(np.asarray(q_b, float) - np.asarray(q_a, float),
+                             np.asarray(velocity_limits, float), acceleration_limit)
+    return 0.0 if limits is None else _trapezoid(1.0, *limits)[0]
 
 
 def time_parameterize(path: np.ndarray, velocity_limits: np.ndarray,
@@ -130,12 +160,11 @@ def time_parameterize(path: np.ndarray, velocity_limits: np.ndarray,
     t0 = 0.0
     for q_a, q_b in zip(path[:-1], path[1:]):
         delta = q_b - q_a
-        moving = np.abs(delta) > 1e-15
-        if not np.any(moving):
+        limits = _segment_limits(delta, velocity_limits, acceleration_limit)
+        if limits is None:
             continue
         # Along s in [0, 1]: joint k moves by delta_k * s, so its limits bound s-dot, s-ddot.
-        s_velocity = float(np.min(velocity_limits[moving] / np.abs(delta[moving])))
-        s_acceleration = float(np.min(acceleration_limit / np.abs(delta[moving])))
+        s_velocity, s_acceleration = limits
         duration, t_accel, peak = _trapezoid(1.0, s_velocity, s_acceleration)
         count = max(1, int(math.ceil(duration / sample_time)))
         for k in range(1, count + 1):

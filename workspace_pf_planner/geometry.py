@@ -5,9 +5,10 @@
 Two versions of every link mesh are kept: its convex hull (``fcl.Convex``), which gives fast
 signed distances with nearest points for the descent, and the exact triangle mesh
 (``fcl.BVHModel``), against which every published path is validated. Obstacles are always
-exact. A two-stage broad phase keeps FCL calls to the pairs that are close: bounding spheres
-for all link-obstacle pairs, then, for obstacles within ``_REFINE_WITHIN``, small spheres
-covering each link mesh against the exact analytic shape of boxes, cylinders and spheres.
+exact. A staged broad phase keeps FCL calls to the pairs that are close: bounding spheres
+for all link-obstacle pairs, then, only where a query needs it (contact, an influence
+distance), the link's bounding sphere and then small spheres covering the link mesh against
+the exact analytic shape of boxes, cylinders and spheres.
 """
 
 import collections
@@ -171,9 +172,9 @@ def _fcl_transform(T: np.ndarray) -> fcl.Transform:
 # costs more spheres.
 COVER_RADIUS = 0.04
 _MAX_COVER_SPHERES = 32
-# Obstacles whose bounding sphere comes this close to an element's get the cover-sphere bound
-# [m]; farther ones keep the bounding-sphere gap (beyond any influence distance in use).
-_REFINE_WITHIN = 0.5
+# Single-pose distance bounds are refined up to this [m] (at least; more if a query's
+# influence distance asks): farther pairs keep the cheaper bound, more than a step needs.
+_REFINE_WITHIN = 0.1
 
 
 def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
@@ -672,6 +673,7 @@ class CollisionWorld:
         self._shapes = self._analytic_shapes()
         self._near_key = None
         self._gaps_stamp = -1
+        self._gaps_refined = -np.inf
         # A fixed repulsive control point is probed as a tiny sphere.
         self._point_probe = fcl.Sphere(1e-6)
 
@@ -734,27 +736,23 @@ class CollisionWorld:
                  np.array([self.obstacles[i].radius if self.obstacles[i].kind == 'sphere'
                            else self._radii[i] for i in sphere], float)))
 
-    def _gaps(self, T_links: np.ndarray) -> np.ndarray:
-        """Lower bounds (E, O) of element-obstacle distances.
+    def _gaps(self, T_links: np.ndarray, refine_below: float) -> np.ndarray:
+        """Lower bounds (E, O) of element-obstacle distances at one pose; see batch_gaps.
 
-        Two stages: element bounding spheres against obstacle bounding spheres for all pairs
-        (cheap), then, only for obstacles within ``_REFINE_WITHIN`` of some element, the
-        cover spheres against the exact obstacle shape. Far obstacles cost one sphere test.
+        Cached for the current pose. Refined to at least ``_REFINE_WITHIN``, so that the
+        queries of one pose (a collision check, the repulsion's proximities, a verification
+        step) share one computation.
         """
         robot = self.robot
-        if T_links is robot._T_links and self._gaps_stamp == robot._stamp:
+        refine_below = max(refine_below, _REFINE_WITHIN)
+        current = T_links is robot._T_links
+        if current and self._gaps_stamp == robot._stamp and \
+                self._gaps_refined >= refine_below:
             return self._gaps_cache.copy()
-        centres = robot.element_sphere_centres(T_links)
-        gaps = (_norms(centres[:, None, :] - self._centres[None, :, :])
-                - robot.element_radii[:, None] - self._radii[None, :])
-        near = np.nonzero(gaps.min(axis=0) < _REFINE_WITHIN)[0] if gaps.size else gaps
-        if len(near):
-            cover = robot.cover_positions(T_links)
-            distances = signed_distances_to_obstacles(cover, self._near_shapes(near))
-            fine = robot.reduce_to_elements(distances - robot.cover_radii[:, None])
-            gaps[:, near] = np.maximum(gaps[:, near], fine)
-        if T_links is robot._T_links:
+        gaps = self.batch_gaps(T_links[None], refine_below)[0]
+        if current:
             self._gaps_cache, self._gaps_stamp = gaps, robot._stamp
+            self._gaps_refined = refine_below
         return gaps.copy()
 
     def _element_obstacle_distance(self, element: int, obstacle: int, exact: bool = False):
@@ -794,7 +792,8 @@ class CollisionWorld:
             return []
         T_links = self.robot.pose(q)
         cutoff = np.asarray(cutoff, float)
-        elements, obstacles = np.nonzero(self._gaps(T_links) < cutoff[None, :])
+        elements, obstacles = np.nonzero(self._gaps(T_links, float(cutoff.max()))
+                                         < cutoff[None, :])
         best: Dict[Tuple[int, int], Proximity] = {}
         for e, o in zip(elements.tolist(), obstacles.tolist()):
             element = self.robot.elements[e]
@@ -834,7 +833,8 @@ class CollisionWorld:
             exact: check the exact link meshes (True) or their convex hulls.
         """
         T_links = self.robot.pose(q)
-        obstacle_pairs = np.nonzero(self._gaps(T_links) <= 0.0) if self._objects else ()
+        obstacle_pairs = np.nonzero(self._gaps(T_links, 0.0) <= 0.0) if self._objects \
+            else ()
         return self._touching(q, obstacle_pairs, self.robot.self_collision, exact)
 
     def _touching(self, q, obstacle_pairs, check_self: bool, exact: bool,
@@ -893,32 +893,41 @@ class CollisionWorld:
     def batch_gaps(self, poses: np.ndarray, refine_below: float) -> np.ndarray:
         """Lower bounds (K, E, O) of element-obstacle distances at K poses (K, L, 4, 4).
 
-        Bounding spheres for every pair; the cover spheres of an element against the exact
-        obstacle shapes only where some of its bounding gaps is under ``refine_below`` (a
-        collision check needs 0), so the cost follows the elements near obstacles.
+        Three stages, each only where the previous one leaves a bound under
+        ``refine_below`` (a collision check needs 0, a repulsion its influence distance):
+        element bounding spheres against obstacle bounding spheres, then against the exact
+        obstacle shapes, then the element's cover spheres against them (mesh obstacles keep
+        their bounding sphere). The cost follows the elements near obstacles, not their
+        number.
         """
         robot = self.robot
+        K = len(poses)
         T = poses[:, robot.element_links]
         centres = (T[..., :3, :3] @ robot.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
         gaps = (_norms(centres[:, :, None, :] - self._centres[None, None])
                 - robot.element_radii[None, :, None] - self._radii[None, None, :])
-        near = gaps < refine_below
-        rows, elements = np.nonzero(near.any(axis=2))
-        if not len(rows):
+        obstacles = np.nonzero((gaps < refine_below).any(axis=(0, 1)))[0]
+        if not len(obstacles):
             return gaps
-        obstacles = np.nonzero(near.any(axis=(0, 1)))[0]
-        counts = robot.cover_counts[elements]
-        # Every cover sphere of every (pose, element) to refine, as flat gathers.
-        first = np.repeat(robot.cover_starts[elements] - np.cumsum(counts) + counts, counts)
-        spheres = first + np.arange(int(counts.sum()))
-        pose_of = np.repeat(rows, counts)
-        cover = robot.cover_positions(poses)[pose_of, spheres]
-        distances = signed_distances_to_obstacles(cover, self._near_shapes(obstacles))
-        distances -= robot.cover_radii[spheres][:, None]
-        starts = np.cumsum(counts) - counts
-        fine = np.minimum.reduceat(distances, starts, axis=0)  # (pairs, len(obstacles))
-        block = gaps[rows, elements][:, obstacles]
-        gaps[rows[:, None], elements[:, None], obstacles[None, :]] = np.maximum(block, fine)
+        shapes = self._near_shapes(obstacles)
+        exact = signed_distances_to_obstacles(centres.reshape(-1, 3), shapes).reshape(
+            K, -1, len(obstacles)) - robot.element_radii[None, :, None]
+        block = np.maximum(gaps[:, :, obstacles], exact)
+        rows, elements = np.nonzero((block < refine_below).any(axis=2))
+        if len(rows):
+            counts = robot.cover_counts[elements]
+            # Every cover sphere of every (pose, element) to refine, as flat gathers.
+            starts = np.cumsum(counts) - counts
+            spheres = np.repeat(robot.cover_starts[elements] - starts, counts) + \
+                np.arange(int(counts.sum()))
+            T_spheres = poses[np.repeat(rows, counts), robot.cover_links[spheres]]
+            cover = (T_spheres[:, :3, :3] @ robot.cover_centres[spheres][:, :, None])[:, :, 0] \
+                + T_spheres[:, :3, 3]
+            distances = signed_distances_to_obstacles(cover, shapes)
+            distances -= robot.cover_radii[spheres][:, None]
+            fine = np.minimum.reduceat(distances, starts, axis=0)  # (pairs, len(obstacles))
+            block[rows, elements] = np.maximum(block[rows, elements], fine)
+        gaps[:, :, obstacles] = block
         return gaps
 
     def contact_bounds(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -930,7 +939,8 @@ class CollisionWorld:
         """
         robot = self.robot
         T_links = robot.pose(q)
-        gaps = self._gaps(T_links) if self._objects else np.zeros((len(robot.elements), 0))
+        gaps = self._gaps(T_links, _REFINE_WITHIN) if self._objects \
+            else np.zeros((len(robot.elements), 0))
         if robot.self_collision and len(robot._self_i):
             centres = robot.element_sphere_centres(T_links)
             i, j = robot._self_i, robot._self_j
@@ -979,7 +989,7 @@ class CollisionWorld:
         best = float(cutoff)
         if not self._objects:
             return best
-        gap = self._gaps(self.robot.pose(q))
+        gap = self._gaps(self.robot.pose(q), _REFINE_WITHIN)
         # Nearest pairs first, so that far pairs are culled by the running minimum.
         for flat in np.argsort(gap, axis=None).tolist():
             e, o = divmod(flat, gap.shape[1])

@@ -39,17 +39,6 @@ class CollisionElement:
     mesh_scale: Tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
-def _rotations_about(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Rodrigues' formula for many axes (J, 3) and angles (J,): rotations (J, 3, 3)."""
-    x, y, z = axes[:, 0], axes[:, 1], axes[:, 2]
-    c, s = np.cos(angles), np.sin(angles)
-    C = 1.0 - c
-    return np.stack([
-        c + x * x * C, x * y * C - z * s, x * z * C + y * s,
-        y * x * C + z * s, c + y * y * C, y * z * C - x * s,
-        z * x * C - y * s, z * y * C + x * s, c + z * z * C], axis=1).reshape(-1, 3, 3)
-
-
 class RobotModel:
     """Kinematics and limits of a URDF robot, for a chosen set of planned joints.
 
@@ -233,6 +222,69 @@ class RobotModel:
         self._movable_is_prismatic = (movable_kind == _PRISMATIC).astype(float)
         self._parent_list = self._joint_parent.tolist()
         self._child_list = self._joint_child.tolist()
+        self._prepare_kinematics()
+
+    def _prepare_kinematics(self) -> None:
+        """Constants of the vectorized forward kinematics (see _link_poses)."""
+        L = len(self.link_names)
+        # Per link, the transform from its parent link at zero joint values (root: identity).
+        self._link_local = np.tile(np.eye(4), (L, 1, 1))
+        self._link_local[self._joint_child] = self._joint_origin
+        # Revolute: origin_R @ R(axis, a) = B0 + cos(a) B1 + sin(a) B2 (Rodrigues' formula,
+        # R = k kᵀ + cos(a) (I - k kᵀ) + sin(a) [k]x, premultiplied by the joint origin).
+        k = self._joint_axis[self._revolute]
+        O = self._joint_origin[self._revolute, :3, :3]
+        outer = k[:, :, None] * k[:, None, :]
+        cross = np.zeros((len(k), 3, 3))
+        cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+        cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+        self._rotation_terms = (O @ outer, O - O @ outer, O @ cross)
+        self._revolute_child = self._joint_child[self._revolute]
+        self._prismatic_child = self._joint_child[self._prismatic]
+        self._prismatic_direction = (self._joint_origin[self._prismatic, :3, :3]
+                                     @ self._joint_axis[self._prismatic][:, :, None])[:, :, 0]
+        # Pointer jumping: after step i every link holds the product of up to 2^(i+1) joint
+        # transforms above it, so ceil(log2(depth)) batched products give all world poses.
+        parent = np.zeros(L, dtype=int)
+        parent[self._joint_child] = self._joint_parent
+        depth = np.zeros(L, dtype=int)
+        for j in range(len(self._joints)):  # parents come before children
+            depth[self._joint_child[j]] = depth[self._joint_parent[j]] + 1
+        self._ancestor_steps = []
+        reach = 1
+        while reach < max(int(depth.max()), 1):
+            self._ancestor_steps.append(parent.copy())
+            parent = parent[parent]
+            reach *= 2
+        if depth.max() >= 1:
+            self._ancestor_steps.append(parent.copy())
+        # World joint axes and origins are read from the child links, in variable order.
+        order = np.argsort(self._joint_variable[self._movable])
+        self._axis_links = self._joint_child[self._movable][order]
+        self._axis_local = self._joint_axis[self._movable][order]
+        self._axis_prismatic = self._movable_is_prismatic[order]
+        self._axis_values = self._movable_variable[order]
+
+    def _link_poses(self, Q: np.ndarray) -> np.ndarray:
+        """``T_world_link`` (K, L, 4, 4) for planned configurations Q (K, n).
+
+        Joint motions for all joints at once, then ``_ancestor_steps`` batched products
+        instead of one product per joint: numpy's per-call cost dominates at these sizes.
+        """
+        V = Q @ self._A.T + self._b  # (K, V)
+        values = V[:, self._movable_variable]
+        T = np.repeat(self._link_local[None], len(Q), axis=0)
+        if len(self._revolute):
+            angle = values[:, self._revolute_in, None, None]
+            B0, B1, B2 = self._rotation_terms
+            T[:, self._revolute_child, :3, :3] = B0 + np.cos(angle) * B1 + np.sin(angle) * B2
+        if len(self._prismatic):
+            # 3:4, not 3: an integer index after the slice would move the batch axis.
+            T[:, self._prismatic_child, :3, 3:4] += \
+                (self._prismatic_direction * values[:, self._prismatic_in, None])[..., None]
+        for ancestors in self._ancestor_steps:
+            T = T[:, ancestors] @ T
+        return T
 
     def _parse_collisions(self, robot):
         elements = []
@@ -387,34 +439,15 @@ class RobotModel:
         key = q.tobytes()
         if key == self._cache_key:
             return self._cache
-        v = self._A @ q + self._b
-        # Every joint's local transform origin @ motion(value), for all joints at once; then
-        # one matrix product per joint down the tree.
-        local = self._joint_origin.copy()
-        values = v[self._movable_variable]
-        if len(self._revolute):
-            local[self._revolute, :3, :3] = self._joint_origin[self._revolute, :3, :3] @ \
-                _rotations_about(self._joint_axis[self._revolute], values[self._revolute_in])
-        if len(self._prismatic):
-            local[self._prismatic, :3, 3] += (
-                self._joint_origin[self._prismatic, :3, :3]
-                @ (self._joint_axis[self._prismatic] * values[self._prismatic_in, None])[
-                    :, :, None])[:, :, 0]
-        T = np.empty((len(self.link_names), 4, 4))
-        T[0] = np.eye(4)
-        for parent, child, transform in zip(self._parent_list, self._child_list, local):
-            T[child] = T[parent] @ transform
+        T = self._link_poses(q[None])[0]
         # The joint axis is fixed in the child frame; the joint origin is the child origin
         # (less the prismatic travel).
-        children = self._joint_child[self._movable]
-        z = (T[children, :3, :3] @ self._joint_axis[self._movable][:, :, None])[:, :, 0]
-        o = T[children, :3, 3] - z * (values * self._movable_is_prismatic)[:, None]
-        order = self._joint_variable[self._movable]
-        z_out = np.empty_like(z)
-        o_out = np.empty_like(o)
-        z_out[order] = z
-        o_out[order] = o
-        z, o = z_out, o_out
+        R = T[self._axis_links, :3, :3]
+        z = (R @ self._axis_local[:, :, None])[:, :, 0]
+        o = T[self._axis_links, :3, 3]
+        if len(self._prismatic):
+            values = self._A[self._axis_values] @ q + self._b[self._axis_values]
+            o = o - z * (values * self._axis_prismatic)[:, None]
         self._cache_key = key
         self._cache = (T, z, o)
         return self._cache
@@ -599,42 +632,6 @@ class RobotModel:
     def link_pose_batch(self, Q: np.ndarray) -> np.ndarray:
         """``T_world_link`` for many configurations at once: (K, n) -> (K, L, 4, 4).
 
-        The joint loop runs once for the whole batch, so checking a densely interpolated
-        motion costs little more than checking one configuration.
+        A densely interpolated motion costs little more than one configuration.
         """
-        Q = np.asarray(Q, dtype=float).reshape(-1, self.dof)
-        K = len(Q)
-        V = Q @ self._A.T + self._b  # (K, V)
-        T = np.empty((K, len(self.link_names), 4, 4))
-        T[:, 0] = np.eye(4)
-        for j in range(len(self._joints)):
-            T_joint = T[:, self._joint_parent[j]] @ self._joint_origin[j]  # (K, 4, 4)
-            child = self._joint_child[j]
-            kind = self._joint_kind[j]
-            if kind == _FIXED:
-                T[:, child] = T_joint
-                continue
-            value = V[:, self._joint_variable[j]]
-            axis = self._joint_axis[j]
-            if kind == _REVOLUTE:
-                x, y, z = axis
-                c, s = np.cos(value), np.sin(value)
-                C = 1.0 - c
-                R = np.empty((K, 3, 3))
-                R[:, 0, 0] = c + x * x * C
-                R[:, 0, 1] = x * y * C - z * s
-                R[:, 0, 2] = x * z * C + y * s
-                R[:, 1, 0] = y * x * C + z * s
-                R[:, 1, 1] = c + y * y * C
-                R[:, 1, 2] = y * z * C - x * s
-                R[:, 2, 0] = z * x * C - y * s
-                R[:, 2, 1] = z * y * C + x * s
-                R[:, 2, 2] = c + z * z * C
-                T[:, child, :3, :3] = T_joint[:, :3, :3] @ R
-                T[:, child, :3, 3] = T_joint[:, :3, 3]
-            else:
-                T[:, child, :3, :3] = T_joint[:, :3, :3]
-                T[:, child, :3, 3] = T_joint[:, :3, 3] + (T_joint[:, :3, :3] @ axis) * \
-                    value[:, None]
-            T[:, child, 3] = (0.0, 0.0, 0.0, 1.0)
-        return T
+        return self._link_poses(np.asarray(Q, dtype=float).reshape(-1, self.dof))

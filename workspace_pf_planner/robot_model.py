@@ -233,12 +233,12 @@ class RobotModel:
         # Revolute: origin_R @ R(axis, a) = B0 + cos(a) B1 + sin(a) B2 (Rodrigues' formula,
         # R = k kᵀ + cos(a) (I - k kᵀ) + sin(a) [k]x, premultiplied by the joint origin).
         k = self._joint_axis[self._revolute]
-        O = self._joint_origin[self._revolute, :3, :3]
+        origin = self._joint_origin[self._revolute, :3, :3]
         outer = k[:, :, None] * k[:, None, :]
         cross = np.zeros((len(k), 3, 3))
         cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
         cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
-        self._rotation_terms = (O @ outer, O - O @ outer, O @ cross)
+        self._rotation_terms = (origin @ outer, origin - origin @ outer, origin @ cross)
         self._revolute_child = self._joint_child[self._revolute]
         self._prismatic_child = self._joint_child[self._prismatic]
         self._prismatic_direction = (self._joint_origin[self._prismatic, :3, :3]

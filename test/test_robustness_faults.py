@@ -265,6 +265,33 @@ def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
     time.sleep(0.3)
 
 
+def test_obstacle_change_without_a_fresh_state_stops_with_an_empty_trajectory(system, model):
+    """Show a blocked trajectory is not replanned from a stale state: empty trajectory, stop."""
+    planner, robot = system
+    robot.markers = MarkerArray()
+    time.sleep(0.2)
+    seq, trajectory, count = _reach(planner, robot, GOAL)
+    robot.state = None  # the joint states stop (joint_state_timeout is 0.5 s)
+    time.sleep(0.8)
+    tip = _tip(model, GOAL)
+    robot.obstacles.publish(MarkerArray(markers=[_box_marker('moved', 0, tip, (0.3, 0.3, 1.0))]))
+    try:
+        state, values, message = _wait_state(planner, seq, 'stopped', timeout=5)
+        assert values['status'] == 'stale_joint_state', message
+        assert 'collide with the rest of its trajectory' in message
+        assert 'cannot be replanned' in message and 's old' in message
+        assert planner.trajectory.wait_for(lambda m: len(m) >= count + 1, 5)
+        stop = planner.trajectory.messages[count]
+        assert len(stop.points) == 0 and list(stop.joint_names) == JOINTS
+        assert not any(s[0] == 'replanning' for s in planner.statuses(seq))
+    finally:
+        robot.state = list(START)
+        robot.markers = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
+        time.sleep(0.5)
+    FAULTS['a box dropped on the goal after the joint states stopped'] = \
+        'status stopped (stale_joint_state): empty trajectory, no replan'
+
+
 def test_obstacle_across_the_path_after_publication_replans(system, model):
     """Show a ball dropped mid-path gives a replanned, verified trajectory from the state."""
     planner, robot = system

@@ -307,9 +307,9 @@ class Planner:
         ``padding`` (search checks only): closer than this to an obstacle counts as contact.
 
         For the search: configurations at most ``resolution`` of robot-point motion apart
-        (bounded through the lever arms) are checked, in bisection order, with batched
-        kinematics; when the distances at q_a already outlast the whole motion (see
-        ``_safe_fraction``), that one query certifies the segment.
+        (bounded through lever arms, see ``_speed_bounds``) are checked, in bisection order,
+        with batched kinematics; when the distances at q_a already outlast the whole motion
+        (see ``_safe_fraction``), that one query certifies the segment.
 
         ``rigorous`` (how returned paths are verified): conservative advancement, so that no
         contact can hide between two checks. At each checked configuration every distance
@@ -328,7 +328,11 @@ class Planner:
             return self._verified_motion(q_a, delta, total, resolution)
         if padding == 0.0 and self._safe_fraction(q_a, delta, 1.0) >= 1.0:
             return True
-        steps = max(1, int(math.ceil(total / resolution)))
+        # Samples follow the tighter of the two travel bounds (chain lengths, or distances
+        # from the joint axes at q_a with their growth).
+        speed, growth = self._speed_bounds(q_a, delta)[:2]
+        travel = min(total, float(np.max(speed + 0.5 * growth, initial=0.0)))
+        steps = max(1, int(math.ceil(travel / resolution)))
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
         return self.world.first_collision(configurations, exact=exact, padding=padding) < 0
 
@@ -348,19 +352,7 @@ class Planner:
         fraction, best first, until the smallest is measured or reaches ``remaining``:
         only the few pairs that limit the step cost an FCL call.
         """
-        robot = self.world.robot
-        magnitude = np.abs(delta)
-        T_links = robot.pose(q)
-        levers = self.model.axis_lever_arms(q, robot.element_links,
-                                            robot.element_sphere_centres(T_links),
-                                            robot.element_radii)  # (E, n)
-        bound = magnitude @ self._element_levers  # chain-length speed bound (E,)
-        speed = levers @ magnitude  # (E,)
-        growth = (self._element_joints @ magnitude) * bound
-        pair_joints = self._pair_joints * magnitude  # (P, n)
-        a, b = self._pair_a, self._pair_b
-        pair_speed = np.sum(pair_joints * (levers[a] + levers[b]), axis=1)
-        pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
+        speed, growth, pair_speed, pair_growth = self._speed_bounds(q, delta)
         gaps, pair_gaps = self.world.contact_bounds(q)
         elements, obstacles = gaps.shape
         # One flat list: element-obstacle pairs, then element pairs.
@@ -386,6 +378,26 @@ class Planner:
             fractions[k] = _travel_fractions(np.array([distance]), speeds[k:k + 1],
                                              growths[k:k + 1])[0]
         return 0.8 * float(fractions.min(initial=np.inf))
+
+    def _speed_bounds(self, q: np.ndarray, delta: np.ndarray):
+        """Travel bounds along q + s·delta (see ``_safe_fraction``): s·speed + s²·growth/2.
+
+        Returns speed and growth per element (E,) and per checked element pair (P,) [m].
+        """
+        robot = self.world.robot
+        magnitude = np.abs(delta)
+        T_links = robot.pose(q)
+        levers = self.model.axis_lever_arms(q, robot.element_links,
+                                            robot.element_sphere_centres(T_links),
+                                            robot.element_radii)  # (E, n)
+        bound = magnitude @ self._element_levers  # chain-length speed bound (E,)
+        speed = levers @ magnitude  # (E,)
+        growth = (self._element_joints @ magnitude) * bound
+        pair_joints = self._pair_joints * magnitude  # (P, n)
+        a, b = self._pair_a, self._pair_b
+        pair_speed = np.sum(pair_joints * (levers[a] + levers[b]), axis=1)
+        pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
+        return speed, growth, pair_speed, pair_growth
 
     def _verified_motion(self, q_a, delta, total, resolution) -> bool:
         """Conservative advancement along q_a + s delta; see ``motion_valid``."""

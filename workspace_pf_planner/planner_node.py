@@ -653,12 +653,25 @@ class PlannerNode(Node):
                 return
             self._published = None
             stale = self._latest_accepted != goal.seq or self._pending is not None
-            if not stale:
+            # A replan needs a fresh state to start from, as a new goal does.
+            refusal = None if stale else self._refusal()
+            if not stale and refusal is None:
                 self._pending = goal._replace(state=dict(self._positions),
                                               obstacles=tuple(obstacles), replan=True)
                 self._lock.notify_all()
         if stale:
             return  # A newer goal is already on its way.
+        if refusal is not None:
+            # No trustworthy state to hold or replan from: an empty trajectory, which
+            # trajectory controllers take as "stop and hold where you are".
+            self._trajectory_pub.publish(conv.stop_trajectory_msg(
+                published.model.joint_names, self.get_clock().now().to_msg(),
+                published.model.root_link))
+            self._publish_status('stopped', goal.seq, refusal[0],
+                                 f'goal {goal.seq}: the obstacles changed and now collide with '
+                                 f'the rest of its trajectory, and it cannot be replanned: '
+                                 f'{refusal[1]}; published an empty trajectory (stop)')
+            return
         self._publish_status('blocked', goal.seq, 'obstacles_changed',
                              f'goal {goal.seq}: the obstacles changed and now collide with '
                              f'the rest of its trajectory (at {elapsed:.2f} s of '

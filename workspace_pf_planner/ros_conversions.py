@@ -605,6 +605,15 @@ def hold_trajectory_msg(joint_names: Sequence[str], positions: np.ndarray,
     return msg
 
 
+def stop_trajectory_msg(joint_names: Sequence[str], stamp: Optional[TimeMsg] = None,
+                        frame_id: str = '') -> JointTrajectory:
+    """An empty JointTrajectory: controllers cancel what they execute and hold position."""
+    msg = JointTrajectory()
+    msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
+    msg.joint_names = list(joint_names)
+    return msg
+
+
 def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,
                   status: str = '', message: str = '', result=None,
                   extra: Optional[Mapping[str, str]] = None) -> DiagnosticStatus:

@@ -331,3 +331,16 @@ def test_padding_counts_near_configurations_as_collisions(two_link_model, two_li
     assert world.first_collision([q], padding=0.005) == 0
     assert world.first_collision([q], padding=0.5 * clearance) == -1
     assert world.first_collision([q]) == -1
+
+
+def test_clearance_over_many_configurations_is_the_smallest_single_one(panda_model,
+                                                                       panda_geometry):
+    """Show the batched clearance of a path is the minimum of its configurations' ones."""
+    world = _panda_scene_world(panda_geometry)
+    rng = np.random.default_rng(4)
+    Q = [q for q in rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (80, 7))
+         if not world.in_collision(q)][:40]
+    singles = [world.clearance(q) for q in Q]
+    assert world.clearance(np.array(Q)) == pytest.approx(min(singles), abs=1e-12)
+    assert world.clearance(np.array(Q), chunk=7) == pytest.approx(min(singles), abs=1e-12)
+    assert world.clearance(np.array(Q), cutoff=0.5 * min(singles)) == 0.5 * min(singles)

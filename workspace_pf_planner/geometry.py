@@ -981,22 +981,32 @@ class CollisionWorld:
         return fcl.distance(self.robot.shape(element, False), self._objects[obstacle],
                             fcl.DistanceRequest(), fcl.DistanceResult())
 
-    def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf) -> float:
-        """Smallest robot-obstacle distance at ``q`` [m]; negative when penetrating.
+    def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf,
+                  chunk: int = 256) -> float:
+        """Smallest robot-obstacle distance at ``q`` (n,), or over configurations (K, n) [m].
 
-        Distances above ``cutoff`` are reported as ``cutoff`` (inf: no limit).
+        Negative when penetrating; distances above ``cutoff`` are reported as ``cutoff`` (inf:
+        no limit). The broad phase runs batched; FCL measures pairs in the order of their
+        lower bounds until the next bound is no smaller than the best distance found.
         """
         best = float(cutoff)
         if not self._objects:
             return best
-        gap = self._gaps(self.robot.pose(q), _REFINE_WITHIN)
-        # Nearest pairs first, so that far pairs are culled by the running minimum.
-        for flat in np.argsort(gap, axis=None).tolist():
-            e, o = divmod(flat, gap.shape[1])
-            if gap[e, o] >= best:
-                break
-            distance, *_ = self._element_obstacle_distance(e, o, exact)
-            best = min(best, distance)
+        configurations = np.asarray(q, float).reshape(-1, self.model.dof)
+        for begin in range(0, len(configurations), chunk):
+            block = configurations[begin:begin + chunk]
+            poses = self.model.link_pose_batch(block)
+            gaps = self.batch_gaps(poses, _REFINE_WITHIN)
+            posed = -1
+            for flat in np.argsort(gaps, axis=None).tolist():
+                k, rest = divmod(flat, gaps.shape[1] * gaps.shape[2])
+                e, o = divmod(rest, gaps.shape[2])
+                if gaps[k, e, o] >= best:
+                    break
+                if k != posed:
+                    self.robot.pose(block[k], poses[k])
+                    posed = k
+                best = min(best, self._element_obstacle_distance(e, o, exact)[0])
         return best
 
 

@@ -307,8 +307,8 @@ class Planner:
         ``padding`` (search checks only): closer than this to an obstacle counts as contact.
 
         For the search: configurations at most ``resolution`` of robot-point motion apart
-        (bounded through lever arms, see ``_speed_bounds``) are checked, in bisection order,
-        with batched kinematics; when the distances at q_a already outlast the whole motion
+        (bounded through the lever arms) are checked, in bisection order, with batched
+        kinematics; when the distances at q_a already outlast the whole motion
         (see ``_safe_fraction``), that one query certifies the segment.
 
         ``rigorous`` (how returned paths are verified): conservative advancement, so that no
@@ -328,11 +328,7 @@ class Planner:
             return self._verified_motion(q_a, delta, total, resolution)
         if padding == 0.0 and self._safe_fraction(q_a, delta, 1.0) >= 1.0:
             return True
-        # Samples follow the tighter of the two travel bounds (chain lengths, or distances
-        # from the joint axes at q_a with their growth).
-        speed, growth = self._speed_bounds(q_a, delta)[:2]
-        travel = min(total, float(np.max(speed + 0.5 * growth, initial=0.0)))
-        steps = max(1, int(math.ceil(travel / resolution)))
+        steps = max(1, int(math.ceil(total / resolution)))
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
         return self.world.first_collision(configurations, exact=exact, padding=padding) < 0
 
@@ -436,7 +432,7 @@ class Planner:
         """
         if not len(self.world.obstacles):
             return float('inf')
-        return float(min(self.world.clearance(q, exact=False) for q in path))
+        return self.world.clearance(np.asarray(path), exact=False)
 
     # --- planning ----------------------------------------------------------------------
 

@@ -344,3 +344,24 @@ def test_clearance_over_many_configurations_is_the_smallest_single_one(panda_mod
     assert world.clearance(np.array(Q)) == pytest.approx(min(singles), abs=1e-12)
     assert world.clearance(np.array(Q), chunk=7) == pytest.approx(min(singles), abs=1e-12)
     assert world.clearance(np.array(Q), cutoff=0.5 * min(singles)) == 0.5 * min(singles)
+
+
+def test_reach_radius_holds_the_robot_and_culls_only_unreachable_obstacles(panda_model,
+                                                                           panda_geometry):
+    """Show every link sphere lies within reach_radius, and only farther obstacles are culled."""
+    reach = panda_geometry.reach_radius()
+    rng = np.random.default_rng(6)
+    for q in rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (50, 7)):
+        T = panda_geometry.pose(q)
+        centres = panda_geometry.element_sphere_centres(T)
+        assert np.all(np.linalg.norm(centres, axis=1) + panda_geometry.element_radii <= reach)
+    near = _box('near', (reach + 0.5, 0.0, 0.0), (0.1, 0.1, 0.1))
+    far = _box('far', (reach + 1.5, 0.0, 0.0), (0.1, 0.1, 0.1))
+    world = CollisionWorld(panda_geometry, [far, near])
+    np.testing.assert_array_equal(world.active_obstacles, [1])
+    # Queries about the active obstacle still name it by its index in the world.
+    reaching = np.array(PANDA_READY)
+    assert world.clearance(reaching) == pytest.approx(
+        CollisionWorld(panda_geometry, [near]).clearance(reaching))
+    assert [p.other for p in world.obstacle_proximities(reaching, np.full(2, 10.0))] \
+        and all(p.other == 1 for p in world.obstacle_proximities(reaching, np.full(2, 10.0)))

@@ -175,6 +175,9 @@ _MAX_COVER_SPHERES = 32
 # Single-pose distance bounds are refined up to this [m] (at least; more if a query's
 # influence distance asks): farther pairs keep the cheaper bound, more than a step needs.
 _REFINE_WITHIN = 0.1
+# Obstacles farther than this beyond the robot's reach are never queried [m] (more than any
+# influence distance, padding or refinement distance in use).
+_CULL_MARGIN = 1.0
 
 
 def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
@@ -634,6 +637,15 @@ class RobotGeometry:
         """The checked element pairs as two index arrays (P,), (P,)."""
         return self._self_i, self._self_j
 
+    def reach_radius(self) -> float:
+        """Radius about the root link's origin of a sphere that holds the robot in every
+        configuration [m] (an upper bound from the chain lengths)."""
+        if not len(self.elements):
+            return 0.0
+        roots = self.model.root_distances()[self.element_links]
+        return float(np.max(roots + np.linalg.norm(self.element_centres, axis=1)
+                            + self.element_radii))
+
     def link_bounding_radii(self) -> np.ndarray:
         """Per link, the radius about its origin of a sphere holding all its geometry (L,)."""
         radii = np.zeros(len(self.model.link_names))
@@ -670,6 +682,12 @@ class CollisionWorld:
             radii.append(radius)
         self._centres = np.array(centres).reshape(-1, 3)
         self._radii = np.array(radii)
+        # Obstacles the robot cannot come near in any configuration are left out of every
+        # query (the root link is fixed in the world): the active ones, by index.
+        reach = robot.reach_radius() + _CULL_MARGIN
+        self._active = np.nonzero(_norms(self._centres) - self._radii < reach)[0]
+        self._active_centres = self._centres[self._active]
+        self._active_radii = self._radii[self._active]
         self._shapes = self._analytic_shapes()
         self._near_key = None
         self._gaps_stamp = -1
@@ -687,6 +705,12 @@ class CollisionWorld:
                                           obstacle.length)
         return _primitive(obstacle.kind, obstacle.size, obstacle.radius,
                           obstacle.length), centre, radius
+
+    @property
+    def active_obstacles(self) -> np.ndarray:
+        """Indices of the obstacles within the robot's reach plus 1 m; the others are never
+        queried (no configuration brings the robot near them)."""
+        return self._active
 
     @property
     def obstacle_names(self) -> Tuple[str, ...]:
@@ -737,7 +761,7 @@ class CollisionWorld:
                            else self._radii[i] for i in sphere], float)))
 
     def _gaps(self, T_links: np.ndarray, refine_below: float) -> np.ndarray:
-        """Lower bounds (E, O) of element-obstacle distances at one pose; see batch_gaps.
+        """Lower bounds (E, A) of element-obstacle distances at one pose; see batch_gaps.
 
         Cached for the current pose. Refined to at least ``_REFINE_WITHIN``, so that the
         queries of one pose (a collision check, the repulsion's proximities, a verification
@@ -788,14 +812,14 @@ class CollisionWorld:
             One Proximity per (link, obstacle) pair closer than the obstacle's cutoff, from
             the links' convex hulls; a link's nearest element stands for the link.
         """
-        if not self._objects:
+        if not len(self._active):
             return []
         T_links = self.robot.pose(q)
         cutoff = np.asarray(cutoff, float)
-        elements, obstacles = np.nonzero(self._gaps(T_links, float(cutoff.max()))
-                                         < cutoff[None, :])
+        elements, columns = np.nonzero(self._gaps(T_links, float(cutoff.max()))
+                                       < cutoff[self._active][None, :])
         best: Dict[Tuple[int, int], Proximity] = {}
-        for e, o in zip(elements.tolist(), obstacles.tolist()):
+        for e, o in zip(elements.tolist(), self._active[columns].tolist()):
             element = self.robot.elements[e]
             distance, p_link, p_other, penetrating = self._element_obstacle_distance(e, o)
             if distance >= cutoff[o]:
@@ -807,13 +831,13 @@ class CollisionWorld:
 
     def point_proximities(self, p_world: np.ndarray, cutoff: np.ndarray):
         """Obstacles within ``cutoff`` (O,) of a point: (distance, nearest point, index) each."""
-        if not self._objects:
+        if not len(self._active):
             return []
         cutoff = np.asarray(cutoff, float)
-        gap = _norms(self._centres - p_world) - self._radii
+        gap = _norms(self._active_centres - p_world) - self._active_radii
         probe = fcl.CollisionObject(self._point_probe, fcl.Transform(np.asarray(p_world, float)))
         out = []
-        for o in np.nonzero(gap < cutoff)[0].tolist():
+        for o in self._active[np.nonzero(gap < cutoff[self._active])[0]].tolist():
             item = self.obstacles[o]
             if item.kind == 'sphere':
                 distance, _, p_other, _ = _sphere_sphere(
@@ -833,9 +857,13 @@ class CollisionWorld:
             exact: check the exact link meshes (True) or their convex hulls.
         """
         T_links = self.robot.pose(q)
-        obstacle_pairs = np.nonzero(self._gaps(T_links, 0.0) <= 0.0) if self._objects \
-            else ()
+        obstacle_pairs = self._touching_pairs(self._gaps(T_links, 0.0), 0.0)
         return self._touching(q, obstacle_pairs, self.robot.self_collision, exact)
+
+    def _touching_pairs(self, gaps: np.ndarray, padding: float):
+        """(elements, obstacles) index arrays of the pairs whose bound is within padding."""
+        elements, columns = np.nonzero(gaps <= padding)
+        return elements, self._active[columns]
 
     def _touching(self, q, obstacle_pairs, check_self: bool, exact: bool,
                   self_candidates=None, padding: float = 0.0) -> bool:
@@ -847,7 +875,7 @@ class CollisionWorld:
         convex hulls, which contain the exact meshes).
         """
         request = fcl.CollisionRequest()
-        if len(obstacle_pairs):
+        if len(obstacle_pairs[0]):
             for e, o in zip(*(index.tolist() for index in obstacle_pairs)):
                 if padding > 0.0:
                     if self._pair_distance(e, o) <= padding:
@@ -875,13 +903,12 @@ class CollisionWorld:
         while begin < len(configurations):
             block = configurations[begin:begin + size]
             poses = self.model.link_pose_batch(block)
-            touching = (self.batch_gaps(poses, padding) <= padding) if self._objects \
-                else None
+            gaps = self.batch_gaps(poses, padding)
             self_gaps = robot.element_pair_gaps(poses) if check_self else None
             for k, q in enumerate(block):
-                obstacle_pairs = np.nonzero(touching[k]) if touching is not None else ()
+                obstacle_pairs = self._touching_pairs(gaps[k], padding)
                 candidates = np.nonzero(self_gaps[k] < 1e-9)[0] if check_self else ()
-                if not (len(obstacle_pairs) and len(obstacle_pairs[0])) and not len(candidates):
+                if not len(obstacle_pairs[0]) and not len(candidates):
                     continue
                 robot.pose(q, poses[k])
                 if self._touching(q, obstacle_pairs, check_self, exact, candidates, padding):
@@ -891,7 +918,9 @@ class CollisionWorld:
         return -1
 
     def batch_gaps(self, poses: np.ndarray, refine_below: float) -> np.ndarray:
-        """Lower bounds (K, E, O) of element-obstacle distances at K poses (K, L, 4, 4).
+        """Lower bounds (K, E, A) of element-obstacle distances at K poses (K, L, 4, 4).
+
+        Columns are the active obstacles (``active_obstacles``), the ones the robot can reach.
 
         Three stages, each only where the previous one leaves a bound under
         ``refine_below`` (a collision check needs 0, a repulsion its influence distance):
@@ -904,12 +933,12 @@ class CollisionWorld:
         K = len(poses)
         T = poses[:, robot.element_links]
         centres = (T[..., :3, :3] @ robot.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
-        gaps = (_norms(centres[:, :, None, :] - self._centres[None, None])
-                - robot.element_radii[None, :, None] - self._radii[None, None, :])
+        gaps = (_norms(centres[:, :, None, :] - self._active_centres[None, None])
+                - robot.element_radii[None, :, None] - self._active_radii[None, None, :])
         obstacles = np.nonzero((gaps < refine_below).any(axis=(0, 1)))[0]
         if not len(obstacles):
             return gaps
-        shapes = self._near_shapes(obstacles)
+        shapes = self._near_shapes(self._active[obstacles])
         exact = signed_distances_to_obstacles(centres.reshape(-1, 3), shapes).reshape(
             K, -1, len(obstacles)) - robot.element_radii[None, :, None]
         block = np.maximum(gaps[:, :, obstacles], exact)
@@ -933,14 +962,14 @@ class CollisionWorld:
     def contact_bounds(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Lower bounds, without FCL, of the distances that a motion from ``q`` may close [m].
 
-        Returns the element-obstacle bounds (E, O) of ``_gaps`` (cover spheres against the
-        exact shapes where near) and the checked element pairs' bounding-sphere gaps (P,).
-        ``obstacle_distance`` and ``element_pair_distance`` measure any of them with FCL.
+        Returns the element-obstacle bounds (E, A) of ``_gaps`` (cover spheres against the
+        exact shapes where near; columns are ``active_obstacles``) and the checked element
+        pairs' bounding-sphere gaps (P,). ``obstacle_distance`` and ``element_pair_distance``
+        measure any of them with FCL.
         """
         robot = self.robot
         T_links = robot.pose(q)
-        gaps = self._gaps(T_links, _REFINE_WITHIN) if self._objects \
-            else np.zeros((len(robot.elements), 0))
+        gaps = self._gaps(T_links, _REFINE_WITHIN)
         if robot.self_collision and len(robot._self_i):
             centres = robot.element_sphere_centres(T_links)
             i, j = robot._self_i, robot._self_j
@@ -986,11 +1015,11 @@ class CollisionWorld:
         """Smallest robot-obstacle distance at ``q`` (n,), or over configurations (K, n) [m].
 
         Negative when penetrating; distances above ``cutoff`` are reported as ``cutoff`` (inf:
-        no limit). The broad phase runs batched; FCL measures pairs in the order of their
+        no limit), and obstacles out of the robot's reach (see ``active_obstacles``) as inf. The broad phase runs batched; FCL measures pairs in the order of their
         lower bounds until the next bound is no smaller than the best distance found.
         """
         best = float(cutoff)
-        if not self._objects:
+        if not len(self._active):
             return best
         configurations = np.asarray(q, float).reshape(-1, self.model.dof)
         for begin in range(0, len(configurations), chunk):
@@ -1006,7 +1035,8 @@ class CollisionWorld:
                 if k != posed:
                     self.robot.pose(block[k], poses[k])
                     posed = k
-                best = min(best, self._element_obstacle_distance(e, o, exact)[0])
+                best = min(best, self._element_obstacle_distance(
+                    e, int(self._active[o]), exact)[0])
         return best
 
 

@@ -363,7 +363,9 @@ class Planner:
             if measured[k] or fractions[k] >= enough:
                 break
             if k < gaps.size:
-                distance = self.world.obstacle_distance(*divmod(k, obstacles))
+                element, column = divmod(k, obstacles)
+                distance = self.world.obstacle_distance(
+                    element, int(self.world.active_obstacles[column]))
             else:
                 distance = self.world.element_pair_distance(k - gaps.size)
             if distance <= 0.0:

@@ -533,6 +533,20 @@ class RobotModel:
         return {(self.link_names[p], self.link_names[c])
                 for p, c in zip(self._joint_parent, self._joint_child)}
 
+    def root_distances(self) -> np.ndarray:
+        """Per link (L,), a bound of its origin's distance from the root's over all
+        configurations: the joint offsets along the path from the root, plus the whole
+        travel of prismatic joints on it.
+        """
+        distance = np.zeros(len(self.link_names))
+        for j in range(len(self._joints)):  # parents come before children
+            step = np.linalg.norm(self._joint_origin[j][:3, 3])
+            if self._joint_kind[j] == _PRISMATIC:
+                var = self._joint_variable[j]
+                step += max(abs(self._variable_lower[var]), abs(self._variable_upper[var]))
+            distance[self._joint_child[j]] = distance[self._joint_parent[j]] + step
+        return distance
+
     def chain_offsets(self) -> Tuple[np.ndarray, np.ndarray]:
         """Per link, the length bound of the path from each planned joint's axis origin.
 

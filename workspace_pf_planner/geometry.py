@@ -638,8 +638,10 @@ class RobotGeometry:
         return self._self_i, self._self_j
 
     def reach_radius(self) -> float:
-        """Radius about the root link's origin of a sphere that holds the robot in every
-        configuration [m] (an upper bound from the chain lengths)."""
+        """Radius [m] about the root's origin of a sphere holding the robot in any configuration.
+
+        An upper bound from the chain lengths.
+        """
         if not len(self.elements):
             return 0.0
         roots = self.model.root_distances()[self.element_links]
@@ -708,8 +710,10 @@ class CollisionWorld:
 
     @property
     def active_obstacles(self) -> np.ndarray:
-        """Indices of the obstacles within the robot's reach plus 1 m; the others are never
-        queried (no configuration brings the robot near them)."""
+        """Indices of the obstacles within the robot's reach plus 1 m.
+
+        The others are never queried: no configuration brings the robot near them.
+        """
         return self._active
 
     @property
@@ -1015,8 +1019,9 @@ class CollisionWorld:
         """Smallest robot-obstacle distance at ``q`` (n,), or over configurations (K, n) [m].
 
         Negative when penetrating; distances above ``cutoff`` are reported as ``cutoff`` (inf:
-        no limit), and obstacles out of the robot's reach (see ``active_obstacles``) as inf. The broad phase runs batched; FCL measures pairs in the order of their
-        lower bounds until the next bound is no smaller than the best distance found.
+        no limit), and obstacles out of the robot's reach (see ``active_obstacles``) as inf.
+        The broad phase runs batched; FCL measures pairs in the order of their lower bounds
+        until the next bound is no smaller than the best distance found.
         """
         best = float(cutoff)
         if not len(self._active):

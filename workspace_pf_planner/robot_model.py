@@ -534,9 +534,10 @@ class RobotModel:
                 for p, c in zip(self._joint_parent, self._joint_child)}
 
     def root_distances(self) -> np.ndarray:
-        """Per link (L,), a bound of its origin's distance from the root's over all
-        configurations: the joint offsets along the path from the root, plus the whole
-        travel of prismatic joints on it.
+        """Per link (L,), a bound of its origin's distance from the root's in any configuration.
+
+        The joint offsets along the path from the root, plus the whole travel of prismatic
+        joints on it.
         """
         distance = np.zeros(len(self.link_names))
         for j in range(len(self._joints)):  # parents come before children

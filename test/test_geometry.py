@@ -2,6 +2,7 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Tests of geometry: FCL distances, nearest points, penetration, checks, SRDF pairs."""
 
+import fcl
 import numpy as np
 import pytest
 import trimesh
@@ -9,7 +10,8 @@ import trimesh
 from conftest import PANDA_READY
 from workspace_pf_planner.exceptions import InputError, ResourceError
 from workspace_pf_planner.geometry import (
-    CollisionWorld, Obstacle, parse_srdf_disabled_pairs, pose_matrix, RobotGeometry)
+    CollisionWorld, MESH_SEARCH_MARGIN, Obstacle, parse_srdf_disabled_pairs, pose_matrix,
+    RobotGeometry)
 from workspace_pf_planner.robot_model import RobotModel
 
 # A link shaped like a U (three boxes in one mesh), open toward +x: its convex hull covers the
@@ -215,8 +217,8 @@ def test_panda_exact_and_convex_checks_agree(panda_geometry):
     assert world.clearance(np.array(PANDA_READY)) > 0.0
 
 
-def test_hull_check_is_conservative_on_a_concave_link(tmp_path):
-    """Show an obstacle in a concave link's notch collides with the hull but not the mesh."""
+def test_concave_link_hull_contact_is_decided_by_the_mesh(tmp_path):
+    """Show an obstacle in a concave link's notch touches its hull, and the mesh decides."""
     parts = [trimesh.creation.box((0.05, 0.2, 0.05), trimesh.transformations.translation_matrix(
         (0.025, 0.0, 0.0)))]
     for y in (-0.075, 0.075):
@@ -229,10 +231,33 @@ def test_hull_check_is_conservative_on_a_concave_link(tmp_path):
     world = CollisionWorld(RobotGeometry(model), [
         Obstacle('peg', 'sphere', pose_matrix((0.13, 0.0, 0.0)), radius=0.02)])
     q = np.zeros(1)
-    assert world.in_collision(q, exact=False)
+    element = 0
+    world.robot.pose(q)
+    hull = fcl.distance(world.robot.shape(element, False), world._objects[0],
+                        fcl.DistanceRequest(), fcl.DistanceResult())
+    assert hull <= 0.0  # the peg is inside the hull
+    assert not world.in_collision(q, exact=False)
     assert not world.in_collision(q, exact=True)
     assert world.clearance(q, exact=True) == pytest.approx(0.05 - 0.02, abs=1e-4)
-    assert world.clearance(q, exact=False) < 0.0
+    assert world.clearance(q, exact=False) == pytest.approx(0.05 - 0.02, abs=1e-4)
+    # The search's batched check and the verification's distances agree with the mesh.
+    assert world.first_collision([q], exact=False) == -1
+    assert world.obstacle_distance(element, 0) == pytest.approx(0.03, abs=1e-4)
+    # Half a millimetre outside the hull, between the arms' ends, the mesh is 3.4 cm away:
+    # hull distances under MESH_SEARCH_MARGIN give way to the mesh's.
+    beyond = CollisionWorld(RobotGeometry(model), [
+        Obstacle('peg', 'sphere', pose_matrix((0.2205, 0.0, 0.0)), radius=0.02)])
+    beyond.robot.pose(q)
+    hull = fcl.distance(beyond.robot.shape(element, False), beyond._objects[0],
+                        fcl.DistanceRequest(), fcl.DistanceResult())
+    assert 0.0 < hull < MESH_SEARCH_MARGIN
+    mesh = np.hypot(0.0205, 0.05) - 0.02
+    assert beyond.obstacle_distance(element, 0) == pytest.approx(mesh, abs=1e-3)
+    assert beyond.clearance(q, exact=False) == pytest.approx(mesh, abs=1e-3)
+    # With the peg moved into the U's arm, every check sees the contact.
+    touching = CollisionWorld(RobotGeometry(model), [
+        Obstacle('peg', 'sphere', pose_matrix((0.13, 0.075, 0.0)), radius=0.03)])
+    assert touching.in_collision(q, exact=False) and touching.first_collision([q]) == 0
 
 
 def test_panda_self_collision_detected(panda_geometry):

@@ -2,6 +2,9 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Tests of planner: τ = -∇U, plans of the seed scenes verified independently, early failures."""
 
+import os
+
+import fcl
 import numpy as np
 import pytest
 
@@ -287,3 +290,32 @@ def test_rigorous_check_finds_a_plate_the_search_steps_over():
     assert not planner.motion_valid(q_a, q_b, 0.005, rigorous=True)
     # With the plate beyond the motion's end, the same motion is verified.
     assert _two_link_planner_with([plate(1.2)]).motion_valid(q_a, q_b, 0.005, rigorous=True)
+
+
+def test_ur5_goal_where_non_convex_link_hulls_touch_is_reached():
+    """Show a goal where the UR5 forearm's convex hull touches the wrist is still reached.
+
+    The forearm mesh is long and non-convex: in this folded pose (from the generated UR5
+    benchmark problems) its hull touches wrist_2's while the meshes are apart, so the
+    search and verification must let the meshes decide.
+    """
+    from conftest import PANDA_SHARE
+    urdf = os.path.join(PANDA_SHARE, 'example-robot-data', 'robots', 'ur_description', 'urdf',
+                        'ur5_robot.urdf')
+    params = PlannerParameters.from_yaml(config_path('ur5.yaml'))
+    model = RobotModel.from_urdf_file(urdf, [PANDA_SHARE], params.planned_joints)
+    goal = np.array([-2.2837, -1.1775, 1.3567, 2.5202, -0.9944, -1.6403])
+    start = goal + np.array([0.8, 0.3, -0.3, 0.0, 0.0, 0.5])
+    table = Obstacle('table', 'box', pose_matrix((0.0, 0.0, -0.045)), size=(1.6, 1.6, 0.05))
+    world = CollisionWorld(RobotGeometry(model), [table])
+    robot = world.robot
+    robot.pose(goal)
+    forearm, wrist = model.link_index('forearm_link'), model.link_index('wrist_2_link')
+    i = int(np.nonzero(robot.element_links == forearm)[0][0])
+    j = int(np.nonzero(robot.element_links == wrist)[0][0])
+    assert fcl.collide(robot.shape(i, False), robot.shape(j, False), fcl.CollisionRequest(),
+                       fcl.CollisionResult())
+    assert not world.in_collision(goal, exact=True)
+    planner = Planner(world, params)
+    result = planner.plan(start, goal)
+    _check_reached_plan(planner, result, start, goal)

@@ -175,6 +175,11 @@ _MAX_COVER_SPHERES = 32
 # Single-pose distance bounds are refined up to this [m] (at least; more if a query's
 # influence distance asks): farther pairs keep the cheaper bound, more than a step needs.
 _REFINE_WITHIN = 0.1
+# Where a mesh link's convex hull touches, the search's checks (exact=False) ask the exact
+# mesh and count it as contact closer than this [m]: a margin over the verification's
+# refusal distance (planner._MIN_VERIFIED_CLEARANCE), so search paths can be verified.
+# Hull distances under it are replaced by the mesh's, which may be much larger.
+MESH_SEARCH_MARGIN = 1e-3
 # Obstacles farther than this beyond the robot's reach are never queried [m] (more than any
 # influence distance, padding or refinement distance in use).
 _CULL_MARGIN = 1.0
@@ -396,6 +401,10 @@ class RobotGeometry:
         """
         self.model = model
         self.elements = self._link_elements(model)
+        # Mesh elements are checked on their convex hulls first; where a hull touches, the
+        # exact mesh decides (a non-convex link's hull can touch while the link does not).
+        self.is_mesh = np.array([element.kind == 'mesh' for element in
+                                 model.collision_elements], dtype=bool)
         self.element_links = np.array([e.link for e in self.elements], dtype=int)
         self.element_centres = np.array([e.centre_link for e in self.elements]).reshape(-1, 3)
         self.element_radii = np.array([e.radius for e in self.elements])
@@ -549,7 +558,10 @@ class RobotGeometry:
         return self._T_elements[element], 0.5 * np.asarray(item.size)
 
     def element_distance(self, i: int, j: int):
-        """Signed distance and nearest points of two elements' convex hulls."""
+        """Signed distance and nearest points of two elements' convex hulls.
+
+        Where the hulls touch or nearly (MESH_SEARCH_MARGIN), the exact meshes'.
+        """
         a, b = self.sphere_of(i), self.sphere_of(j)
         if a is not None and b is not None:
             return _sphere_sphere(a[0], a[1], b[0], b[1])
@@ -557,6 +569,13 @@ class RobotGeometry:
         box_a, box_b = self.box_of(i), self.box_of(j)
         if result[0] > 0.0 and box_a is not None and box_b is not None:
             return (*_refine_box_box(*box_a, *box_b, result[1], result[2]), False)
+        if result[0] <= MESH_SEARCH_MARGIN and (self.is_mesh[i] or self.is_mesh[j]):
+            request = fcl.DistanceRequest(enable_nearest_points=True)
+            exact = fcl.DistanceResult()
+            distance = fcl.distance(self.shape(i, True), self.shape(j, True), request, exact)
+            if distance > max(result[0], 0.0):  # the hulls (nearly) touch, the meshes do not
+                points = exact.nearest_points
+                return distance, np.array(points[0]), np.array(points[1]), False
         return result
 
     def shape(self, element: int, exact: bool) -> fcl.CollisionObject:
@@ -620,7 +639,11 @@ class RobotGeometry:
         for k in np.asarray(candidates, dtype=int).tolist():
             i, j = self._self_i[k], self._self_j[k]
             if fcl.collide(self.shape(i, exact), self.shape(j, exact), request,
-                           fcl.CollisionResult()):
+                           fcl.CollisionResult()) and (
+                    exact or not (self.is_mesh[i] or self.is_mesh[j]) or
+                    fcl.distance(self.shape(i, True), self.shape(j, True),
+                                 fcl.DistanceRequest(), fcl.DistanceResult())
+                    <= MESH_SEARCH_MARGIN):
                 return True
         return False
 
@@ -797,6 +820,11 @@ class CollisionWorld:
                                       item.radius)
         result = _signed_distance(self.robot.shape(element, exact), self._objects[obstacle],
                                   b_is_mesh=kind == 'mesh')
+        if result[0] <= MESH_SEARCH_MARGIN and not exact and self.robot.is_mesh[element]:
+            on_mesh = _signed_distance(self.robot.shape(element, True),
+                                       self._objects[obstacle], b_is_mesh=kind == 'mesh')
+            if on_mesh[0] > max(result[0], 0.0):  # the hull (nearly) touches, the mesh not
+                return on_mesh
         box = self.robot.box_of(element)
         if result[0] > 0.0 and kind == 'box' and box is not None:
             item = self.obstacles[obstacle]
@@ -885,7 +913,11 @@ class CollisionWorld:
                     if self._pair_distance(e, o) <= padding:
                         return True
                 elif fcl.collide(self.robot.shape(e, exact), self._objects[o], request,
-                                 fcl.CollisionResult()):
+                                 fcl.CollisionResult()) and (
+                        exact or not self.robot.is_mesh[e] or
+                        fcl.distance(self.robot.shape(e, True), self._objects[o],
+                                     fcl.DistanceRequest(), fcl.DistanceResult())
+                        <= MESH_SEARCH_MARGIN):
                     return True
         return check_self and self.robot.self_collides(q, exact, self_candidates)
 
@@ -986,15 +1018,20 @@ class CollisionWorld:
     def element_pair_distance(self, pair: int) -> float:
         """Distance of checked element pair ``pair``'s convex hulls at the posed q.
 
-        <= 0 in contact; FCL's may be a few per cent high (see _signed_distance).
+        Where the hulls touch or nearly (MESH_SEARCH_MARGIN), the exact meshes'. <= 0 in
+        contact; FCL's may be a few per cent high (see _signed_distance).
         """
         robot = self.robot
         i, j = robot._self_i[pair], robot._self_j[pair]
         a, b = robot.sphere_of(i), robot.sphere_of(j)
         if a is not None and b is not None:
             return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
-        return fcl.distance(robot.shape(i, False), robot.shape(j, False),
-                            fcl.DistanceRequest(), fcl.DistanceResult())
+        distance = fcl.distance(robot.shape(i, False), robot.shape(j, False),
+                                fcl.DistanceRequest(), fcl.DistanceResult())
+        if distance <= MESH_SEARCH_MARGIN and (robot.is_mesh[i] or robot.is_mesh[j]):
+            distance = fcl.distance(robot.shape(i, True), robot.shape(j, True),
+                                    fcl.DistanceRequest(), fcl.DistanceResult())
+        return distance
 
     def obstacle_distance(self, element: int, obstacle: int) -> float:
         """Distance of an element's convex hull to an obstacle at the posed q.
@@ -1004,15 +1041,22 @@ class CollisionWorld:
         return self._pair_distance(element, obstacle)
 
     def _pair_distance(self, element: int, obstacle: int) -> float:
-        """Unsigned distance of an element's hull to an obstacle (<= 0 in contact)."""
+        """Unsigned distance of an element's hull to an obstacle (<= 0 in contact).
+
+        Where the hull touches or nearly (MESH_SEARCH_MARGIN), the exact mesh's distance.
+        """
         if self.obstacles[obstacle].kind == 'sphere':
             sphere = self.robot.sphere_of(element)
             if sphere is not None:
                 item = self.obstacles[obstacle]
                 return _sphere_sphere(sphere[0], sphere[1], item.T_world_obstacle[:3, 3],
                                       item.radius)[0]
-        return fcl.distance(self.robot.shape(element, False), self._objects[obstacle],
-                            fcl.DistanceRequest(), fcl.DistanceResult())
+        distance = fcl.distance(self.robot.shape(element, False), self._objects[obstacle],
+                                fcl.DistanceRequest(), fcl.DistanceResult())
+        if distance <= MESH_SEARCH_MARGIN and self.robot.is_mesh[element]:
+            distance = fcl.distance(self.robot.shape(element, True), self._objects[obstacle],
+                                    fcl.DistanceRequest(), fcl.DistanceResult())
+        return distance
 
     def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf,
                   chunk: int = 256) -> float:

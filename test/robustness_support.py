@@ -102,11 +102,12 @@ class InProcessNode:
         return [s for s in self.statuses(seq) if s[0] in FINAL_STATES][0]
 
     def wait_idle(self, timeout=10.0):
-        """Wait until no description or goal is waiting for the planning thread."""
+        """Wait until the planning thread has nothing to do and is not busy."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             with self.node._lock:
-                if self.node._description is None and self.node._pending is None:
+                if self.node._description is None and self.node._pending is None and \
+                        not self.node._working:
                     return
             time.sleep(0.005)
         raise AssertionError('the planning thread did not become idle')

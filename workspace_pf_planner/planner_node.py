@@ -216,6 +216,8 @@ class PlannerNode(Node):
         self._goal_seq = 0
         self._pending: Optional[_Goal] = None
         self._active_seq = 0
+        # True while the planning thread handles a description or a goal (under the lock).
+        self._working = False
         self._latest_accepted = 0
         self._geometry_key = None
         self._geometry: Optional[RobotGeometry] = None
@@ -453,6 +455,7 @@ class PlannerNode(Node):
                     goal, self._pending = self._pending, None
                     if goal is not None:
                         self._active_seq = goal.seq
+                self._working = True
             try:
                 if description is not None:
                     self._load_model(description)
@@ -463,6 +466,9 @@ class PlannerNode(Node):
                 if goal is not None:
                     self._publish_status('failed', goal.seq, 'internal_error',
                                          f'{type(error).__name__}: {error}')
+            finally:
+                with self._lock:
+                    self._working = False
 
     def _load_model(self, description: _Description) -> None:
         """Parse a robot description (planning thread); goals then use it."""

@@ -77,17 +77,21 @@ def test_shortcut_straightens_free_path_and_keeps_ends():
     np.testing.assert_allclose(out[-1], path[-1])
 
 
+def _misses_the_wall(a, b):
+    """True when the straight move a -> b does not cross the wall x = 0.5, |y| < 1."""
+    for s in np.linspace(0.0, 1.0, 101):
+        q = a + s * (b - a)
+        if abs(q[0] - 0.5) < 0.02 and abs(q[1]) < 1.0:
+            return False
+    return True
+
+
 def test_shortcut_respects_validity():
     """Show every shortcut segment is one the validity check accepted, around a wall."""
     # A detour around the wall x = 0.5, |y| < 1 (a straight move may not cross it).
     path = np.array([[0.0, 0.0], [0.0, 1.5], [0.5, 1.5], [1.0, 1.5], [1.0, 0.0]])
 
-    def valid(a, b):
-        for s in np.linspace(0.0, 1.0, 101):
-            q = a + s * (b - a)
-            if abs(q[0] - 0.5) < 0.02 and abs(q[1]) < 1.0:
-                return False
-        return True
+    valid = _misses_the_wall
 
     out = shortcut_path(path, valid, 100, np.random.default_rng(0))
     np.testing.assert_allclose(out[0], path[0])
@@ -108,12 +112,7 @@ def test_duration_cost_keeps_shortcuts_that_save_time():
     path = np.vstack([np.linspace(a, b, 10, endpoint=False) for a, b in zip(path[:-1], path[1:])]
                      + [path[-1:]])
 
-    def valid(a, b):
-        for s in np.linspace(0.0, 1.0, 101):
-            q = a + s * (b - a)
-            if abs(q[0] - 0.5) < 0.02 and abs(q[1]) < 1.0:
-                return False
-        return True
+    valid = _misses_the_wall
 
     velocity, acceleration = np.array([1.0, 1.0]), 2.0
 

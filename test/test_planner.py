@@ -319,3 +319,14 @@ def test_ur5_goal_where_non_convex_link_hulls_touch_is_reached():
     planner = Planner(world, params)
     result = planner.plan(start, goal)
     _check_reached_plan(planner, result, start, goal)
+
+
+def test_shortcut_clearance_is_kept_by_the_shortened_path():
+    """Show a larger shortcut_clearance gives a shortened Panda path that keeps it."""
+    for clearance in (0.005, 0.03):
+        planner, start, goal = _panda_scene_planner()
+        planner.params = planner.params.replace(shortcut_clearance=clearance)
+        result = planner.plan(start, goal)
+        assert result.status == 'reached', result.message
+        # The demo's descent passes more than 3 cm from the post: all of the path keeps it.
+        assert result.min_clearance >= clearance

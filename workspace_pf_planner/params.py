@@ -99,6 +99,9 @@ PARAMETERS: Dict[str, ParameterSpec] = {
         'the floor of the search checks\' 2 cm resolution [m]', 1e-5, 1.0),
     'shortcut_iterations': ParameterSpec(
         _I, 100, 'random shortcut attempts on a found path', 0, 100000),
+    'shortcut_clearance': ParameterSpec(
+        _F, 0.005, 'distance that shortcut moves keep from obstacles (convex hulls) [m]; the '
+        'descent\'s own moves keep what the repulsion gives', 0.0, 1.0),
     'velocity_scaling': ParameterSpec(
         _F, 1.0, 'fraction of the URDF velocity limits used by the trajectory', 1e-3, 1.0),
     'acceleration_limit': ParameterSpec(
@@ -145,6 +148,7 @@ class PlannerParameters:
     stall_window: int = PARAMETERS['stall_window'].default
     collision_resolution: float = PARAMETERS['collision_resolution'].default
     shortcut_iterations: int = PARAMETERS['shortcut_iterations'].default
+    shortcut_clearance: float = PARAMETERS['shortcut_clearance'].default
     velocity_scaling: float = PARAMETERS['velocity_scaling'].default
     acceleration_limit: float = PARAMETERS['acceleration_limit'].default
     trajectory_sample_time: float = PARAMETERS['trajectory_sample_time'].default

@@ -58,7 +58,6 @@ _TWO_WAY_DESCENTS = True
 _TREE_STEP = 0.1
 _DESCENT_EVERY = 10
 _TREE_DESCENT_ITERATIONS = 60
-_SHORTCUT_PADDING = 0.005
 
 
 @dataclass(frozen=True)
@@ -780,7 +779,7 @@ class Planner:
         velocity = self.model.velocity_limits * params.velocity_scaling
         short = shortcut_path(
             raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False,
-                                                padding=_SHORTCUT_PADDING),
+                                                padding=params.shortcut_clearance),
             params.shortcut_iterations, rng, deadline,
             lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
         if self.path_valid(short)[0]:

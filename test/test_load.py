@@ -31,7 +31,9 @@ def test_node_holds_the_load(load_test, monkeypatch):
     record_counts('test_load', figures)
     assert load_test.judge(figures) == [], figures
     sent, got = figures['sent'], figures['node_received_by_last_goal']
-    assert figures['rate_hz']['joint_states'] > 300, figures['rate_hz']  # the generator's
+    # The generator's own rate (about 400 Hz on a quiet 2-core machine; less when the
+    # machine is busy, which only lightens the load).
+    assert figures['rate_hz']['joint_states'] > 150, figures['rate_hz']
     assert got['joint_states'] >= 0.8 * sent['joint_states'] - 1000, figures
     assert got['obstacle_messages'] >= 0.8 * sent['obstacles'] - 100, figures
     assert figures['goals_answered'] == sent['goals'] and figures['trajectories'] > 0

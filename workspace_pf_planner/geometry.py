@@ -456,27 +456,9 @@ class RobotGeometry:
         self.cover_centres = np.vstack(local) if local else np.zeros((0, 3))
         self.cover_radii = np.concatenate(radii) if radii else np.zeros(0)
         self.cover_owner = np.concatenate(owners) if owners else np.zeros(0, dtype=int)
-        self._cover_groups = [
-            (int(link), np.nonzero(self.cover_links == link)[0],
-             np.hstack([self.cover_centres[self.cover_links == link],
-                        np.ones((int(np.sum(self.cover_links == link)), 1))]).T)
-            for link in np.unique(self.cover_links)]
-        # Owners are consecutive: reduceat over these starts gives per-element minima.
-        self._cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
-        self.cover_starts = self._cover_starts
+        # Owners are consecutive: an element's spheres start here and number cover_counts.
+        self.cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
         self.cover_counts = np.bincount(self.cover_owner, minlength=len(self.elements))
-
-    def cover_positions(self, T_links: np.ndarray) -> np.ndarray:
-        """World centres of the cover spheres: (S, 3) for (L, 4, 4), (K, S, 3) for batches."""
-        out = np.empty(T_links.shape[:-3] + self.cover_centres.shape)
-        # One product per link: gathering a transform per sphere costs three times more.
-        for link, index, homogeneous in self._cover_groups:
-            out[..., index, :] = np.swapaxes(T_links[..., link, :3, :] @ homogeneous, -1, -2)
-        return out
-
-    def reduce_to_elements(self, per_sphere: np.ndarray) -> np.ndarray:
-        """Minimum over each element's spheres, along the sphere axis (-2 for (S, O))."""
-        return np.minimum.reduceat(per_sphere, self._cover_starts, axis=-2)
 
     @staticmethod
     def _link_elements(model: RobotModel) -> List[_Element]:

@@ -220,8 +220,8 @@ class RobotModel:
         self._prismatic = self._movable[movable_kind == _PRISMATIC]
         self._prismatic_in = np.nonzero(movable_kind == _PRISMATIC)[0]
         self._movable_is_prismatic = (movable_kind == _PRISMATIC).astype(float)
-        self._parent_list = self._joint_parent.tolist()
-        self._child_list = self._joint_child.tolist()
+        # Variable order equals the order of movable joints in self._joints.
+        self._variable_revolute = self._joint_kind[self._joint_variable >= 0] == _REVOLUTE
         self._prepare_kinematics()
 
     def _prepare_kinematics(self) -> None:
@@ -479,14 +479,13 @@ class RobotModel:
         _, z, o = self._forward(q)
         p = np.asarray(p_world_points, float).reshape(-1, 3)
         moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
-        revolute = (self._joint_kind[self._joint_variable >= 0] == _REVOLUTE)
-        # Variable order equals the order of movable joints in self._joints.
         r = p[:, None, :] - o[None, :, :]  # (P, V, 3)
         zx, zy, zz = z[:, 0], z[:, 1], z[:, 2]
         # z x r written out: np.cross costs ~50 µs on arrays this small.
         cross = np.stack([zy * r[..., 2] - zz * r[..., 1], zz * r[..., 0] - zx * r[..., 2],
                           zx * r[..., 1] - zy * r[..., 0]], axis=-1)
-        columns = np.where(revolute[None, :, None], cross, z[None, :, :])  # (P, V, 3)
+        columns = np.where(self._variable_revolute[None, :, None], cross,
+                           z[None, :, :])  # (P, V, 3)
         columns = columns * moves[:, :, None]
         return columns.transpose(0, 2, 1) @ self._A
 
@@ -502,13 +501,12 @@ class RobotModel:
         _, z, o = self._forward(q)
         c = np.asarray(p_world_centres, float).reshape(-1, 3)
         moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
-        revolute = (self._joint_kind[self._joint_variable >= 0] == _REVOLUTE)
         r = c[:, None, :] - o[None, :, :]  # (P, V, 3)
         along = r[..., 0] * z[:, 0] + r[..., 1] * z[:, 1] + r[..., 2] * z[:, 2]
         square = np.square(r[..., 0]) + np.square(r[..., 1]) + np.square(r[..., 2])
         off_axis = np.sqrt(np.maximum(square - np.square(along), 0.0)) + \
             np.asarray(radii, float)[:, None]
-        levers = np.where(revolute[None, :], off_axis, 1.0) * moves
+        levers = np.where(self._variable_revolute[None, :], off_axis, 1.0) * moves
         return levers @ np.abs(self._A)
 
     def point_jacobian(self, q: np.ndarray, link: str, point: Sequence[float]) -> np.ndarray:
@@ -541,12 +539,17 @@ class RobotModel:
         """
         distance = np.zeros(len(self.link_names))
         for j in range(len(self._joints)):  # parents come before children
-            step = np.linalg.norm(self._joint_origin[j][:3, 3])
-            if self._joint_kind[j] == _PRISMATIC:
-                var = self._joint_variable[j]
-                step += max(abs(self._variable_lower[var]), abs(self._variable_upper[var]))
-            distance[self._joint_child[j]] = distance[self._joint_parent[j]] + step
+            distance[self._joint_child[j]] = distance[self._joint_parent[j]] + \
+                self._joint_offset_bound(j)
         return distance
+
+    def _joint_offset_bound(self, joint: int) -> float:
+        """Bound of the distance from a joint's parent link origin to its child's [m]."""
+        step = float(np.linalg.norm(self._joint_origin[joint][:3, 3]))
+        if self._joint_kind[joint] == _PRISMATIC:
+            var = self._joint_variable[joint]
+            step += max(abs(self._variable_lower[var]), abs(self._variable_upper[var]))
+        return step
 
     def chain_offsets(self) -> Tuple[np.ndarray, np.ndarray]:
         """Per link, the length bound of the path from each planned joint's axis origin.
@@ -573,12 +576,8 @@ class RobotModel:
                     distance[k, link] = min(distance[k, link], length)
                     moves[k, link] = True
                     for j in np.nonzero(self._joint_parent == link)[0]:
-                        step = np.linalg.norm(self._joint_origin[j][:3, 3])
-                        if self._joint_kind[j] == _PRISMATIC:
-                            var_j = self._joint_variable[j]
-                            step += max(abs(self._variable_lower[var_j]),
-                                        abs(self._variable_upper[var_j]))
-                        stack.append((self._joint_child[j], length + step))
+                        stack.append((self._joint_child[j],
+                                      length + self._joint_offset_bound(j)))
         return distance, moves
 
     def drives_several_joints(self) -> np.ndarray:

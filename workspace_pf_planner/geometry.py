@@ -343,6 +343,18 @@ def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject, b_is_mesh: 
     return -1e-9, np.array(points[0]), np.array(points[1]), True
 
 
+def _distance_mesh_deciding(hull_a, hull_b, mesh_a, mesh_b, has_mesh: bool) -> float:
+    """FCL distance of two convex hulls, or of the exact meshes where the hulls nearly touch.
+
+    The meshes are asked when the hull distance is under MESH_SEARCH_MARGIN and a mesh
+    element is involved; their distance may be much larger.
+    """
+    distance = fcl.distance(hull_a, hull_b, fcl.DistanceRequest(), fcl.DistanceResult())
+    if distance <= MESH_SEARCH_MARGIN and has_mesh:
+        distance = fcl.distance(mesh_a, mesh_b, fcl.DistanceRequest(), fcl.DistanceResult())
+    return distance
+
+
 def _closest_on_box(T: np.ndarray, half: np.ndarray, point: np.ndarray) -> np.ndarray:
     """The point of a solid box (pose T, half extents) nearest to ``point``."""
     local = T[:3, :3].T @ (point - T[:3, 3])
@@ -518,9 +530,7 @@ class RobotGeometry:
             self._T_links = self.model.link_pose_array(q) if T_links is None else T_links
             self._T_elements = np.matmul(self._T_links[self.element_links],
                                          self._T_link_geometry)
-            self._centres = ((self._T_links[self.element_links, :3, :3]
-                             @ self.element_centres[:, :, None])[:, :, 0]
-                             + self._T_links[self.element_links, :3, 3])
+            self._centres = self._sphere_centres(self._T_links)
             self._stamp += 1
             self._posed_key = key
         return self._T_links
@@ -572,11 +582,14 @@ class RobotGeometry:
         return obj
 
     def element_sphere_centres(self, T_links: np.ndarray) -> np.ndarray:
-        """World centres (E, 3) of the elements' bounding spheres at the current pose."""
+        """World centres of the elements' bounding spheres: (E, 3), or (K, E, 3) for K poses."""
         if T_links is self._T_links:
             return self._centres
-        T = T_links[self.element_links]
-        return (T[:, :3, :3] @ self.element_centres[:, :, None])[:, :, 0] + T[:, :3, 3]
+        return self._sphere_centres(T_links)
+
+    def _sphere_centres(self, T_links: np.ndarray) -> np.ndarray:
+        T = T_links[..., self.element_links, :, :]
+        return (T[..., :3, :3] @ self.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
 
     def _links_collide(self, a: int, b: int, exact: bool) -> bool:
         request = fcl.CollisionRequest()
@@ -589,12 +602,7 @@ class RobotGeometry:
 
     def _self_candidates(self, T_links: np.ndarray, cutoff: float) -> np.ndarray:
         """Indices into the element pairs whose bounding spheres are within ``cutoff``."""
-        if not len(self._self_i):
-            return np.zeros(0, dtype=int)
-        centres = self.element_sphere_centres(T_links)
-        gap = (_norms(centres[self._self_i] - centres[self._self_j])
-               - self.element_radii[self._self_i] - self.element_radii[self._self_j])
-        return np.nonzero(gap < cutoff)[0]
+        return np.nonzero(self.element_pair_gaps(T_links) < cutoff)[0]
 
     def self_proximities(self, q: np.ndarray, cutoff: float) -> List[Proximity]:
         """Nearest points of checked link pairs closer than ``cutoff`` [m] (convex hulls)."""
@@ -629,12 +637,11 @@ class RobotGeometry:
                 return True
         return False
 
-    def element_pair_gaps(self, poses: np.ndarray) -> np.ndarray:
-        """Bounding-sphere gaps (K, P) of the checked element pairs at K poses (K, L, 4, 4)."""
-        T = poses[:, self.element_links]
-        centres = (T[..., :3, :3] @ self.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
+    def element_pair_gaps(self, T_links: np.ndarray) -> np.ndarray:
+        """Bounding-sphere gaps of the checked element pairs: (P,), or (K, P) for K poses."""
+        centres = self.element_sphere_centres(T_links)
         i, j = self._self_i, self._self_j
-        return (_norms(centres[:, i] - centres[:, j]) - self.element_radii[i]
+        return (_norms(centres[..., i, :] - centres[..., j, :]) - self.element_radii[i]
                 - self.element_radii[j])
 
     @property
@@ -892,7 +899,7 @@ class CollisionWorld:
         if len(obstacle_pairs[0]):
             for e, o in zip(*(index.tolist() for index in obstacle_pairs)):
                 if padding > 0.0:
-                    if self._pair_distance(e, o) <= padding:
+                    if self.obstacle_distance(e, o) <= padding:
                         return True
                 elif fcl.collide(self.robot.shape(e, exact), self._objects[o], request,
                                  fcl.CollisionResult()) and (
@@ -949,8 +956,7 @@ class CollisionWorld:
         """
         robot = self.robot
         K = len(poses)
-        T = poses[:, robot.element_links]
-        centres = (T[..., :3, :3] @ robot.element_centres[:, :, None])[..., 0] + T[..., :3, 3]
+        centres = robot.element_sphere_centres(poses)
         gaps = (_norms(centres[:, :, None, :] - self._active_centres[None, None])
                 - robot.element_radii[None, :, None] - self._active_radii[None, None, :])
         obstacles = np.nonzero((gaps < refine_below).any(axis=(0, 1)))[0]
@@ -988,13 +994,7 @@ class CollisionWorld:
         robot = self.robot
         T_links = robot.pose(q)
         gaps = self._gaps(T_links, _REFINE_WITHIN)
-        if robot.self_collision and len(robot._self_i):
-            centres = robot.element_sphere_centres(T_links)
-            i, j = robot._self_i, robot._self_j
-            pair_gaps = (_norms(centres[i] - centres[j]) - robot.element_radii[i]
-                         - robot.element_radii[j])
-        else:
-            pair_gaps = np.zeros(0)
+        pair_gaps = robot.element_pair_gaps(T_links) if robot.self_collision else np.zeros(0)
         return gaps, pair_gaps
 
     def element_pair_distance(self, pair: int) -> float:
@@ -1008,24 +1008,15 @@ class CollisionWorld:
         a, b = robot.sphere_of(i), robot.sphere_of(j)
         if a is not None and b is not None:
             return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
-        distance = fcl.distance(robot.shape(i, False), robot.shape(j, False),
-                                fcl.DistanceRequest(), fcl.DistanceResult())
-        if distance <= MESH_SEARCH_MARGIN and (robot.is_mesh[i] or robot.is_mesh[j]):
-            distance = fcl.distance(robot.shape(i, True), robot.shape(j, True),
-                                    fcl.DistanceRequest(), fcl.DistanceResult())
-        return distance
+        return _distance_mesh_deciding(robot.shape(i, False), robot.shape(j, False),
+                                       robot.shape(i, True), robot.shape(j, True),
+                                       robot.is_mesh[i] or robot.is_mesh[j])
 
     def obstacle_distance(self, element: int, obstacle: int) -> float:
         """Distance of an element's convex hull to an obstacle at the posed q.
 
-        <= 0 in contact; FCL's may be a few per cent high (see _signed_distance).
-        """
-        return self._pair_distance(element, obstacle)
-
-    def _pair_distance(self, element: int, obstacle: int) -> float:
-        """Unsigned distance of an element's hull to an obstacle (<= 0 in contact).
-
-        Where the hull touches or nearly (MESH_SEARCH_MARGIN), the exact mesh's distance.
+        Where the hull touches or nearly (MESH_SEARCH_MARGIN), the exact mesh's. <= 0 in
+        contact; FCL's may be a few per cent high (see _signed_distance).
         """
         if self.obstacles[obstacle].kind == 'sphere':
             sphere = self.robot.sphere_of(element)
@@ -1033,12 +1024,10 @@ class CollisionWorld:
                 item = self.obstacles[obstacle]
                 return _sphere_sphere(sphere[0], sphere[1], item.T_world_obstacle[:3, 3],
                                       item.radius)[0]
-        distance = fcl.distance(self.robot.shape(element, False), self._objects[obstacle],
-                                fcl.DistanceRequest(), fcl.DistanceResult())
-        if distance <= MESH_SEARCH_MARGIN and self.robot.is_mesh[element]:
-            distance = fcl.distance(self.robot.shape(element, True), self._objects[obstacle],
-                                    fcl.DistanceRequest(), fcl.DistanceResult())
-        return distance
+        obstacle_object = self._objects[obstacle]
+        return _distance_mesh_deciding(self.robot.shape(element, False), obstacle_object,
+                                       self.robot.shape(element, True), obstacle_object,
+                                       self.robot.is_mesh[element])
 
     def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf,
                   chunk: int = 256) -> float:

@@ -285,10 +285,10 @@ class Planner:
         self.world = world
         self.model = world.model
         self.params = params
-        self.link_levers = _link_levers(self.model, world.robot.link_bounding_radii())
-        self.lever_arms = np.maximum(self.link_levers.max(axis=1), 1e-3)
+        link_levers = _link_levers(self.model, world.robot.link_bounding_radii())
+        self.lever_arms = np.maximum(link_levers.max(axis=1), 1e-3)
         robot = world.robot
-        self._element_levers = self.link_levers[:, robot.element_links]  # (n, E)
+        self._element_levers = link_levers[:, robot.element_links]  # (n, E)
         pair_a, pair_b = robot.self_element_pairs
         self._pair_a, self._pair_b = pair_a, pair_b
         # Joints that carry both elements of a checked pair together do not change their
@@ -296,6 +296,11 @@ class Planner:
         self._pair_joints = _pair_joints(self.model, self._element_levers[:, pair_a],
                                          self._element_levers[:, pair_b])
         self._element_joints = (self._element_levers > 0.0).T.astype(float)  # (E, n)
+
+    @property
+    def _search_resolution(self) -> float:
+        """Robot-point motion between the search's checked configurations [m]."""
+        return max(self.params.collision_resolution, _SEARCH_RESOLUTION)
 
     # --- validity ----------------------------------------------------------------------
 
@@ -349,7 +354,7 @@ class Planner:
         """
         speed, growth, pair_speed, pair_growth = self._speed_bounds(q, delta)
         gaps, pair_gaps = self.world.contact_bounds(q)
-        elements, obstacles = gaps.shape
+        obstacles = gaps.shape[1]
         # One flat list: element-obstacle pairs, then element pairs.
         distances = np.concatenate([gaps.ravel(), pair_gaps])
         speeds = np.concatenate([np.repeat(speed, obstacles), pair_speed])
@@ -553,7 +558,7 @@ class Planner:
         path = [q0.copy()]
         q = q0.copy()
         window = params.stall_window
-        coarse = max(params.collision_resolution, _SEARCH_RESOLUTION)
+        coarse = self._search_resolution
         local_iterations = 0
         limit = max_iterations if max_iterations is not None else params.max_iterations
         tried_connect_at = np.inf
@@ -639,7 +644,7 @@ class Planner:
     def _random_walk(self, q0, amplitude, steps, rng):
         """A collision-free random walk of ``steps`` moves of at most ±``amplitude``/steps."""
         lower, upper = self.model.lower_limits, self.model.upper_limits
-        coarse = max(self.params.collision_resolution, _SEARCH_RESOLUTION)
+        coarse = self._search_resolution
         walk = [q0]
         q = q0
         for _ in range(steps):
@@ -663,7 +668,7 @@ class Planner:
         """
         model = self.model
         low, high = model.sampling_bounds()
-        coarse = max(self.params.collision_resolution, _SEARCH_RESOLUTION)
+        coarse = self._search_resolution
         max_step = _TREE_STEP * float(np.linalg.norm(high - low)) / math.sqrt(model.dof)
         # Trees: node arrays and parent indices. The start tree keeps the descent path.
         start_nodes = [np.asarray(q) for q in start_path[::max(1, len(start_path) // 50)]]
@@ -766,16 +771,15 @@ class Planner:
 
         Shortcuts are searched with the fast hull checks for at most 15 % of the time limit,
         even past the budget (a jagged descent path would give a slow stop-and-go
-        trajectory). The
-        result is verified at ``collision_resolution`` on the exact meshes; if it fails, the
-        unshortened path is verified instead and repaired where needed.
+        trajectory). The result is verified at ``collision_resolution`` on the exact meshes;
+        if it fails, the unshortened path is verified instead and repaired where needed.
         """
         params = self.params
         raw = _drop_duplicates(path)
         stats['descent_points'] = len(raw)
         deadline = time.perf_counter() + 0.15 * params.time_limit
         # The search uses hull checks at a coarse resolution; the rigorous check follows.
-        coarse = max(params.collision_resolution, _SEARCH_RESOLUTION)
+        coarse = self._search_resolution
         velocity = self.model.velocity_limits * params.velocity_scaling
         short = shortcut_path(
             raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False,

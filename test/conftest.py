@@ -30,6 +30,35 @@ def write_yaml(tmp_path, document, name='scene.yaml') -> str:
     return str(path)
 
 
+def two_link_scene(ball_position, **changes) -> dict:
+    """Return a two-link scene document (SCENE_FORMAT) with one 0.1 m ball.
+
+    ``changes`` replace top-level keys.
+    """
+    document = {'version': 1, 'robot': {'urdf': TWO_LINK_URDF}, 'joints': ['joint1', 'joint2'],
+                'start': {'joint1': 0.0, 'joint2': 0.0}, 'goal': {'joint1': 1.2, 'joint2': -0.4},
+                'obstacles': [{'name': 'ball', 'type': 'sphere', 'radius': 0.1,
+                               'position': list(ball_position)}]}
+    document.update(changes)
+    return document
+
+
+def one_mesh_link_urdf(uri: str) -> str:
+    """Return the URDF of one revolute link 'body' (about z, ±1 rad) with a mesh collision."""
+    return f"""<?xml version="1.0"?>
+<robot name="meshy">
+  <link name="base"/>
+  <link name="body">
+    <collision><geometry><mesh filename="{uri}"/></geometry></collision>
+  </link>
+  <joint name="j" type="revolute">
+    <parent link="base"/><child link="body"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
+  </joint>
+</robot>
+"""
+
+
 def config_path(name: str) -> str:
     """Return the absolute path of a file in config/."""
     return os.path.join(CONFIG_DIR, name)

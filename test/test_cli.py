@@ -9,7 +9,8 @@ import pytest
 import trimesh
 import yaml
 
-from conftest import config_path, PANDA_READY, PANDA_URDF, TWO_LINK_URDF, write_yaml
+from conftest import (config_path, PANDA_READY, PANDA_URDF, TWO_LINK_URDF, two_link_scene,
+                      write_yaml)
 from workspace_pf_planner.cli import run
 
 RESULT_KEYS = {'status', 'message', 'joint_names', 'path', 'trajectory', 'iterations',
@@ -18,12 +19,7 @@ PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 
 
 def _two_link(**changes):
-    document = {'version': 1, 'robot': {'urdf': TWO_LINK_URDF}, 'joints': ['joint1', 'joint2'],
-                'start': {'joint1': 0.0, 'joint2': 0.0}, 'goal': {'joint1': 1.2, 'joint2': -0.4},
-                'obstacles': [{'name': 'ball', 'type': 'sphere', 'radius': 0.1,
-                               'position': [0.0, 1.5, 0.0]}]}
-    document.update(changes)
-    return document
+    return two_link_scene((0.0, 1.5, 0.0), **changes)
 
 
 def _panda_scene(tmp_path, panda_share, **changes):

@@ -7,27 +7,12 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import PANDA_READY
+from conftest import one_mesh_link_urdf, PANDA_READY
 from workspace_pf_planner.exceptions import InputError, ResourceError
 from workspace_pf_planner.geometry import (
     CollisionWorld, MESH_SEARCH_MARGIN, Obstacle, parse_srdf_disabled_pairs, pose_matrix,
     RobotGeometry)
 from workspace_pf_planner.robot_model import RobotModel
-
-# A link shaped like a U (three boxes in one mesh), open toward +x: its convex hull covers the
-# notch x in [0.05, 0.2], |y| < 0.05, which the exact mesh leaves empty.
-U_URDF = """<?xml version="1.0"?>
-<robot name="u">
-  <link name="base"/>
-  <link name="u_link">
-    <collision><geometry><mesh filename="{mesh}"/></geometry></collision>
-  </link>
-  <joint name="j" type="revolute">
-    <parent link="base"/><child link="u_link"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
-  </joint>
-</robot>
-"""
 
 
 @pytest.fixture(scope='module')
@@ -44,6 +29,13 @@ def panda_geometry(panda_model):
 
 def _box(name, position, size, orientation=(0, 0, 0, 1)):
     return Obstacle(name, 'box', pose_matrix(position, orientation), size=tuple(size))
+
+
+def _cube_mesh_obstacle(tmp_path, position):
+    """A mesh obstacle 'm': a 0.2 m cube written as STL, centred at ``position``."""
+    path = str(tmp_path / 'cube.stl')
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(path)
+    return Obstacle('m', 'mesh', pose_matrix(position), mesh_path=path)
 
 
 def _by_link(world, q, cutoff):
@@ -103,10 +95,7 @@ def test_rotated_box_obstacle_distance(two_link_geometry):
 
 def test_mesh_obstacle_nearest_points_are_on_the_right_bodies(two_link_geometry, tmp_path):
     """Show p_world_link lies on the link and p_world_other on a mesh obstacle (not swapped)."""
-    path = str(tmp_path / 'cube.stl')
-    trimesh.creation.box((0.2, 0.2, 0.2)).export(path)
-    world = CollisionWorld(two_link_geometry, [
-        Obstacle('m', 'mesh', pose_matrix((0.5, 0.5, 0.0)), mesh_path=path)])
+    world = CollisionWorld(two_link_geometry, [_cube_mesh_obstacle(tmp_path, (0.5, 0.5, 0.0))])
     prox = _by_link(world, np.zeros(2), 1.0)['link1']
     assert prox.distance == pytest.approx(0.35, abs=1e-6)
     assert prox.p_world_link[1] == pytest.approx(0.05, abs=1e-6)
@@ -133,10 +122,7 @@ def test_penetration_is_negative_with_its_depth(two_link_geometry, obstacle, dep
 
 def test_mesh_obstacle_penetration_is_negative(two_link_geometry, tmp_path):
     """Show a link through a mesh obstacle reports a negative distance, never a silent zero."""
-    path = str(tmp_path / 'cube.stl')
-    trimesh.creation.box((0.2, 0.2, 0.2)).export(path)
-    world = CollisionWorld(two_link_geometry, [
-        Obstacle('m', 'mesh', pose_matrix((0.5, 0.0, 0.0)), mesh_path=path)])
+    world = CollisionWorld(two_link_geometry, [_cube_mesh_obstacle(tmp_path, (0.5, 0.0, 0.0))])
     prox = _by_link(world, np.zeros(2), 0.3)['link1']
     assert prox.penetrating
     assert prox.distance < 0.0
@@ -219,6 +205,8 @@ def test_panda_exact_and_convex_checks_agree(panda_geometry):
 
 def test_concave_link_hull_contact_is_decided_by_the_mesh(tmp_path):
     """Show an obstacle in a concave link's notch touches its hull, and the mesh decides."""
+    # A link shaped like a U (three boxes in one mesh), open toward +x: its convex hull
+    # covers the notch x in [0.05, 0.2], |y| < 0.05, which the exact mesh leaves empty.
     parts = [trimesh.creation.box((0.05, 0.2, 0.05), trimesh.transformations.translation_matrix(
         (0.025, 0.0, 0.0)))]
     for y in (-0.075, 0.075):
@@ -227,7 +215,7 @@ def test_concave_link_hull_contact_is_decided_by_the_mesh(tmp_path):
                                               (0.1, y, 0.0))))
     path = str(tmp_path / 'u.stl')
     trimesh.util.concatenate(parts).export(path)
-    model = RobotModel.from_urdf_string(U_URDF.format(mesh=path))
+    model = RobotModel.from_urdf_string(one_mesh_link_urdf(path))
     world = CollisionWorld(RobotGeometry(model), [
         Obstacle('peg', 'sphere', pose_matrix((0.13, 0.0, 0.0)), radius=0.02)])
     q = np.zeros(1)

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 import yourdfpy
 
-from conftest import PANDA_ARM_JOINTS, PANDA_READY, TWO_LINK_URDF
+from conftest import one_mesh_link_urdf, PANDA_ARM_JOINTS, PANDA_READY, TWO_LINK_URDF
 from workspace_pf_planner.exceptions import ResourceError, UnknownJointError, UrdfError
 from workspace_pf_planner.robot_model import RobotModel
 
@@ -69,21 +69,6 @@ def _fd_jacobian(model, q, link, point, h=1e-6):
         columns.append((model.point_position(q + dq, link, point)
                         - model.point_position(q - dq, link, point)) / (2 * h))
     return np.array(columns).T
-
-
-def _mesh_urdf(uri: str) -> str:
-    return f"""<?xml version="1.0"?>
-<robot name="meshy">
-  <link name="base"/>
-  <link name="body">
-    <collision><geometry><mesh filename="{uri}"/></geometry></collision>
-  </link>
-  <joint name="j" type="revolute">
-    <parent link="base"/><child link="body"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/>
-  </joint>
-</robot>
-"""
 
 
 # --- the seed's examples ------------------------------------------------------------------
@@ -360,7 +345,7 @@ def test_unresolvable_package_mesh_names_the_uri(tmp_path):
     """Show a package:// mesh that no package path holds raises ResourceError naming it."""
     uri = 'package://no_such_pkg/meshes/part.stl'
     with pytest.raises(ResourceError, match='no_such_pkg/meshes/part.stl'):
-        RobotModel.from_urdf_string(_mesh_urdf(uri), package_paths=[str(tmp_path)])
+        RobotModel.from_urdf_string(one_mesh_link_urdf(uri), package_paths=[str(tmp_path)])
 
 
 def test_package_mesh_resolves_through_package_path(tmp_path):
@@ -370,11 +355,12 @@ def test_package_mesh_resolves_through_package_path(tmp_path):
     trimesh.creation.box((0.1, 0.1, 0.1)).export(str(mesh_dir / 'cube.stl'))
     expected = str(mesh_dir / 'cube.stl')
     uri = 'package://my_pkg/meshes/cube.stl'
-    model = RobotModel.from_urdf_string(_mesh_urdf(uri), package_paths=[str(tmp_path / 'share')])
+    model = RobotModel.from_urdf_string(one_mesh_link_urdf(uri),
+                                        package_paths=[str(tmp_path / 'share')])
     (element,) = model.collision_elements
     assert element.kind == 'mesh' and element.link == 'body'
     assert os.path.samefile(element.mesh_path, expected)
-    model = RobotModel.from_urdf_string(_mesh_urdf(uri), package_paths=[
+    model = RobotModel.from_urdf_string(one_mesh_link_urdf(uri), package_paths=[
         str(tmp_path / 'share' / 'my_pkg')])
     assert os.path.samefile(model.collision_elements[0].mesh_path, expected)
 
@@ -384,7 +370,7 @@ def test_relative_mesh_resolves_against_urdf_directory(tmp_path):
     (tmp_path / 'meshes').mkdir()
     trimesh.creation.box((0.1, 0.1, 0.1)).export(str(tmp_path / 'meshes' / 'cube.stl'))
     urdf = tmp_path / 'robot.urdf'
-    urdf.write_text(_mesh_urdf('meshes/cube.stl'))
+    urdf.write_text(one_mesh_link_urdf('meshes/cube.stl'))
     model = RobotModel.from_urdf_file(str(urdf))
     assert os.path.samefile(model.collision_elements[0].mesh_path,
                             str(tmp_path / 'meshes' / 'cube.stl'))

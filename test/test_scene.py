@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import config_path, PANDA_URDF, TWO_LINK_URDF, write_yaml
+from conftest import config_path, PANDA_URDF, two_link_scene, write_yaml
 from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.planner import PlanResult
 from workspace_pf_planner.scene import load_scene, resolve_problem, result_to_dict
@@ -16,12 +16,7 @@ RESULT_KEYS = {'status', 'message', 'joint_names', 'path', 'trajectory', 'iterat
 
 
 def _two_link(**changes):
-    document = {'version': 1, 'robot': {'urdf': TWO_LINK_URDF}, 'joints': ['joint1', 'joint2'],
-                'start': {'joint1': 0.0, 'joint2': 0.0}, 'goal': {'joint1': 1.2, 'joint2': -0.4},
-                'obstacles': [{'name': 'ball', 'type': 'sphere', 'radius': 0.1,
-                               'position': [1.0, 1.0, 0.0]}]}
-    document.update(changes)
-    return document
+    return two_link_scene((1.0, 1.0, 0.0), **changes)
 
 
 def test_seed_scene_loads():

@@ -182,6 +182,16 @@ class PotentialField:
 
     def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
         """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
+        return self.evaluate(q)[:3]
+
+    def evaluate(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray, bool]:
+        """τ, U and M at ``q`` (see ``torque``), and whether the robot touches there.
+
+        The contact verdict is the descent's check (convex hulls; the exact mesh where a
+        mesh link's hull touches). With floating repulsive points it comes from the
+        nearest points the repulsion measures anyway (every touching pair is within the
+        influence distance); without them from ``CollisionWorld.in_collision``.
+        """
         model, params = self.model, self.params
         n = model.dof
         T = model.link_pose_array(q)
@@ -240,7 +250,11 @@ class PotentialField:
             tau = tau + params.joint_attraction_gain * error
             metric = metric + params.joint_attraction_gain * np.eye(n)
             U += 0.5 * params.joint_attraction_gain * float(error @ error)
-        return tau, U, metric
+        if params.floating_repulsive:
+            touching = bool(distances) and min(distances) <= 0.0
+        else:
+            touching = self.world.in_collision(q, exact=False)
+        return tau, U, metric, touching
 
 
 def _away(p_robot: np.ndarray, p_other: np.ndarray, fallback_origin: np.ndarray) -> np.ndarray:
@@ -552,7 +566,7 @@ class Planner:
         Stops at the goal (``reached``, after a checked straight move once within
         ``goal_connect_distance``), on a stall (``local_minimum``), or when the budget ends.
         """
-        params, model, world = self.params, self.model, self.world
+        params, model = self.params, self.model
         lower, upper = model.lower_limits, model.upper_limits
         alpha = params.step_size
         path = [q0.copy()]
@@ -562,6 +576,7 @@ class Planner:
         local_iterations = 0
         limit = max_iterations if max_iterations is not None else params.max_iterations
         tried_connect_at = np.inf
+        value = None  # the field at q, when the last step already evaluated it
         while True:
             error = float(np.linalg.norm(goal - q))
             if error <= params.goal_tolerance:
@@ -579,7 +594,9 @@ class Planner:
                 return path, MAX_ITERATIONS
             budget.iterations += 1
             local_iterations += 1
-            tau, _, metric = field_.torque(q)
+            if value is None:
+                value = field_.evaluate(q)
+            tau, _, metric, _ = value
             if params.use_metric:
                 step = np.linalg.solve(metric + params.metric_damping * np.eye(model.dof), tau)
             else:
@@ -592,7 +609,9 @@ class Planner:
                 step = step * (alpha / norm)
             for _ in range(4):
                 candidate = np.clip(q + step, lower, upper)
-                if not world.in_collision(candidate, exact=False):
+                # The field at the candidate says whether it touches; the next step uses it.
+                value = field_.evaluate(candidate)
+                if not value[3]:
                     break
                 step = 0.5 * step
             else:

@@ -728,7 +728,8 @@ class Planner:
                     return joined if side == 0 else joined[::-1]
                 if parent != source and _TWO_WAY_DESCENTS:
                     # The descent's end may see the other tree: try to connect to it.
-                    connected = self._connect(other, tree['nodes'][parent], max_step, coarse)
+                    connected = self._connect(other, tree['nodes'][parent], max_step,
+                                              coarse, budget)
                     if connected is not None:
                         joined = self._tree_path(tree, parent) + \
                             self._tree_path(other, connected)[::-1][1:]
@@ -740,7 +741,8 @@ class Planner:
             if new is None:
                 continue
             stats['tree_nodes'] += 1
-            connected = self._connect(trees[b], trees[a]['nodes'][new], max_step, coarse)
+            connected = self._connect(trees[b], trees[a]['nodes'][new], max_step, coarse,
+                                      budget)
             if connected is not None:
                 stats['tree_nodes'] += 1
                 path_a = self._tree_path(trees[a], new)
@@ -764,9 +766,12 @@ class Planner:
         tree['parents'].append(nearest)
         return len(tree['nodes']) - 1
 
-    def _connect(self, tree, target, max_step, resolution):
-        """Extend ``tree`` toward ``target`` until it gets there (its index) or is blocked."""
-        while True:
+    def _connect(self, tree, target, max_step, resolution, budget):
+        """Extend ``tree`` toward ``target`` until it gets there (its index) or is blocked.
+
+        Gives up (None) when the budget ends: a long connect may take many extensions.
+        """
+        while not budget.spent():
             nodes = np.array(tree['nodes'])
             nearest = int(np.argmin(np.linalg.norm(nodes - target, axis=1)))
             if float(np.linalg.norm(nodes[nearest] - target)) < 1e-9:
@@ -776,6 +781,7 @@ class Planner:
                 return None
             if float(np.linalg.norm(tree['nodes'][new] - target)) < 1e-9:
                 return new
+        return None
 
     @staticmethod
     def _tree_path(tree, index) -> List[np.ndarray]:

@@ -2,10 +2,12 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Cost of one descent iteration on the Panda against the FCL queries it needs.
 
-One iteration is what ``Planner._descend`` does per step: τ(q) (forward kinematics, point
-Jacobians, FCL nearest points for the floating repulsive points, self-proximities) and the
-convex-hull collision check of the step. The FCL floor is the time spent inside the
-``fcl.distance`` / ``fcl.collide`` calls of that same iteration, measured by wrapping them.
+One iteration is what ``Planner._descend`` does per step: the field at a configuration
+(``PotentialField.evaluate``: forward kinematics, broad phase, FCL nearest points for the
+floating repulsive points and self-proximities, point Jacobians, τ, and the contact verdict
+that serves as the step's collision check) and the metric step. The FCL floor is the time
+spent inside the ``fcl.distance`` / ``fcl.collide`` calls of that same iteration, measured by
+wrapping them.
 
     python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
 
@@ -87,10 +89,8 @@ def measure(world, params, configurations, goal):
         q = q + 1e-9 * np.random.default_rng(len(iteration)).standard_normal(q.shape)
         with FclTimer() as timer:
             began = time.perf_counter()
-            tau, _, metric = field.torque(q)
-            step = np.linalg.solve(metric + params.metric_damping * np.eye(len(q)), tau)
-            world.in_collision(q + 0.01 * step / max(np.linalg.norm(step), 1e-12),
-                               exact=False)
+            tau, _, metric, _ = field.evaluate(q)
+            np.linalg.solve(metric + params.metric_damping * np.eye(len(q)), tau)
             iteration.append(time.perf_counter() - began)
         floor.append(timer.total)
         calls.append(timer.calls)

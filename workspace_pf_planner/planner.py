@@ -199,11 +199,6 @@ class PotentialField:
         p_att = points.positions(T)
         U_att, F_att = attractive(p_att - self.goal_positions, points.gains,
                                   params.switch_distance)
-        J_att = model.points_jacobians(q, points.links, p_att)
-        # (P, 3, n) stacked to (3P, n): one matrix product each (tensordot is slower here).
-        J_flat = J_att.reshape(-1, n)
-        tau = J_flat.T @ F_att.reshape(-1)
-        metric = (J_flat * np.repeat(points.gains, 3)[:, None]).T @ J_flat
         U = float(U_att.sum())
         links, p_link, distances, directions, gains, influences = [], [], [], [], [], []
         if params.floating_repulsive:
@@ -239,11 +234,19 @@ class PotentialField:
                     directions.append(_away(point, p_obstacle, T[link, :3, 3]))
                     gains.append(self.obstacle_gain[o])
                     influences.append(self.influence[o])
+        # One Jacobian evaluation for the attractive and the repulsive points together;
+        # (P, 3, n) stacked to (3P, n): one matrix product each (tensordot is slower here).
+        attracting = len(points.links)
+        J_flat = model.points_jacobians(
+            q, np.concatenate([points.links, np.asarray(links, dtype=int)]),
+            np.concatenate([p_att, np.reshape(p_link, (-1, 3))])).reshape(-1, n)
+        J_att = J_flat[:3 * attracting]
+        tau = J_att.T @ F_att.reshape(-1)
+        metric = (J_att * np.repeat(points.gains, 3)[:, None]).T @ J_att
         if links:
             U_rep, F_rep = repulsive(np.array(distances), np.array(directions),
                                      np.array(gains), np.array(influences), _MIN_DISTANCE)
-            J_rep = model.points_jacobians(q, np.array(links), np.array(p_link))
-            tau = tau + J_rep.reshape(-1, n).T @ F_rep.reshape(-1)
+            tau = tau + J_flat[3 * attracting:].T @ F_rep.reshape(-1)
             U += float(U_rep.sum())
         if params.joint_attraction_gain > 0.0:
             error = self.q_goal - q
@@ -391,8 +394,7 @@ class Planner:
             if distance < _MIN_VERIFIED_CLEARANCE:
                 return -1.0
             measured[k] = True
-            fractions[k] = _travel_fractions(np.array([distance]), speeds[k:k + 1],
-                                             growths[k:k + 1])[0]
+            fractions[k] = _travel_fraction(distance, float(speeds[k]), float(growths[k]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
     def _speed_bounds(self, q: np.ndarray, delta: np.ndarray):
@@ -891,3 +893,15 @@ def _travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarra
     d, v, g = np.maximum(distance[closing], 0.0), speed[closing], growth[closing]
     out[closing] = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
     return out
+
+
+def _travel_fraction(distance: float, speed: float, growth: float) -> float:
+    """``_travel_fractions`` of one entry, in scalar arithmetic.
+
+    The verification's best-first loop updates one entry per FCL measurement; numpy on
+    one-element arrays costs more than the FCL call.
+    """
+    if not (math.isfinite(distance) and (speed > 0.0 or growth > 0.0)):
+        return math.inf
+    d = max(distance, 0.0)
+    return 2.0 * d / (speed + math.sqrt(speed * speed + 2.0 * growth * d))

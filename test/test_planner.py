@@ -260,6 +260,31 @@ def test_safe_fraction_is_free_of_contact():
         assert not any(world.in_collision(q + s * delta) for s in np.linspace(0.0, reach, 40))
 
 
+@pytest.mark.parametrize('floating', [True, False])
+def test_field_contact_verdict_is_the_collision_check(panda_model, floating):
+    """Show the descent's contact verdict agrees with CollisionWorld.in_collision on hulls.
+
+    With floating repulsive points it comes from their nearest points, without them from
+    the collision check itself; both must say the same at configurations near the boxes.
+    """
+    boxes = [Obstacle(f'box{i}', 'box', pose_matrix((0.45 * np.cos(a), 0.45 * np.sin(a),
+                                                     0.3 + 0.1 * i)), size=(0.15, 0.15, 0.15))
+             for i, a in enumerate(np.linspace(0.0, 2 * np.pi, 6, endpoint=False))]
+    world = CollisionWorld(RobotGeometry(panda_model), boxes)
+    params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(
+        floating_repulsive=floating)
+    field = PotentialField(world, params, np.array(PANDA_READY))
+    rng = np.random.default_rng(3)
+    low, high = panda_model.sampling_bounds()
+    touching = 0
+    for _ in range(150):
+        q = rng.uniform(low, high)
+        verdict = field.evaluate(q)[3]
+        assert verdict == world.in_collision(q, exact=False), q.tolist()
+        touching += verdict
+    assert 10 < touching < 140  # both answers occur
+
+
 def test_link_pairs_ignore_the_joints_that_carry_both():
     """Show joints above both links of a pair do not count toward closing their distance."""
     planner, _, _ = _panda_scene_planner()

@@ -518,22 +518,35 @@ class RobotGeometry:
                     contacts[pair] += 1
         return [pair for pair in candidates if contacts[pair] < samples]
 
-    def pose(self, q: np.ndarray, T_links: Optional[np.ndarray] = None) -> np.ndarray:
+    def pose(self, q: np.ndarray, T_links: Optional[np.ndarray] = None,
+             batch: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> np.ndarray:
         """Make ``q`` the pose of later queries; returns T_world_link (L, 4, 4).
 
         Only the link transforms are computed here; an element's FCL object is moved when a
         query first needs it (``shape``), so elements culled by the broad phase cost nothing.
+        ``T_links``, when given, are this q's link poses from a batched FK, and ``batch`` its
+        element poses and sphere centres from ``element_poses``.
         """
         key = np.asarray(q, float).tobytes()
         if key != self._posed_key:
-            # T_links, when given, are this q's link poses from a batched FK.
             self._T_links = self.model.link_pose_array(q) if T_links is None else T_links
-            self._T_elements = np.matmul(self._T_links[self.element_links],
-                                         self._T_link_geometry)
-            self._centres = self._sphere_centres(self._T_links)
+            if batch is None:
+                self._T_elements = np.matmul(self._T_links[self.element_links],
+                                             self._T_link_geometry)
+                self._centres = self._sphere_centres(self._T_links)
+            else:
+                self._T_elements, self._centres = batch
             self._stamp += 1
             self._posed_key = key
         return self._T_links
+
+    def element_poses(self, poses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """World poses (K, E, 4, 4) and sphere centres (K, E, 3) of the elements at K poses.
+
+        One numpy call each for a batch, instead of one per configuration in ``pose``.
+        """
+        T = np.matmul(poses[:, self.element_links], self._T_link_geometry)
+        return T, self._sphere_centres(poses)
 
     def sphere_of(self, element: int):
         """World centre and radius of a sphere element at the current pose, else None."""
@@ -930,12 +943,15 @@ class CollisionWorld:
             poses = self.model.link_pose_batch(block)
             gaps = self.batch_gaps(poses, padding)
             self_gaps = robot.element_pair_gaps(poses) if check_self else None
+            elements = None  # the chunk's element poses, computed when FCL is first needed
             for k, q in enumerate(block):
                 obstacle_pairs = self._touching_pairs(gaps[k], padding)
                 candidates = np.nonzero(self_gaps[k] < 1e-9)[0] if check_self else ()
                 if not len(obstacle_pairs[0]) and not len(candidates):
                     continue
-                robot.pose(q, poses[k])
+                if elements is None:
+                    elements = robot.element_poses(poses)
+                robot.pose(q, poses[k], (elements[0][k], elements[1][k]))
                 if self._touching(q, obstacle_pairs, check_self, exact, candidates, padding):
                     return begin + k
             begin += size

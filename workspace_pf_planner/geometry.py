@@ -531,11 +531,9 @@ class RobotGeometry:
         if key != self._posed_key:
             self._T_links = self.model.link_pose_array(q) if T_links is None else T_links
             if batch is None:
-                self._T_elements = np.matmul(self._T_links[self.element_links],
-                                             self._T_link_geometry)
-                self._centres = self._sphere_centres(self._T_links)
-            else:
-                self._T_elements, self._centres = batch
+                T_elements, centres = self.element_poses(self._T_links[None])
+                batch = T_elements[0], centres[0]
+            self._T_elements, self._centres = batch
             self._stamp += 1
             self._posed_key = key
         return self._T_links

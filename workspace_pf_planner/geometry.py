@@ -172,8 +172,8 @@ def _fcl_transform(T: np.ndarray) -> fcl.Transform:
 # costs more spheres.
 COVER_RADIUS = 0.04
 _MAX_COVER_SPHERES = 32
-# Single-pose distance bounds are refined up to this [m] (at least; more if a query's
-# influence distance asks): farther pairs keep the cheaper bound, more than a step needs.
+# The verification's distance bounds are refined up to this [m]: farther pairs keep the
+# cheaper bound, more than a conservative-advancement step needs.
 _REFINE_WITHIN = 0.1
 # Where a mesh link's convex hull touches, the search's checks (exact=False) ask the exact
 # mesh and count it as contact closer than this [m]: a margin over the verification's
@@ -388,6 +388,59 @@ def _sphere_sphere(centre_a, radius_a, centre_b, radius_b):
             distance <= 0.0)
 
 
+def link_levers(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
+    """Per planned joint and link (n, L), a bound of the link geometry's distance to the axis.
+
+    In metres, 0 when the joint does not move the link. A link's points then move at most
+    |Δq| · (its column) along a straight joint motion. Prismatic joints move every point by
+    exactly the joint change: their lever is 1.
+    """
+    distance, moves = model.chain_offsets()
+    levers = np.where(moves, distance + link_radii[None, :], 0.0)
+    for k in range(model.dof):
+        if model.is_prismatic(model.joint_names[k]):
+            levers[k] = moves[k].astype(float)
+    return levers
+
+
+def pair_joints(model: RobotModel, levers_a: np.ndarray, levers_b: np.ndarray) -> np.ndarray:
+    """(P, n): 1 for the joints that can change the distance of each element pair.
+
+    A joint that moves both elements through one URDF joint carries them together; a mimic
+    joint (several URDF joints) may not.
+    """
+    together = (levers_a.T > 0.0) & (levers_b.T > 0.0) & ~model.drives_several_joints()[None]
+    return (((levers_a.T > 0.0) | (levers_b.T > 0.0)) & ~together).astype(float)
+
+
+class DistanceMemo:
+    """Distances measured at earlier configurations, as bounds of the same distances now.
+
+    A distance d measured at q0 changes by at most Σ_k |q_k - q0_k| · rate_k along the
+    straight motion from q0 to q (rate_k bounds how fast joint k closes it over all
+    configurations), so d(q) ≥ d(q0) - |q - q0| · rate. A descent moves little per step:
+    a pair measured beyond a query's cutoff stays beyond it for several steps, and its FCL
+    call is saved (70 % of the repulsion's self-pair calls on MotionBenchMaker measured
+    beyond the influence distance).
+    """
+
+    def __init__(self, rates: np.ndarray):
+        """``rates`` (M, n): per entry, the bound of each joint's closing speed [m/rad]."""
+        self.rates = rates
+        self.distance = np.full(len(rates), -np.inf)
+        self.q = np.zeros(rates.shape)
+
+    def beyond(self, q: np.ndarray, entries: np.ndarray, cutoff) -> np.ndarray:
+        """Mask over ``entries``: True where the remembered bound at ``q`` is ≥ ``cutoff``."""
+        travel = np.abs(q - self.q[entries]) * self.rates[entries]
+        return self.distance[entries] - travel.sum(axis=1) >= cutoff
+
+    def store(self, q: np.ndarray, entry: int, distance: float) -> None:
+        """Remember ``distance`` of ``entry`` measured at ``q``."""
+        self.distance[entry] = distance
+        self.q[entry] = q
+
+
 class RobotGeometry:
     """The collision shapes of a robot model and its checked self-collision pairs.
 
@@ -440,6 +493,16 @@ class RobotGeometry:
                          for j in np.nonzero(self.element_links == b)[0]]
         self._self_i = np.array([p[0] for p in element_pairs], dtype=int)
         self._self_j = np.array([p[1] for p in element_pairs], dtype=int)
+        # How fast each planned joint moves each link's and element's points, over all
+        # configurations (n, L) and (n, E), and the joints that change each checked pair's
+        # distance (P, n).
+        self.link_levers = link_levers(model, self.link_bounding_radii())
+        self.element_levers = self.link_levers[:, self.element_links]
+        i, j = self._self_i, self._self_j
+        self.pair_joints = pair_joints(model, self.element_levers[:, i],
+                                       self.element_levers[:, j])
+        self._pair_memo = DistanceMemo(
+            self.pair_joints * (self.element_levers[:, i] + self.element_levers[:, j]).T)
 
     def _build_covers(self, model: RobotModel) -> None:
         """Cover every element's surface with small spheres (in the link frame).
@@ -618,10 +681,14 @@ class RobotGeometry:
     def self_proximities(self, q: np.ndarray, cutoff: float) -> List[Proximity]:
         """Nearest points of checked link pairs closer than ``cutoff`` [m] (convex hulls)."""
         T_links = self.pose(q)
+        q = np.asarray(q, float)
         best: Dict[Tuple[int, int], Proximity] = {}
-        for k in self._self_candidates(T_links, cutoff).tolist():
+        candidates = self._self_candidates(T_links, cutoff)
+        candidates = candidates[~self._pair_memo.beyond(q, candidates, cutoff)]
+        for k in candidates.tolist():
             i, j = self._self_i[k], self._self_j[k]
             distance, p_a, p_b, penetrating = self.element_distance(i, j)
+            self._pair_memo.store(q, k, distance)
             key = (self.elements[i].link, self.elements[j].link)
             if distance < cutoff and (key not in best or distance < best[key].distance):
                 best[key] = Proximity(key[0], key[1], distance, p_a, p_b, penetrating)
@@ -714,6 +781,9 @@ class CollisionWorld:
         self._active_centres = self._centres[self._active]
         self._active_radii = self._radii[self._active]
         self._shapes = self._analytic_shapes()
+        # Element-obstacle distances, flat index element * len(active) + column.
+        self._obstacle_memo = DistanceMemo(np.repeat(robot.element_levers.T,
+                                                     len(self._active), axis=0))
         self._near_key = None
         self._gaps_stamp = -1
         self._gaps_refined = -np.inf
@@ -790,12 +860,12 @@ class CollisionWorld:
     def _gaps(self, T_links: np.ndarray, refine_below: float) -> np.ndarray:
         """Lower bounds (E, A) of element-obstacle distances at one pose; see batch_gaps.
 
-        Cached for the current pose. Refined to at least ``_REFINE_WITHIN``, so that the
-        queries of one pose (a collision check, the repulsion's proximities, a verification
-        step) share one computation.
+        Cached for the current pose; a later query at that pose asking for no more
+        refinement reuses it. Refined only as far as asked: the descent's repulsion needs
+        its influence distance (refining it to _REFINE_WITHIN as the verification does cost
+        the descent 12 % per iteration).
         """
         robot = self.robot
-        refine_below = max(refine_below, _REFINE_WITHIN)
         current = T_links is robot._T_links
         if current and self._gaps_stamp == robot._stamp and \
                 self._gaps_refined >= refine_below:
@@ -847,13 +917,18 @@ class CollisionWorld:
         if not len(self._active):
             return []
         T_links = self.robot.pose(q)
+        q = np.asarray(q, float)
         cutoff = np.asarray(cutoff, float)
         elements, columns = np.nonzero(self._gaps(T_links, float(cutoff.max()))
                                        < cutoff[self._active][None, :])
+        entries = elements * len(self._active) + columns
+        near = ~self._obstacle_memo.beyond(q, entries, cutoff[self._active][columns])
         best: Dict[Tuple[int, int], Proximity] = {}
-        for e, o in zip(elements.tolist(), self._active[columns].tolist()):
+        for e, o, entry in zip(elements[near].tolist(), self._active[columns[near]].tolist(),
+                               entries[near].tolist()):
             element = self.robot.elements[e]
             distance, p_link, p_other, penetrating = self._element_obstacle_distance(e, o)
+            self._obstacle_memo.store(q, entry, distance)
             if distance >= cutoff[o]:
                 continue
             key = (element.link, o)

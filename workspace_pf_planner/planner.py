@@ -302,16 +302,14 @@ class Planner:
         self.world = world
         self.model = world.model
         self.params = params
-        link_levers = _link_levers(self.model, world.robot.link_bounding_radii())
-        self.lever_arms = np.maximum(link_levers.max(axis=1), 1e-3)
         robot = world.robot
-        self._element_levers = link_levers[:, robot.element_links]  # (n, E)
+        self._element_levers = robot.element_levers  # (n, E)
+        self.lever_arms = np.maximum(robot.link_levers.max(axis=1), 1e-3)
         pair_a, pair_b = robot.self_element_pairs
         self._pair_a, self._pair_b = pair_a, pair_b
         # Joints that carry both elements of a checked pair together do not change their
         # distance: (P, n) masks of the joints that do.
-        self._pair_joints = _pair_joints(self.model, self._element_levers[:, pair_a],
-                                         self._element_levers[:, pair_b])
+        self._pair_joints = robot.pair_joints
         self._element_joints = (self._element_levers > 0.0).T.astype(float)  # (E, n)
 
     @property
@@ -858,31 +856,6 @@ def _bisection_order(steps: int) -> List[int]:
                 order.append(k)
     order.extend(k for k in range(1, steps) if k not in seen)
     return order
-
-
-def _link_levers(model: RobotModel, link_radii: np.ndarray) -> np.ndarray:
-    """Per planned joint and link (n, L), a bound of the link geometry's distance to the axis.
-
-    In metres, 0 when the joint does not move the link. A link's points then move at most
-    |Δq| · (its column) along a straight joint motion. Prismatic joints move every point by
-    exactly the joint change: their lever is 1.
-    """
-    distance, moves = model.chain_offsets()
-    levers = np.where(moves, distance + link_radii[None, :], 0.0)
-    for k in range(model.dof):
-        if model.is_prismatic(model.joint_names[k]):
-            levers[k] = moves[k].astype(float)
-    return levers
-
-
-def _pair_joints(model: RobotModel, levers_a: np.ndarray, levers_b: np.ndarray) -> np.ndarray:
-    """(P, n): 1 for the joints that can change the distance of each element pair.
-
-    A joint that moves both elements through one URDF joint carries them together; a mimic
-    joint (several URDF joints) may not.
-    """
-    together = (levers_a.T > 0.0) & (levers_b.T > 0.0) & ~model.drives_several_joints()[None]
-    return (((levers_a.T > 0.0) | (levers_b.T > 0.0)) & ~together).astype(float)
 
 
 def _travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarray

@@ -24,13 +24,14 @@ def attractive(error: np.ndarray, gain: np.ndarray, switch_distance: float
         U (P,) and F (P, 3); value and gradient are continuous at ``‖e‖ = d``.
     """
     error = np.asarray(error, float).reshape(-1, 3)
-    gain = np.broadcast_to(np.asarray(gain, float), error.shape[:1])
-    norm = np.linalg.norm(error, axis=1)
-    near = norm <= switch_distance
-    safe = np.where(near, 1.0, norm)  # Avoid 0/0 where the conic branch is not used.
-    U = np.where(near, 0.5 * gain * norm ** 2,
-                 switch_distance * gain * norm - 0.5 * gain * switch_distance ** 2)
-    scale = np.where(near, gain, switch_distance * gain / safe)
+    gain = np.asarray(gain, float)
+    norm = np.sqrt(np.add.reduce(error * error, axis=1))
+    # Both branches in one expression each (a branch-wise np.where costs more than the
+    # arithmetic): with m = min(‖e‖, d), U = ζ m (‖e‖ - m/2), i.e. ζ‖e‖²/2 near the goal and
+    # ζ d ‖e‖ - ζ d²/2 far from it; F = -ζ e near, -ζ d e / ‖e‖ far, the smaller scale.
+    m = np.minimum(norm, switch_distance)
+    U = gain * m * (norm - 0.5 * m)
+    scale = np.minimum(gain, switch_distance * gain / np.maximum(norm, 1e-300))
     return U, -scale[:, None] * error
 
 

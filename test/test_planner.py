@@ -355,6 +355,42 @@ def test_rigorous_check_finds_a_plate_the_search_steps_over():
     assert _two_link_planner_with([plate(1.2)]).motion_valid(q_a, q_b, 0.005, rigorous=True)
 
 
+def test_segment_through_a_small_ball_is_repaired_by_a_detour(panda_model):
+    """Show a segment that fails verification is bypassed by one detour waypoint.
+
+    A 1 cm ball sits 2 mm into the Panda's fingertips at the middle of a joint-1 swing (as
+    a search segment can graze a shelf between its coarse checks); the repair inserts one
+    waypoint whose two segments verify, without re-planning.
+    """
+    robot = RobotGeometry(panda_model)
+    q_a = np.array(PANDA_READY)
+    q_b = q_a + np.array([0.4, 0, 0, 0, 0, 0, 0])
+    middle = 0.5 * (q_a + q_b)
+    hand = panda_model.link_transforms(middle)['panda_hand'][:3, 3]
+    # The arm's point nearest to a point 0.3 m below the hand, and the ball 2 mm into it.
+    probe = hand - [0, 0, 0.3]
+    nearest = CollisionWorld(robot, [Obstacle('probe', 'sphere', pose_matrix(probe),
+                                              radius=0.01)])
+    proximity = min(nearest.obstacle_proximities(middle, [1.0]), key=lambda p: p.distance)
+    outward = (probe - proximity.p_world_link) / np.linalg.norm(probe - proximity.p_world_link)
+    ball = Obstacle('ball', 'sphere', pose_matrix(proximity.p_world_link + 0.008 * outward),
+                    radius=0.01)
+    assert -0.0025 < CollisionWorld(robot, [ball]).clearance(middle) < -0.0015
+    params = PlannerParameters.from_yaml(config_path('panda.yaml'))
+    planner = Planner(CollisionWorld(robot, [ball]), params)
+    assert planner.world.in_collision(middle)
+    assert not planner.path_valid(np.array([q_a, q_b]))[0]
+    stats = {'repairs': 0}
+    path, valid = planner._verify_and_repair(
+        np.array([q_a, q_b]), PotentialField(planner.world, params, q_b), q_b,
+        planner_module._Budget(params), np.random.default_rng(0), stats, detour_time=5.0,
+        replan=False)
+    assert valid and stats['repairs'] == 1
+    assert len(path) == 3
+    np.testing.assert_array_equal(path[[0, -1]], [q_a, q_b])
+    assert planner.path_valid(path) == (True, -1)
+
+
 def test_ur5_goal_where_non_convex_link_hulls_touch_is_reached():
     """Show a goal where the UR5 forearm's convex hull touches the wrist is still reached.
 

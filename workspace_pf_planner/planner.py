@@ -431,14 +431,18 @@ class Planner:
                 return True
             s = min(s + fraction, 1.0)
 
-    def path_valid(self, path: np.ndarray) -> Tuple[bool, int]:
-        """Check a whole path exactly at ``collision_resolution``; (valid, first bad segment)."""
+    def path_valid(self, path: np.ndarray, first: int = 0) -> Tuple[bool, int]:
+        """Check a path exactly at ``collision_resolution``; (valid, first bad segment).
+
+        ``first``: segments before it are known valid (checked before) and are skipped.
+        """
         resolution = self.params.collision_resolution
         model = self.model
-        for i, q in enumerate(path):
+        for i in range(first, len(path)):
+            q = path[i]
             if not model.within_limits(q) or self.world.in_collision(q, exact=True):
                 return False, max(i - 1, 0)
-        for i in range(len(path) - 1):
+        for i in range(first, len(path) - 1):
             if not self.motion_valid(path[i], path[i + 1], resolution, exact=True,
                                      rigorous=True):
                 return False, i
@@ -796,8 +800,9 @@ class Planner:
 
         Shortcuts are searched with the fast hull checks for at most 15 % of the time limit,
         even past the budget (a jagged descent path would give a slow stop-and-go
-        trajectory). The result is verified at ``collision_resolution`` on the exact meshes;
-        if it fails, the unshortened path is verified instead and repaired where needed.
+        trajectory). The result is verified at ``collision_resolution`` on the exact meshes
+        and repaired by detours where a segment fails; failing that, the unshortened path is
+        verified instead and repaired where needed.
         """
         params = self.params
         raw = _drop_duplicates(path)
@@ -811,23 +816,45 @@ class Planner:
                                                 padding=params.shortcut_clearance),
             params.shortcut_iterations, rng, deadline,
             lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
-        if self.path_valid(short)[0]:
+        # A failed verification gets its own time for detours: 10 % of the limit for the
+        # shortcut path, 5 % more for the unshortened one.
+        short, ok = self._verify_and_repair(short, field_, goal, budget, rng, stats,
+                                            0.1 * params.time_limit, replan=False)
+        if ok:
             return short, REACHED
         stats['shortcuts_rejected'] = stats.get('shortcuts_rejected', 0) + 1
-        repaired, ok = self._verify_and_repair(raw, field_, goal, budget, rng, stats)
+        repaired, ok = self._verify_and_repair(raw, field_, goal, budget, rng, stats,
+                                               0.05 * params.time_limit)
         if ok:
             return repaired, REACHED
         return raw, TIMEOUT if budget.spent() else LOCAL_MINIMUM
 
-    def _verify_and_repair(self, path, field_, goal, budget, rng, stats):
-        """Exact dense check of the path; a failing segment is re-planned by the tree."""
+    def _verify_and_repair(self, path, field_, goal, budget, rng, stats, detour_time,
+                           replan=True):
+        """Exact dense check of the path, repairing the segments that fail; (path, valid).
+
+        A search segment can graze an obstacle between its coarse checks (seen on
+        MotionBenchMaker: a tree edge passing 0.05 mm from a shelf). A failing segment is
+        first bypassed by a detour waypoint (``_detour``, for ``detour_time`` seconds from
+        the first failure, even past the budget); when none is found and ``replan``, the
+        tree re-plans from a few waypoints before it, within the budget.
+        """
         path = _drop_duplicates(path)
-        for _ in range(5):
-            valid, bad = self.path_valid(path)
+        first = 0
+        detour_deadline = None
+        for _ in range(10):
+            valid, bad = self.path_valid(path, first)
             if valid:
                 return path, True
             stats['repairs'] += 1
-            if budget.spent():
+            if detour_deadline is None:
+                detour_deadline = time.perf_counter() + detour_time
+            detour = self._detour(path[bad], path[bad + 1], rng, detour_deadline)
+            if detour is not None:
+                path = np.insert(path, bad + 1, detour, axis=0)
+                first = bad  # the segments before were verified
+                continue
+            if budget.spent() or not replan:
                 return path, False
             # Back off to a configuration a few steps before the bad segment, re-plan to goal.
             keep = max(0, bad - 3)
@@ -836,7 +863,38 @@ class Planner:
             if tail is None:
                 return path, False
             path = _drop_duplicates(np.array(tail))
+            first = 0
         return path, False
+
+    def _detour(self, q_a, q_b, rng, deadline) -> Optional[np.ndarray]:
+        """A waypoint m such that q_a → m → q_b verifies, or None.
+
+        Candidates are the segment's middle displaced at random (seeded), by a radius that
+        grows from 0.02 rad to half the segment's length; each is screened by the search's
+        checks (with the shortcut clearance) before the rigorous ones.
+        """
+        params, model = self.params, self.model
+        coarse, resolution = self._search_resolution, params.collision_resolution
+        middle = 0.5 * (q_a + q_b)
+        length = float(np.linalg.norm(q_b - q_a))
+        tries = 20
+        for attempt in range(tries):
+            if time.perf_counter() > deadline:
+                return None
+            radius = 0.02 + 0.5 * length * attempt / tries
+            direction = rng.standard_normal(model.dof)
+            candidate = np.clip(middle + radius * direction / np.linalg.norm(direction),
+                                model.lower_limits, model.upper_limits)
+            if not all(self.motion_valid(a, b, coarse, exact=False,
+                                         padding=params.shortcut_clearance)
+                       for a, b in ((q_a, candidate), (candidate, q_b))):
+                continue
+            if self.world.in_collision(candidate, exact=True):
+                continue
+            if all(self.motion_valid(a, b, resolution, exact=True, rigorous=True)
+                   for a, b in ((q_a, candidate), (candidate, q_b))):
+                return candidate
+        return None
 
 
 def _drop_duplicates(path: np.ndarray) -> np.ndarray:

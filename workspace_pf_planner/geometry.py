@@ -481,8 +481,11 @@ class RobotGeometry:
         self._T_elements = None
         # Elements get their FCL transform only when a query needs them at this pose.
         self._stamp = 0
-        self._posed_stamp = {True: np.full(len(self.elements), -1),
-                             False: np.full(len(self.elements), -1)}
+        self._posed_stamp = {True: [-1] * len(self.elements), False: [-1] * len(self.elements)}
+        # Contiguous rotations and translations of the elements at the current pose, made
+        # when FCL first needs one: setRotation/setTranslation from contiguous arrays cost
+        # half of setTransform(fcl.Transform(R, t)) from slices, with the same result.
+        self._frames_stamp = -1
         self.self_collision = self_collision
         pairs = self._self_collision_pairs(disabled_pairs, sample_always_colliding, seed) \
             if self_collision else []
@@ -650,8 +653,12 @@ class RobotGeometry:
         obj = item.exact if exact else item.convex
         stamps = self._posed_stamp[exact]
         if stamps[element] != self._stamp:
-            T = self._T_elements[element]
-            obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+            if self._frames_stamp != self._stamp:
+                self._rotations = np.ascontiguousarray(self._T_elements[:, :3, :3])
+                self._translations = np.ascontiguousarray(self._T_elements[:, :3, 3])
+                self._frames_stamp = self._stamp
+            obj.setRotation(self._rotations[element])
+            obj.setTranslation(self._translations[element])
             stamps[element] = self._stamp
         return obj
 

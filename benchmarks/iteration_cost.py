@@ -13,7 +13,9 @@ wrapping them.
 
 Prints, per obstacle count, the median iteration time, the median FCL time of an iteration,
 and their ratio; obstacles beyond the first 10 are placed out of reach (only a few are near
-the arm), which shows what the broad phase culls.
+the arm), which shows what the broad phase culls. A last row measures iterations along real
+descents (10 of them, up to 200 iterations each) among the 10 boxes: there a configuration's
+measured distances spare FCL calls at the next ones.
 """
 
 import argparse
@@ -31,7 +33,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from workspace_pf_planner.geometry import (  # noqa: E402
     CollisionWorld, Obstacle, pose_matrix, RobotGeometry)
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
-from workspace_pf_planner.planner import PotentialField  # noqa: E402
+from workspace_pf_planner.planner import _Budget, Planner, PotentialField  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 
 SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
@@ -97,6 +99,28 @@ def measure(world, params, configurations, goal):
     return statistics.median(iteration), statistics.median(floor), statistics.median(calls)
 
 
+def measure_descents(world, params, configurations, count=10):
+    """Per iteration along real descents: median time, FCL time and calls per iteration.
+
+    Consecutive iterations share what one configuration tells about the next (remembered
+    distances skip pairs that cannot be within the influence distance), which independent
+    configurations do not show.
+    """
+    planner = Planner(world, params)
+    rows = []
+    for k in range(count):
+        start, goal = configurations[k], configurations[-1 - k]
+        field = PotentialField(world, params, goal)
+        budget = _Budget(params.replace(time_limit=100.0))
+        with FclTimer() as timer:
+            began = time.perf_counter()
+            path, _ = planner._descend(field, start, goal, budget, {}, max_iterations=200)
+            elapsed = time.perf_counter() - began
+        iterations = max(len(path) - 1, 1)
+        rows.append((elapsed / iterations, timer.total / iterations, timer.calls / iterations))
+    return tuple(statistics.median(r[i] for r in rows) for i in range(3))
+
+
 def main(argv=None):
     """Run the benchmark and print a table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
@@ -131,6 +155,10 @@ def main(argv=None):
         calls = statistics.median(r[2] for r in runs)
         print(f'| {count} | {iteration * 1e6:.0f} | {floor * 1e6:.0f} | '
               f'{iteration / floor if floor else float("inf"):.2f} | {calls:.0f} |')
+    world = CollisionWorld(robot, make_obstacles(10, np.random.default_rng(1)))
+    iteration, floor, calls = measure_descents(world, params, configurations)
+    print(f'| 10, along 10 descents | {iteration * 1e6:.0f} | {floor * 1e6:.0f} | '
+          f'{iteration / floor if floor else float("inf"):.2f} | {calls:.1f} |')
     return 0
 
 

@@ -91,6 +91,11 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'escape_local_minima': ParameterSpec(
         _B, True, 'on a stall, escape with random walks and a bidirectional tree of '
         'descents until the time limit'),
+    'goal_retreat_distance': ParameterSpec(
+        _F, 0.3, 'the escape tree also grows from the goal (and the start) by moving the tool '
+        '(the link of the last attractive point) straight back along its z axis, keeping '
+        'its orientation, up to this far [m]: the way a gripper left a shelf; 0 disables',
+        0.0, 2.0),
     'stall_window': ParameterSpec(
         _I, 30, 'iterations over which progress is measured to detect a stall', 2, 100000),
     'collision_resolution': ParameterSpec(
@@ -145,6 +150,7 @@ class PlannerParameters:
     goal_connect_distance: float = PARAMETERS['goal_connect_distance'].default
     goal_influence_scaling: bool = True
     escape_local_minima: bool = True
+    goal_retreat_distance: float = PARAMETERS['goal_retreat_distance'].default
     stall_window: int = PARAMETERS['stall_window'].default
     collision_resolution: float = PARAMETERS['collision_resolution'].default
     shortcut_iterations: int = PARAMETERS['shortcut_iterations'].default

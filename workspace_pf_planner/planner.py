@@ -58,6 +58,8 @@ _TWO_WAY_DESCENTS = True
 _TREE_STEP = 0.1
 _DESCENT_EVERY = 10
 _TREE_DESCENT_ITERATIONS = 60
+# Step of the tool's straight retreat from a tree's root [m].
+_RETREAT_STEP = 0.01
 
 
 @dataclass(frozen=True)
@@ -701,6 +703,14 @@ class Planner:
             {'nodes': start_nodes, 'parents': [-1] + list(range(len(start_nodes) - 1))},
             {'nodes': [goal.copy()], 'parents': [-1]},
         ]
+        # Both trees also grow from their roots the way a gripper leaves a shelf (see
+        # _retreat): the tree's random extensions rarely get out of a narrow goal.
+        for tree in trees:
+            parent = 0
+            for q in self._retreat(tree['nodes'][0], self.params.goal_retreat_distance)[1:]:
+                tree['nodes'].append(q)
+                tree['parents'].append(parent)
+                parent = len(tree['nodes']) - 1
         round_ = 0
         descents = 0
         while not budget.spent():
@@ -754,6 +764,43 @@ class Planner:
                 joined = path_a + path_b[::-1][1:]
                 return joined if a == 0 else joined[::-1]
         return None
+
+    def _retreat(self, q0: np.ndarray, distance: float) -> List[np.ndarray]:
+        """Configurations moving the tool straight back along its z axis from ``q0``.
+
+        The tool is the link of the last attractive control point (the TCP in the shipped
+        configurations, whose z axis points out of the gripper); all its attractive points
+        move by the same translation, so it keeps its orientation. Steps of 1 cm (least
+        squares on those points' Jacobians), each checked by the search's motion check, end
+        at ``distance``, at the first blocked step or where the tool strays 5 mm from the
+        line. Measured on MotionBenchMaker: from the bookshelf goals the tree's straight
+        extensions succeed 0-10 times in 150-240 tries, while 30 cm back along -z is free
+        and ends 8-21 cm from the shelf.
+        """
+        model = self.model
+        points = attractive_control_points(model, self.params)
+        path = [np.asarray(q0, float)]
+        if distance <= 0.0 or not len(points.links):
+            return path
+        on_tool = points.links == points.links[-1]
+        tool = ControlPoints(points.links[on_tool], points.points[on_tool],
+                             points.gains[on_tool])
+        start = tool.positions(model.link_pose_array(path[0]))
+        back = -model.link_pose_array(path[0])[tool.links[0], :3, 2]
+        coarse = self._search_resolution
+        for k in range(1, int(round(distance / _RETREAT_STEP)) + 1):
+            q = path[-1]
+            current = tool.positions(model.link_pose_array(q))
+            target = start + back * (k * _RETREAT_STEP)
+            jacobian = model.points_jacobians(q, tool.links, current).reshape(-1, model.dof)
+            step = np.linalg.lstsq(jacobian, (target - current).reshape(-1), rcond=None)[0]
+            q_next = np.clip(q + step, model.lower_limits, model.upper_limits)
+            reached = tool.positions(model.link_pose_array(q_next))
+            if np.abs(reached - target).max() > 0.005 or \
+                    not self.motion_valid(q, q_next, coarse, exact=False):
+                break
+            path.append(q_next)
+        return path
 
     def _extend(self, tree, target, max_step, resolution):
         nodes = np.array(tree['nodes'])

@@ -391,6 +391,41 @@ def test_segment_through_a_small_ball_is_repaired_by_a_detour(panda_model):
     assert planner.path_valid(path) == (True, -1)
 
 
+def _cubby_around_the_hand(panda_model, q):
+    """Four walls and a floor around the Panda's hand at ``q``, open above (a shelf bay)."""
+    T = panda_model.link_transforms(q)['panda_hand_tcp']
+    centre = T[:3, 3]
+    walls = [Obstacle(name, 'box', pose_matrix(centre + offset), size=size) for name, offset, size
+             in (('floor', (0, 0, -0.04), (0.3, 0.3, 0.01)),
+                 ('left', (0, 0.14, 0.03), (0.3, 0.01, 0.14)),
+                 ('right', (0, -0.14, 0.03), (0.3, 0.01, 0.14)),
+                 ('front', (0.1, 0, 0.03), (0.01, 0.3, 0.14)),
+                 ('back', (-0.13, 0, 0.03), (0.01, 0.3, 0.14)))]
+    return walls, T
+
+
+def test_tool_retreats_out_of_a_cubby_along_its_axis(panda_model):
+    """Show the retreat moves the tool straight back along its z axis, orientation kept.
+
+    The Panda's hand points down into a bay open above; the retreat must leave it upward
+    (the tool's -z), each step free, and end clear of the walls. With a retreat distance of
+    0 there is no retreat.
+    """
+    q = np.array(PANDA_READY)
+    walls, T = _cubby_around_the_hand(panda_model, q)
+    params = PlannerParameters.from_yaml(config_path('panda.yaml'))
+    planner = Planner(CollisionWorld(RobotGeometry(panda_model), walls), params)
+    assert 0.0 < planner.world.clearance(q) < 0.1
+    path = planner._retreat(q, 0.3)
+    assert len(path) == 31
+    end = panda_model.link_transforms(path[-1])['panda_hand_tcp']
+    np.testing.assert_allclose(end[:3, 3], T[:3, 3] - 0.3 * T[:3, 2], atol=0.006)
+    np.testing.assert_allclose(end[:3, :3], T[:3, :3], atol=0.02)
+    assert all(planner.motion_valid(a, b, 0.005, rigorous=True) for a, b in zip(path, path[1:]))
+    assert planner.world.clearance(path[-1]) > 0.05
+    assert len(planner._retreat(q, 0.0)) == 1
+
+
 def test_ur5_goal_where_non_convex_link_hulls_touch_is_reached():
     """Show a goal where the UR5 forearm's convex hull touches the wrist is still reached.
 

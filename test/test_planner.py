@@ -426,6 +426,12 @@ def test_tool_retreats_out_of_a_cubby_along_its_axis(panda_model):
     assert len(planner._retreat(q, 0.0)) == 1
 
 
+def test_planar_arm_has_no_retreat_out_of_its_plane():
+    """Show the two-link arm, whose tool z axis leaves its plane, gets no retreat nodes."""
+    planner = _two_link_planner_with([])
+    assert len(planner._retreat(np.array([0.3, 0.4]), 0.3)) == 1
+
+
 def test_ur5_goal_where_non_convex_link_hulls_touch_is_reached():
     """Show a goal where the UR5 forearm's convex hull touches the wrist is still reached.
 

@@ -785,18 +785,18 @@ class Planner:
         on_tool = points.links == points.links[-1]
         tool = ControlPoints(points.links[on_tool], points.points[on_tool],
                              points.gains[on_tool])
-        start = tool.positions(model.link_pose_array(path[0]))
-        back = -model.link_pose_array(path[0])[tool.links[0], :3, 2]
+        T_start = model.link_pose_array(path[0])
+        start = current = tool.positions(T_start)
+        back = -T_start[tool.links[0], :3, 2]
         coarse = self._search_resolution
         for k in range(1, int(round(distance / _RETREAT_STEP)) + 1):
             q = path[-1]
-            current = tool.positions(model.link_pose_array(q))
             target = start + back * (k * _RETREAT_STEP)
             jacobian = model.points_jacobians(q, tool.links, current).reshape(-1, model.dof)
             step = np.linalg.lstsq(jacobian, (target - current).reshape(-1), rcond=None)[0]
             q_next = np.clip(q + step, model.lower_limits, model.upper_limits)
-            reached = tool.positions(model.link_pose_array(q_next))
-            if np.abs(reached - target).max() > 0.005 or \
+            current = tool.positions(model.link_pose_array(q_next))
+            if np.abs(current - target).max() > 0.005 or \
                     not self.motion_valid(q, q_next, coarse, exact=False):
                 break
             path.append(q_next)

@@ -17,7 +17,7 @@ def attractive(error: np.ndarray, gain: np.ndarray, switch_distance: float
 
     Args:
         error: ``a_i(q) - a_i(q_final)`` per point (P, 3) [m].
-        gain: ζ_i per point (P,).
+        gain: ζ_i ≥ 0 per point (P,), or one for all.
         switch_distance: d [m], where the potential switches from quadratic to conic.
 
     Returns:

@@ -40,7 +40,7 @@
     max_iterations: 3000             # descent iteration limit [count]
     time_limit: 2.0                  # wall-clock planning budget [s]
     random_seed: 0                   # seed of the random-walk escape [int]
-    goal_retreat_distance: 0.3       # escape trees back the tool out along its z axis [m]
+    goal_retreat_distance: 0.3       # escape trees back the tool out (or lift it) [m]
     # Time parameterization.
     velocity_scaling: 0.5            # fraction of the URDF velocity limits, in (0, 1] [-]
     acceleration_limit: 2.0          # joint acceleration limit [rad/s^2]

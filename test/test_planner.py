@@ -426,6 +426,35 @@ def test_tool_retreats_out_of_a_cubby_along_its_axis(panda_model):
     assert len(planner._retreat(q, 0.0)) == 1
 
 
+def test_tool_lifts_out_of_a_cage_goal_where_retreats_are_blocked():
+    """Show the lift takes the hand out of a cage goal (MotionBenchMaker) and home from there.
+
+    Backing the hand out along its axis is blocked within 2 cm: the wrist housing meets the
+    cage's lower front bar. The lift raises the tool and draws it back toward the base, and
+    a descent from its end toward the start reaches it; the whole plan is then found and
+    independently verified.
+    """
+    from conftest import PANDA_SHARE, PANDA_URDF
+    params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(time_limit=20.0)
+    scene = load_scene(os.path.join(os.path.dirname(__file__), 'data', 'cage_scene.yaml'))
+    model = RobotModel.from_urdf_file(PANDA_URDF, [PANDA_SHARE])
+    problem = resolve_problem(scene, model, params.planned_joints)
+    planner = Planner(CollisionWorld(RobotGeometry(problem.model), problem.obstacles), params)
+    start, goal = problem.start, problem.goal
+    assert len(planner._retreat(goal, params.goal_retreat_distance)) <= 3
+    lift = planner._lift(goal)
+    tcp = problem.model.link_index('panda_hand_tcp')
+    rise = (problem.model.link_pose_array(lift[-1])[tcp, 2, 3] -
+            problem.model.link_pose_array(goal)[tcp, 2, 3])
+    assert rise > 0.2
+    assert all(planner.motion_valid(a, b, 0.02, exact=False) for a, b in zip(lift, lift[1:]))
+    stats = {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
+    _, reason = planner._descend(PotentialField(planner.world, params, start), lift[-1], start,
+                                 planner_module._Budget(params), stats)
+    assert reason == 'reached'
+    _check_reached_plan(planner, planner.plan(start, goal), start, goal)
+
+
 def test_planar_arm_has_no_retreat_out_of_its_plane():
     """Show the two-link arm, whose tool z axis leaves its plane, gets no retreat nodes."""
     planner = _two_link_planner_with([])

@@ -94,7 +94,9 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'goal_retreat_distance': ParameterSpec(
         _F, 0.3, 'the escape tree also grows from the goal (and the start) by moving the tool '
         '(the link of the last attractive point) straight back along its z axis, keeping '
-        'its orientation, up to this far [m]: the way a gripper left a shelf; 0 disables',
+        'its orientation, up to this far [m]: the way a gripper left a shelf; where that is '
+        'blocked sooner, by lifting the tool this far and drawing it back toward the base '
+        '1.5 times as far; 0 disables both',
         0.0, 2.0),
     'stall_window': ParameterSpec(
         _I, 30, 'iterations over which progress is measured to detect a stall', 2, 100000),

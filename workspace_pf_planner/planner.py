@@ -60,6 +60,11 @@ _DESCENT_EVERY = 10
 _TREE_DESCENT_ITERATIONS = 60
 # Step of the tool's straight retreat from a tree's root [m].
 _RETREAT_STEP = 0.01
+# The lift out of a blocked goal (_lift): null-space motion per 1 cm step [rad], the
+# influence distance of its repulsion [m], and the iterations of the descent from its end.
+_LIFT_NULL_STEP = 0.03
+_LIFT_INFLUENCE = 0.1
+_LIFT_DESCENT_ITERATIONS = 300
 
 
 @dataclass(frozen=True)
@@ -703,14 +708,22 @@ class Planner:
             {'nodes': start_nodes, 'parents': [-1] + list(range(len(start_nodes) - 1))},
             {'nodes': [goal.copy()], 'parents': [-1]},
         ]
-        # Both trees also grow from their roots the way a gripper leaves a shelf (see
-        # _retreat): the tree's random extensions rarely get out of a narrow goal.
-        for tree in trees:
-            parent = 0
-            for q in self._retreat(tree['nodes'][0], self.params.goal_retreat_distance)[1:]:
-                tree['nodes'].append(q)
-                tree['parents'].append(parent)
-                parent = len(tree['nodes']) - 1
+        # Both trees also grow from their roots the way a gripper leaves a shelf (_retreat)
+        # or, where that is blocked sooner, a cage (_lift): the trees' random extensions
+        # rarely get out of a narrow goal. From the lift's end a descent heads for the
+        # other tree's root.
+        distance = self.params.goal_retreat_distance
+        for side, tree in enumerate(trees):
+            retreat = self._retreat(tree['nodes'][0], distance)
+            self._grow_chain(tree, 0, retreat[1:])
+            if len(retreat) - 1 >= round(distance / _RETREAT_STEP):
+                continue
+            end = self._grow_chain(tree, 0, self._lift(tree['nodes'][0])[1:])
+            if end:
+                joined = self._descend_between(trees, side, end, 0, field_, budget, stats,
+                                               _LIFT_DESCENT_ITERATIONS, max_step)
+                if joined is not None:
+                    return joined
         round_ = 0
         descents = 0
         while not budget.spent():
@@ -718,36 +731,16 @@ class Planner:
             if round_ % _DESCENT_EVERY == 0:
                 side = descents % 2 if _TWO_WAY_DESCENTS else 0
                 descents += 1
-                tree, other = trees[side], trees[1 - side]
-                source = len(tree['nodes']) - 1
+                source = len(trees[side]['nodes']) - 1
                 # Aim at the other tree where it is nearest (RRT-Connect's idea, by descent):
                 # measured on MotionBenchMaker against descending toward the other tree's
                 # root, cage 11 -> 13 of 15, two shelf problems lost, the same 101 of 105.
-                aim = int(np.argmin(np.linalg.norm(np.array(other['nodes']) -
-                                                   tree['nodes'][source], axis=1)))
-                target = other['nodes'][aim]
-                aimed = field_ if side == 0 and aim == 0 else \
-                    PotentialField(self.world, self.params, target)
-                descent, reason = self._descend(aimed, tree['nodes'][source], target, budget,
-                                                stats, max_iterations=_TREE_DESCENT_ITERATIONS)
-                stats['descents'] += 1
-                parent = source
-                for q in descent[1::5] + ([descent[-1]] if len(descent) % 5 != 1 else []):
-                    tree['nodes'].append(np.asarray(q))
-                    tree['parents'].append(parent)
-                    parent = len(tree['nodes']) - 1
-                if reason == REACHED:  # the descent ends on the other tree's node
-                    joined = self._tree_path(tree, parent) + \
-                        self._tree_path(other, aim)[::-1][1:]
-                    return joined if side == 0 else joined[::-1]
-                if parent != source and _TWO_WAY_DESCENTS:
-                    # The descent's end may see the other tree: try to connect to it.
-                    connected = self._connect(other, tree['nodes'][parent], max_step,
-                                              coarse, budget)
-                    if connected is not None:
-                        joined = self._tree_path(tree, parent) + \
-                            self._tree_path(other, connected)[::-1][1:]
-                        return joined if side == 0 else joined[::-1]
+                aim = int(np.argmin(np.linalg.norm(np.array(trees[1 - side]['nodes']) -
+                                                   trees[side]['nodes'][source], axis=1)))
+                joined = self._descend_between(trees, side, source, aim, field_, budget,
+                                               stats, _TREE_DESCENT_ITERATIONS, max_step)
+                if joined is not None:
+                    return joined
                 continue
             a, b = (0, 1) if round_ % 2 else (1, 0)
             sample = rng.uniform(low, high)
@@ -764,6 +757,112 @@ class Planner:
                 joined = path_a + path_b[::-1][1:]
                 return joined if a == 0 else joined[::-1]
         return None
+
+    def _descend_between(self, trees, side, source, aim, field_, budget, stats, iterations,
+                         max_step):
+        """Descend from node ``source`` of ``trees[side]`` toward node ``aim`` of the other.
+
+        The descent's configurations join the tree (every fifth, and its end). Returns the joined
+        start-to-goal path when the descent reaches ``aim``, or when the other tree then
+        connects to where it ended; None otherwise.
+        """
+        tree, other = trees[side], trees[1 - side]
+        target = other['nodes'][aim]
+        aimed = field_ if side == 0 and aim == 0 else \
+            PotentialField(self.world, self.params, target)
+        descent, reason = self._descend(aimed, tree['nodes'][source], target, budget, stats,
+                                        max_iterations=iterations)
+        stats['descents'] += 1
+        steps = descent[1:]
+        chain = steps[::5]
+        if steps and (len(steps) - 1) % 5:
+            chain.append(steps[-1])  # the end always: a reached descent ends on ``aim``
+        parent = self._grow_chain(tree, source, chain)
+        joined = None
+        if reason == REACHED:  # the descent ends on the other tree's node
+            joined = self._tree_path(tree, parent) + self._tree_path(other, aim)[::-1][1:]
+        elif parent != source and _TWO_WAY_DESCENTS:
+            # The descent's end may see the other tree: try to connect to it.
+            connected = self._connect(other, tree['nodes'][parent], max_step,
+                                      self._search_resolution, budget)
+            if connected is not None:
+                joined = self._tree_path(tree, parent) + \
+                    self._tree_path(other, connected)[::-1][1:]
+        if joined is None:
+            return None
+        return joined if side == 0 else joined[::-1]
+
+    @staticmethod
+    def _grow_chain(tree, parent: int, configurations) -> int:
+        """Append ``configurations`` to ``tree`` as a chain below node ``parent``.
+
+        Returns the index of the chain's last node (``parent`` when there are none).
+        """
+        for q in configurations:
+            tree['nodes'].append(np.asarray(q))
+            tree['parents'].append(parent)
+            parent = len(tree['nodes']) - 1
+        return parent
+
+    def _lift(self, q0: np.ndarray) -> List[np.ndarray]:
+        """Configurations lifting the tool straight up from ``q0``, then back toward the base.
+
+        The tool point (the first attractive point on the tool link: the TCP in the shipped
+        configurations) rises by ``goal_retreat_distance``, then moves horizontally toward
+        the base's vertical axis by 1.5 times that, in 1 cm steps that end at the first
+        blocked one. Only the point's position is prescribed: the four remaining degrees of
+        freedom of a 7-joint arm follow the repulsive field (ρ0 = 0.1 m), projected into the
+        null space of the point's Jacobian, by 0.03 rad per step. Measured on the
+        MotionBenchMaker cage goals (hand horizontal inside the cage, its wrist housing
+        1 cm behind the lower front bar), where every straight retreat, with or without
+        the orientation kept, is blocked after 0-2 cm: this lift ends 20-40 cm up and back,
+        and a descent from there reaches the start in three of four; a null-space step of
+        0.1 rad contorts the arm (ends 1-4 mm from the bars, descents stall).
+        """
+        model = self.model
+        points = attractive_control_points(model, self.params)
+        if not len(points.links):
+            return [q0]
+        first = int(np.argmax(points.links == points.links[-1]))
+        tool = ControlPoints(points.links[first:first + 1], points.points[first:first + 1],
+                             points.gains[first:first + 1])
+        repulsion = PotentialField(self.world, self.params.replace(
+            attractive_gain=0.0, joint_attraction_gain=0.0, goal_influence_scaling=False,
+            influence_distance=_LIFT_INFLUENCE), q0)  # only its repulsion is used
+        up = self._tool_line(q0, tool, np.array([0.0, 0.0, 1.0]),
+                             self.params.goal_retreat_distance, repulsion)
+        p = tool.positions(model.link_pose_array(up[-1]))[0]
+        horizontal = np.array([-p[0], -p[1], 0.0])
+        if np.linalg.norm(horizontal) < 1e-6:
+            return up
+        back = self._tool_line(up[-1], tool, horizontal / np.linalg.norm(horizontal),
+                               1.5 * self.params.goal_retreat_distance, repulsion)
+        return up + back[1:]
+
+    def _tool_line(self, q0, tool, direction, distance, repulsion) -> List[np.ndarray]:
+        """Move ``tool``'s point along ``direction`` from ``q0``; see ``_lift``."""
+        model = self.model
+        path = [np.asarray(q0, float)]
+        start = current = tool.positions(model.link_pose_array(path[0]))
+        coarse = self._search_resolution
+        for k in range(1, int(round(distance / _RETREAT_STEP)) + 1):
+            q = path[-1]
+            target = start + direction * (k * _RETREAT_STEP)
+            jacobian = model.points_jacobians(q, tool.links, current).reshape(-1, model.dof)
+            inverse = np.linalg.pinv(jacobian, rcond=1e-4)
+            step = inverse @ (target - current).reshape(-1)
+            push = repulsion.evaluate(q)[0]
+            push = push - inverse @ (jacobian @ push)
+            size = float(np.linalg.norm(push))
+            if size > 1e-12:
+                step = step + (_LIFT_NULL_STEP / size) * push
+            q_next = np.clip(q + step, model.lower_limits, model.upper_limits)
+            current = tool.positions(model.link_pose_array(q_next))
+            if np.abs(current - target).max() > 0.005 or \
+                    not self.motion_valid(q, q_next, coarse, exact=False):
+                break
+            path.append(q_next)
+        return path
 
     def _retreat(self, q0: np.ndarray, distance: float) -> List[np.ndarray]:
         """Configurations moving the tool straight back along its z axis from ``q0``.

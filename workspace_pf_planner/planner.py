@@ -61,10 +61,15 @@ _TREE_DESCENT_ITERATIONS = 60
 # Step of the tool's straight retreat from a tree's root [m].
 _RETREAT_STEP = 0.01
 # The lift out of a blocked goal (_lift): null-space motion per 1 cm step [rad], the
-# influence distance of its repulsion [m], and the iterations of the descent from its end.
+# influence distance of its repulsion [m], the iterations of the descent from its end, and
+# the tree round that runs it. Lifting before the first round cost the generated UR5
+# problems (whose roots' retreats are short) 1.0 -> 1.6-1.8 s in the median for long
+# detour paths; from round 30: 0.94 s, and the MotionBenchMaker cage misses still solved
+# (cage 14/15 either way, at 1.0-1.5 s instead of 0.8-1.3 s).
 _LIFT_NULL_STEP = 0.03
 _LIFT_INFLUENCE = 0.1
 _LIFT_DESCENT_ITERATIONS = 300
+_LIFT_ROUND = 30
 
 
 @dataclass(frozen=True)
@@ -709,25 +714,31 @@ class Planner:
             {'nodes': [goal.copy()], 'parents': [-1]},
         ]
         # Both trees also grow from their roots the way a gripper leaves a shelf (_retreat)
-        # or, where that is blocked sooner, a cage (_lift): the trees' random extensions
-        # rarely get out of a narrow goal. From the lift's end a descent heads for the
-        # other tree's root.
+        # or, where that is blocked sooner and the trees have not met by round _LIFT_ROUND,
+        # a cage (_lift): the trees' random extensions rarely get out of a narrow goal. From
+        # the lift's end a descent heads for the other tree's root.
         distance = self.params.goal_retreat_distance
+        blocked = []  # the trees whose root's retreat falls short
         for side, tree in enumerate(trees):
             retreat = self._retreat(tree['nodes'][0], distance)
             self._grow_chain(tree, 0, retreat[1:])
-            if len(retreat) - 1 >= round(distance / _RETREAT_STEP):
-                continue
-            end = self._grow_chain(tree, 0, self._lift(tree['nodes'][0])[1:])
-            if end:
-                joined = self._descend_between(trees, side, end, 0, field_, budget, stats,
-                                               _LIFT_DESCENT_ITERATIONS, max_step)
-                if joined is not None:
-                    return joined
+            if len(retreat) - 1 < round(distance / _RETREAT_STEP):
+                blocked.append(side)
         round_ = 0
         descents = 0
         while not budget.spent():
             round_ += 1
+            if round_ == _LIFT_ROUND:
+                for side in blocked:
+                    end = self._grow_chain(trees[side], 0,
+                                           self._lift(trees[side]['nodes'][0])[1:])
+                    if end:
+                        joined = self._descend_between(trees, side, end, 0, field_, budget,
+                                                       stats, _LIFT_DESCENT_ITERATIONS,
+                                                       max_step)
+                        if joined is not None:
+                            return joined
+                continue
             if round_ % _DESCENT_EVERY == 0:
                 side = descents % 2 if _TWO_WAY_DESCENTS else 0
                 descents += 1

@@ -850,8 +850,17 @@ class Planner:
                                1.5 * self.params.goal_retreat_distance, repulsion)
         return up + back[1:]
 
-    def _tool_line(self, q0, tool, direction, distance, repulsion) -> List[np.ndarray]:
-        """Move ``tool``'s point along ``direction`` from ``q0``; see ``_lift``."""
+    def _tool_line(self, q0: np.ndarray, tool: ControlPoints, direction: np.ndarray,
+                   distance: float, repulsion: Optional[PotentialField] = None
+                   ) -> List[np.ndarray]:
+        """Configurations moving ``tool``'s points together along ``direction`` from ``q0``.
+
+        Steps of 1 cm (least squares on the points' Jacobians), each checked by the search's
+        motion check, end at ``distance``, at the first blocked step or where the points
+        stray 5 mm from the line. With a ``repulsion`` field, the arm's remaining freedom
+        also follows its torque, projected into the null space of the points' Jacobian, by
+        ``_LIFT_NULL_STEP`` per step.
+        """
         model = self.model
         path = [np.asarray(q0, float)]
         start = current = tool.positions(model.link_pose_array(path[0]))
@@ -860,13 +869,13 @@ class Planner:
             q = path[-1]
             target = start + direction * (k * _RETREAT_STEP)
             jacobian = model.points_jacobians(q, tool.links, current).reshape(-1, model.dof)
-            inverse = np.linalg.pinv(jacobian, rcond=1e-4)
-            step = inverse @ (target - current).reshape(-1)
-            push = repulsion.evaluate(q)[0]
-            push = push - inverse @ (jacobian @ push)
-            size = float(np.linalg.norm(push))
-            if size > 1e-12:
-                step = step + (_LIFT_NULL_STEP / size) * push
+            step = np.linalg.lstsq(jacobian, (target - current).reshape(-1), rcond=None)[0]
+            if repulsion is not None:
+                push = repulsion.evaluate(q)[0]
+                push = push - np.linalg.lstsq(jacobian, jacobian @ push, rcond=None)[0]
+                size = float(np.linalg.norm(push))
+                if size > 1e-12:
+                    step = step + (_LIFT_NULL_STEP / size) * push
             q_next = np.clip(q + step, model.lower_limits, model.upper_limits)
             current = tool.positions(model.link_pose_array(q_next))
             if np.abs(current - target).max() > 0.005 or \
@@ -880,37 +889,19 @@ class Planner:
 
         The tool is the link of the last attractive control point (the TCP in the shipped
         configurations, whose z axis points out of the gripper); all its attractive points
-        move by the same translation, so it keeps its orientation. Steps of 1 cm (least
-        squares on those points' Jacobians), each checked by the search's motion check, end
-        at ``distance``, at the first blocked step or where the tool strays 5 mm from the
-        line. Measured on MotionBenchMaker: from the bookshelf goals the tree's straight
+        move by the same translation (``_tool_line``'s checked 1 cm steps), so it keeps its
+        orientation. Measured on MotionBenchMaker: from the bookshelf goals the tree's straight
         extensions succeed 0-10 times in 150-240 tries, while 30 cm back along -z is free
         and ends 8-21 cm from the shelf.
         """
-        model = self.model
-        points = attractive_control_points(model, self.params)
-        path = [np.asarray(q0, float)]
+        points = attractive_control_points(self.model, self.params)
         if distance <= 0.0 or not len(points.links):
-            return path
+            return [np.asarray(q0, float)]
         on_tool = points.links == points.links[-1]
         tool = ControlPoints(points.links[on_tool], points.points[on_tool],
                              points.gains[on_tool])
-        T_start = model.link_pose_array(path[0])
-        start = current = tool.positions(T_start)
-        back = -T_start[tool.links[0], :3, 2]
-        coarse = self._search_resolution
-        for k in range(1, int(round(distance / _RETREAT_STEP)) + 1):
-            q = path[-1]
-            target = start + back * (k * _RETREAT_STEP)
-            jacobian = model.points_jacobians(q, tool.links, current).reshape(-1, model.dof)
-            step = np.linalg.lstsq(jacobian, (target - current).reshape(-1), rcond=None)[0]
-            q_next = np.clip(q + step, model.lower_limits, model.upper_limits)
-            current = tool.positions(model.link_pose_array(q_next))
-            if np.abs(current - target).max() > 0.005 or \
-                    not self.motion_valid(q, q_next, coarse, exact=False):
-                break
-            path.append(q_next)
-        return path
+        back = -self.model.link_pose_array(q0)[tool.links[0], :3, 2]
+        return self._tool_line(q0, tool, back, distance)
 
     def _extend(self, tree, target, max_step, resolution):
         nodes = np.array(tree['nodes'])

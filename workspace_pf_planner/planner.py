@@ -323,6 +323,12 @@ class Planner:
         # distance: (P, n) masks of the joints that do.
         self._pair_joints = robot.pair_joints
         self._element_joints = (self._element_levers > 0.0).T.astype(float)  # (E, n)
+        # The tool's attractive points (those on the link of the last one), which the escape
+        # trees' retreat and lift move; None without attractive points.
+        points = attractive_control_points(self.model, params)
+        on_tool = points.links == points.links[-1] if len(points.links) else None
+        self._tool_points = None if on_tool is None else ControlPoints(
+            points.links[on_tool], points.points[on_tool], points.gains[on_tool])
 
     @property
     def _search_resolution(self) -> float:
@@ -831,12 +837,10 @@ class Planner:
         0.1 rad contorts the arm (ends 1-4 mm from the bars, descents stall).
         """
         model = self.model
-        points = attractive_control_points(model, self.params)
-        if not len(points.links):
-            return [q0]
-        first = int(np.argmax(points.links == points.links[-1]))
-        tool = ControlPoints(points.links[first:first + 1], points.points[first:first + 1],
-                             points.gains[first:first + 1])
+        if self._tool_points is None:
+            return [np.asarray(q0, float)]
+        points = self._tool_points
+        tool = ControlPoints(points.links[:1], points.points[:1], points.gains[:1])
         repulsion = PotentialField(self.world, self.params.replace(
             attractive_gain=0.0, joint_attraction_gain=0.0, goal_influence_scaling=False,
             influence_distance=_LIFT_INFLUENCE), q0)  # only its repulsion is used
@@ -894,12 +898,9 @@ class Planner:
         extensions succeed 0-10 times in 150-240 tries, while 30 cm back along -z is free
         and ends 8-21 cm from the shelf.
         """
-        points = attractive_control_points(self.model, self.params)
-        if distance <= 0.0 or not len(points.links):
+        tool = self._tool_points
+        if distance <= 0.0 or tool is None:
             return [np.asarray(q0, float)]
-        on_tool = points.links == points.links[-1]
-        tool = ControlPoints(points.links[on_tool], points.points[on_tool],
-                             points.gains[on_tool])
         back = -self.model.link_pose_array(q0)[tool.links[0], :3, 2]
         return self._tool_line(q0, tool, back, distance)
 

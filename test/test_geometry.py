@@ -333,6 +333,44 @@ def test_batched_collision_check_agrees_with_single_checks(panda_model, panda_ge
     assert world.first_collision(Q) == first
 
 
+def test_remembered_self_distances_keep_verdicts_along_motions(panda_model, panda_geometry):
+    """Show first_collision along dense motions finds the single checks' first collision.
+
+    Along a motion a wrist pair measured at one configuration is cleared at its neighbours by
+    the remembered distance; the verdicts must stay those of checking each configuration.
+    """
+    world = CollisionWorld(panda_geometry, [])
+    rng = np.random.default_rng(5)
+    low, high = panda_model.lower_limits, panda_model.upper_limits
+    firsts, measured, open_checks = [], 0, 0
+    original = panda_geometry.pair_distance
+
+    def counted(pair):
+        nonlocal measured
+        measured += 1
+        return original(pair)
+
+    panda_geometry.pair_distance = counted
+    try:
+        samples = rng.uniform(low, high, (400, 7))
+        touching = [q for q in samples if world.in_collision(q)]
+        free = [q for q in samples if not world.in_collision(q)]
+        for q_a, q_b in zip(free[:12], touching[:6] + free[12:18]):
+            Q = q_a + np.linspace(0.0, 1.0, 80)[:, None] * (q_b - q_a)
+            single = [world.in_collision(q) for q in Q]
+            first = single.index(True) if any(single) else -1
+            checked = Q if first < 0 else Q[:first + 1]
+            open_checks += int(np.sum(panda_geometry.element_pair_gaps(
+                panda_model.link_pose_batch(checked)) < 1e-9))
+            assert world.first_collision(Q) == first
+            firsts.append(first)
+    finally:
+        del panda_geometry.pair_distance
+    assert any(f < 0 for f in firsts) and any(f > 0 for f in firsts)
+    # Without the remembered distances, each overlapping pair costs a call per configuration.
+    assert measured < 0.6 * open_checks, (measured, open_checks)
+
+
 def test_padding_counts_near_configurations_as_collisions(two_link_model, two_link_geometry):
     """Show a configuration 3 mm from a box collides with 5 mm padding and not with 1 mm."""
     # The arm stretched along x reaches x = 2.02 (l1 = l2 = 1, 2 cm end caps); the box face

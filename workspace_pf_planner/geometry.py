@@ -435,6 +435,12 @@ class DistanceMemo:
         travel = np.abs(q - self.q[entries]) * self.rates[entries]
         return self.distance[entries] - travel.sum(axis=1) >= cutoff
 
+    def bounds(self, configurations: np.ndarray, entries: np.ndarray) -> np.ndarray:
+        """Remembered lower bounds (K, m) of ``entries`` (m,) at configurations (K, n)."""
+        travel = np.abs(configurations[:, None, :] - self.q[entries][None]) * \
+            self.rates[entries][None]
+        return self.distance[entries][None] - travel.sum(axis=2)
+
     def store(self, q: np.ndarray, entry: int, distance: float) -> None:
         """Remember ``distance`` of ``entry`` measured at ``q``."""
         self.distance[entry] = distance
@@ -721,6 +727,51 @@ class RobotGeometry:
                     <= MESH_SEARCH_MARGIN):
                 return True
         return False
+
+    def open_pairs(self, configurations: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """(K, P) mask of the checked element pairs that may touch at each configuration.
+
+        Open: their bounding spheres overlap and no remembered distance (``DistanceMemo``)
+        clears them. ``poses`` are the configurations' link poses (K, L, 4, 4).
+        """
+        open_pairs = self.element_pair_gaps(poses) < 1e-9
+        columns = np.nonzero(open_pairs.any(axis=0))[0]
+        open_pairs[:, columns] &= self._pair_memo.bounds(configurations, columns) < \
+            MESH_SEARCH_MARGIN
+        return open_pairs
+
+    def measure_open_pairs(self, configurations: np.ndarray, k: int, candidates: np.ndarray,
+                           open_pairs: np.ndarray) -> np.ndarray:
+        """Measure ``candidates`` at configurations[k] (posed); those that may touch there.
+
+        The distances are remembered, and the pairs they clear at the later configurations
+        are closed in ``open_pairs`` (see ``open_pairs``). The wrist links' bounding spheres
+        overlap in every configuration; along a checked motion one FCL distance then clears
+        such a pair for the neighbouring configurations, where a collide call per
+        configuration cleared it for one.
+        """
+        distances = np.array([self.pair_distance(pair) for pair in candidates.tolist()])
+        for pair, distance in zip(candidates.tolist(), distances.tolist()):
+            self._pair_memo.store(configurations[k], pair, distance)
+        later = configurations[k + 1:]
+        if len(later):
+            open_pairs[k + 1:, candidates] &= self._pair_memo.bounds(later, candidates) < \
+                MESH_SEARCH_MARGIN
+        return candidates[distances <= MESH_SEARCH_MARGIN]
+
+    def pair_distance(self, pair: int) -> float:
+        """Distance of checked element pair ``pair``'s convex hulls at the posed q.
+
+        Where the hulls touch or nearly (MESH_SEARCH_MARGIN), the exact meshes'. <= 0 in
+        contact; FCL's may be a few per cent high (see _signed_distance).
+        """
+        i, j = self._self_i[pair], self._self_j[pair]
+        a, b = self.sphere_of(i), self.sphere_of(j)
+        if a is not None and b is not None:
+            return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
+        return _distance_mesh_deciding(self.shape(i, False), self.shape(j, False),
+                                       self.shape(i, True), self.shape(j, True),
+                                       self.is_mesh[i] or self.is_mesh[j])
 
     def element_pair_gaps(self, T_links: np.ndarray) -> np.ndarray:
         """Bounding-sphere gaps of the checked element pairs: (P,), or (K, P) for K poses."""
@@ -1011,8 +1062,10 @@ class CollisionWorld:
 
         Kinematics and both broad phases (bounding spheres, then cover spheres for near
         obstacles) run batched, a chunk at a time; FCL then sees only the pairs of each
-        configuration that the bounds could not clear. Chunks grow from 8 to ``chunk``:
-        a colliding motion (checked in bisection order) is usually caught in the first.
+        configuration that the bounds could not clear, and a self pair measured at one
+        configuration is not measured again at the chunk's later ones that its remembered
+        distance clears (``RobotGeometry.open_pairs``). Chunks grow from 8 to ``chunk``: a
+        colliding motion (checked in bisection order) is usually caught in the first.
         """
         configurations = np.asarray(configurations, float)
         robot = self.robot
@@ -1022,16 +1075,21 @@ class CollisionWorld:
             block = configurations[begin:begin + size]
             poses = self.model.link_pose_batch(block)
             gaps = self.batch_gaps(poses, padding)
-            self_gaps = robot.element_pair_gaps(poses) if check_self else None
+            near = (gaps <= padding).any(axis=(1, 2))
+            open_pairs = robot.open_pairs(block, poses) if check_self else \
+                np.zeros((len(block), 0), dtype=bool)
             elements = None  # the chunk's element poses, computed when FCL is first needed
-            for k, q in enumerate(block):
-                obstacle_pairs = self._touching_pairs(gaps[k], padding)
-                candidates = np.nonzero(self_gaps[k] < 1e-9)[0] if check_self else ()
-                if not len(obstacle_pairs[0]) and not len(candidates):
-                    continue
+            for k in np.nonzero(near | open_pairs.any(axis=1))[0].tolist():
+                candidates = np.nonzero(open_pairs[k])[0]
+                if not near[k] and not len(candidates):
+                    continue  # cleared by a distance measured at an earlier configuration
                 if elements is None:
                     elements = robot.element_poses(poses)
+                q = block[k]
                 robot.pose(q, poses[k], (elements[0][k], elements[1][k]))
+                if len(candidates):
+                    candidates = robot.measure_open_pairs(block, k, candidates, open_pairs)
+                obstacle_pairs = self._touching_pairs(gaps[k], padding)
                 if self._touching(q, obstacle_pairs, check_self, exact, candidates, padding):
                     return begin + k
             begin += size
@@ -1084,7 +1142,7 @@ class CollisionWorld:
 
         Returns the element-obstacle bounds (E, A) of ``_gaps`` (cover spheres against the
         exact shapes where near; columns are ``active_obstacles``) and the checked element
-        pairs' bounding-sphere gaps (P,). ``obstacle_distance`` and ``element_pair_distance``
+        pairs' bounding-sphere gaps (P,). ``obstacle_distance`` and ``RobotGeometry.pair_distance``
         measure any of them with FCL.
         """
         robot = self.robot
@@ -1092,21 +1150,6 @@ class CollisionWorld:
         gaps = self._gaps(T_links, _REFINE_WITHIN)
         pair_gaps = robot.element_pair_gaps(T_links) if robot.self_collision else np.zeros(0)
         return gaps, pair_gaps
-
-    def element_pair_distance(self, pair: int) -> float:
-        """Distance of checked element pair ``pair``'s convex hulls at the posed q.
-
-        Where the hulls touch or nearly (MESH_SEARCH_MARGIN), the exact meshes'. <= 0 in
-        contact; FCL's may be a few per cent high (see _signed_distance).
-        """
-        robot = self.robot
-        i, j = robot._self_i[pair], robot._self_j[pair]
-        a, b = robot.sphere_of(i), robot.sphere_of(j)
-        if a is not None and b is not None:
-            return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
-        return _distance_mesh_deciding(robot.shape(i, False), robot.shape(j, False),
-                                       robot.shape(i, True), robot.shape(j, True),
-                                       robot.is_mesh[i] or robot.is_mesh[j])
 
     def obstacle_distance(self, element: int, obstacle: int) -> float:
         """Distance of an element's convex hull to an obstacle at the posed q.

@@ -404,7 +404,7 @@ class Planner:
                 distance = self.world.obstacle_distance(
                     element, int(self.world.active_obstacles[column]))
             else:
-                distance = self.world.element_pair_distance(k - gaps.size)
+                distance = self.world.robot.pair_distance(k - gaps.size)
             if distance <= 0.0:
                 return 0.0
             if distance < _MIN_VERIFIED_CLEARANCE:

@@ -436,7 +436,7 @@ class DistanceMemo:
         return self.distance[entries] - travel.sum(axis=1) >= cutoff
 
     def bounds(self, configurations: np.ndarray, entries: np.ndarray) -> np.ndarray:
-        """Remembered lower bounds (K, m) of ``entries`` (m,) at configurations (K, n)."""
+        """What the remembered ``entries`` (m,) bound at configurations (K, n): (K, m) [m]."""
         travel = np.abs(configurations[:, None, :] - self.q[entries][None]) * \
             self.rates[entries][None]
         return self.distance[entries][None] - travel.sum(axis=2)

@@ -260,6 +260,33 @@ def test_safe_fraction_is_free_of_contact():
         assert not any(world.in_collision(q + s * delta) for s in np.linspace(0.0, reach, 40))
 
 
+def test_batched_certification_agrees_with_stepwise_advancement():
+    """Show the rigorous check's batched bounds give the verdicts of one step at a time.
+
+    Stretches the batch certifies (none left to step through) must be free at dense
+    samples; both verdicts must occur, and some motions must be certified by the batch
+    alone while others need steps.
+    """
+    planner, start, goal = _panda_scene_planner()
+    model, world = planner.model, planner.world
+    rng = np.random.default_rng(12)
+    verdicts, alone = [], 0
+    while len(verdicts) < 30:
+        q_a = rng.uniform(model.lower_limits, model.upper_limits)
+        if world.in_collision(q_a):
+            continue
+        delta = 0.4 * (rng.uniform(model.lower_limits, model.upper_limits) - q_a)
+        total = float(np.abs(delta) @ planner.lever_arms)
+        stepwise = planner._advance(q_a, delta, total, 0.005, 0.0, 1.0)
+        assert planner.motion_valid(q_a, q_a + delta, 0.005, rigorous=True) == stepwise
+        verdicts.append(stepwise)
+        if not planner._uncertified(q_a, delta, total):
+            alone += 1
+            assert world.clearance(q_a + np.linspace(0.0, 1.0, 60)[:, None] * delta) > 0.0
+    assert 0 < sum(verdicts) < len(verdicts)
+    assert 0 < alone < len(verdicts)
+
+
 @pytest.mark.parametrize('floating', [True, False])
 def test_field_contact_verdict_is_the_collision_check(panda_model, floating):
     """Show the descent's contact verdict agrees with CollisionWorld.in_collision on hulls.

@@ -1137,6 +1137,14 @@ class CollisionWorld:
         gaps[:, :, obstacles] = block
         return gaps
 
+    def batch_contact_bounds(self, poses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """``contact_bounds`` at K link poses (K, L, 4, 4): (K, E, A) and (K, P)."""
+        robot = self.robot
+        gaps = self.batch_gaps(poses, _REFINE_WITHIN)
+        pair_gaps = robot.element_pair_gaps(poses) if robot.self_collision else \
+            np.zeros((len(poses), 0))
+        return gaps, pair_gaps
+
     def contact_bounds(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Lower bounds, without FCL, of the distances that a motion from ``q`` may close [m].
 

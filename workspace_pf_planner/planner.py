@@ -51,6 +51,10 @@ _MIN_DISTANCE = 1e-4
 _SEARCH_RESOLUTION = 0.02
 # Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
 _MIN_VERIFIED_CLEARANCE = 1e-4
+# The rigorous check first bounds the distances at configurations this far apart in
+# robot-point motion [m], all in one batch; conservative advancement one step at a time is
+# left for the stretches those bounds do not cover.
+_CERTIFY_SPACING = 0.02
 # Escape layer: random walks before the tree; the tree's straight-extension length as a
 # fraction of the joint ranges' RMS; a descent extension every so many rounds, and its length.
 _RANDOM_WALKS = 1
@@ -379,19 +383,15 @@ class Planner:
         speeds of the joints between them (joints above both carry them together). Each
         distance that may close gives its own fraction; 0.8 of the smallest is returned
         (the margin covers FCL's small distance errors). 0 when the hulls touch, -1 when
-        closer than _MIN_VERIFIED_CLEARANCE.
+        closer than _MIN_VERIFIED_CLEARANCE. The same bound holds for the motion -delta.
 
         Distances start as cheap lower bounds; FCL measures the pair with the smallest
         fraction, best first, until the smallest is measured or reaches ``remaining``:
         only the few pairs that limit the step cost an FCL call.
         """
-        speed, growth, pair_speed, pair_growth = self._speed_bounds(q, delta)
-        gaps, pair_gaps = self.world.contact_bounds(q)
-        obstacles = gaps.shape[1]
-        # One flat list: element-obstacle pairs, then element pairs.
-        distances = np.concatenate([gaps.ravel(), pair_gaps])
-        speeds = np.concatenate([np.repeat(speed, obstacles), pair_speed])
-        growths = np.concatenate([np.repeat(growth, obstacles), pair_growth])
+        T_links = self.world.robot.pose(q)
+        distances, speeds, growths = self._closing_bounds(q[None], T_links[None], delta)
+        distances, speeds = distances[0], speeds[0]
         fractions = _travel_fractions(distances, speeds, growths)
         measured = np.zeros(len(distances), dtype=bool)
         enough = remaining / 0.8
@@ -399,12 +399,7 @@ class Planner:
             k = int(np.argmin(fractions))
             if measured[k] or fractions[k] >= enough:
                 break
-            if k < gaps.size:
-                element, column = divmod(k, obstacles)
-                distance = self.world.obstacle_distance(
-                    element, int(self.world.active_obstacles[column]))
-            else:
-                distance = self.world.robot.pair_distance(k - gaps.size)
+            distance = self._measure(k)
             if distance <= 0.0:
                 return 0.0
             if distance < _MIN_VERIFIED_CLEARANCE:
@@ -413,41 +408,134 @@ class Planner:
             fractions[k] = _travel_fraction(distance, float(speeds[k]), float(growths[k]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
-    def _speed_bounds(self, q: np.ndarray, delta: np.ndarray):
-        """Travel bounds along q + s·delta (see ``_safe_fraction``): s·speed + s²·growth/2.
+    def _closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, delta: np.ndarray):
+        """Distance bounds and travel bounds along ±delta at configurations Q (K, n).
 
-        Returns speed and growth per element (E,) and per checked element pair (P,) [m].
+        One flat list per configuration, element-obstacle pairs (columns
+        ``active_obstacles``) then checked element pairs: lower bounds of the distances
+        without FCL (``CollisionWorld.contact_bounds``) (K, M), and the travel
+        s·speed + s²·growth/2 that can close each: speed (K, M), growth (M,) [m].
+        ``_measure`` replaces a bound by its FCL distance.
         """
-        robot = self.world.robot
+        world, robot = self.world, self.world.robot
         magnitude = np.abs(delta)
-        T_links = robot.pose(q)
-        levers = self.model.axis_lever_arms(q, robot.element_links,
+        K = len(Q)
+        if K == 1:  # the posed configuration, whose bounds are cached
+            gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
+        else:
+            gaps, pair_gaps = world.batch_contact_bounds(T_links)
+        levers = self.model.axis_lever_arms(Q, T_links, robot.element_links,
                                             robot.element_sphere_centres(T_links),
-                                            robot.element_radii)  # (E, n)
+                                            robot.element_radii)  # (K, E, n)
         bound = magnitude @ self._element_levers  # chain-length speed bound (E,)
-        speed = levers @ magnitude  # (E,)
+        speed = levers @ magnitude  # (K, E)
         growth = (self._element_joints @ magnitude) * bound
         pair_joints = self._pair_joints * magnitude  # (P, n)
         a, b = self._pair_a, self._pair_b
-        pair_speed = np.sum(pair_joints * (levers[a] + levers[b]), axis=1)
+        pair_speed = np.sum(pair_joints * (levers[:, a] + levers[:, b]), axis=2)
         pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
-        return speed, growth, pair_speed, pair_growth
+        obstacles = gaps.shape[2]
+        distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
+        speeds = np.concatenate([np.repeat(speed, obstacles, axis=1), pair_speed], axis=1)
+        growths = np.concatenate([np.repeat(growth, obstacles), pair_growth])
+        return distances, speeds, growths
+
+    def _measure(self, entry: int) -> float:
+        """FCL distance at the posed configuration of an entry of ``_closing_bounds``."""
+        world = self.world
+        obstacles = len(world.active_obstacles)
+        pairs = len(self.world.robot.element_links) * obstacles
+        if entry < pairs:
+            element, column = divmod(entry, obstacles)
+            return world.obstacle_distance(element, int(world.active_obstacles[column]))
+        return world.robot.pair_distance(entry - pairs)
+
+    def _uncertified(self, q_a: np.ndarray, delta: np.ndarray, total: float
+                     ) -> List[Tuple[float, float]]:
+        """Stretches [s0, s1] of q_a + s·delta, s in [0, 1], that batched bounds leave open.
+
+        At configurations ``_CERTIFY_SPACING`` of robot-point motion apart, each distance
+        bound gives the fraction of the motion it stays open for, forward and backward
+        (0.8 of ``_safe_fraction``'s bounds): a configuration clears a pair over
+        [s - f, s + f]. Sweeping along the motion, a pair whose cleared span ends before the
+        next configuration's begins is measured by FCL there, then at that next one; spans
+        still apart, and configurations in or near contact, leave the stretch between the
+        two configurations open (merged, in order). One measurement of a pair that only the
+        wrist joints move clears it over many configurations.
+        """
+        intervals = max(1, int(math.ceil(total / _CERTIFY_SPACING)))
+        s = np.linspace(0.0, 1.0, intervals + 1)
+        Q = q_a + s[:, None] * delta
+        poses = self.model.link_pose_batch(Q)
+        distances, speeds, growths = self._closing_bounds(Q, poses, delta)
+        K, M = distances.shape
+        fractions = 0.8 * _travel_fractions(
+            distances.ravel(), speeds.ravel(), np.broadcast_to(growths, (K, M)).ravel()
+        ).reshape(K, M)
+        # Only the pairs that two neighbours' bounds do not clear need the sweep.
+        columns = np.nonzero((fractions[:-1] + fractions[1:] < 1.0 / intervals).any(axis=0))[0]
+        if not len(columns):
+            return []
+        robot = self.world.robot
+        elements = robot.element_poses(poses)
+        fractions = fractions[:, columns]
+        measured = np.zeros(fractions.shape, dtype=bool)
+
+        def measure(k, which):
+            """Replace the bounds of columns ``which`` at configuration k by FCL's."""
+            robot.pose(Q[k], poses[k], (elements[0][k], elements[1][k]))
+            for c in which.tolist():
+                entry = int(columns[c])
+                distance = self._measure(entry)
+                measured[k, c] = True
+                if distance < _MIN_VERIFIED_CLEARANCE:
+                    fractions[k] = 0.0  # contact or nearly: stepwise advancement decides
+                    measured[k] = True
+                    return
+                fractions[k, c] = 0.8 * _travel_fraction(
+                    distance, float(speeds[k, entry]), float(growths[entry]))
+
+        reach = fractions[0].copy()  # per pair, cleared over [0, reach]
+        stretches: List[Tuple[float, float]] = []
+        for k in range(1, K):
+            apart = np.nonzero(s[k] - fractions[k] > reach)[0]
+            if len(apart):
+                for j in (k - 1, k):
+                    todo = apart[~measured[j, apart]]
+                    if len(todo):
+                        measure(j, todo)
+                    reach[apart] = np.maximum(reach[apart], s[k - 1] + fractions[k - 1, apart])
+                    apart = apart[s[k] - fractions[k, apart] > reach[apart]]
+                    if not len(apart):
+                        break
+                if len(apart):
+                    if stretches and stretches[-1][1] == s[k - 1]:
+                        stretches[-1] = (stretches[-1][0], float(s[k]))
+                    else:
+                        stretches.append((float(s[k - 1]), float(s[k])))
+                    reach[apart] = s[k]
+            reach = np.maximum(reach, s[k] + fractions[k])
+        return stretches
 
     def _verified_motion(self, q_a, delta, total, resolution) -> bool:
-        """Conservative advancement along q_a + s delta; see ``motion_valid``."""
-        s = 0.0
+        """Batched bounds, then conservative advancement where needed; see ``motion_valid``."""
+        return all(self._advance(q_a, delta, total, resolution, begin, end)
+                   for begin, end in self._uncertified(q_a, delta, total))
+
+    def _advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:
+        """Conservative advancement along q_a + s·delta from ``s`` to ``end``, both checked."""
         while True:
             q = q_a + delta * s
-            fraction = self._safe_fraction(q, delta, 1.0 - s)
+            fraction = self._safe_fraction(q, delta, end - s)
             if fraction < 0.0:
                 return False
             if fraction == 0.0:
                 if self.world.in_collision(q, exact=True):
                     return False
                 fraction = resolution / total
-            if s >= 1.0:
+            if s >= end:
                 return True
-            s = min(s + fraction, 1.0)
+            s = min(s + fraction, end)
 
     def path_valid(self, path: np.ndarray, first: int = 0) -> Tuple[bool, int]:
         """Check a path exactly at ``collision_resolution``; (valid, first bad segment).

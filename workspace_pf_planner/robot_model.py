@@ -439,18 +439,23 @@ class RobotModel:
         key = q.tobytes()
         if key == self._cache_key:
             return self._cache
-        T = self._link_poses(q[None])[0]
+        T = self._link_poses(q[None])
+        z, o = self._axes(q[None], T)
+        self._cache_key = key
+        self._cache = (T[0], z[0], o[0])
+        return self._cache
+
+    def _axes(self, Q: np.ndarray, T: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """World joint axes and origins (K, V, 3) at configurations Q (K, n), poses T."""
         # The joint axis is fixed in the child frame; the joint origin is the child origin
         # (less the prismatic travel).
-        R = T[self._axis_links, :3, :3]
-        z = (R @ self._axis_local[:, :, None])[:, :, 0]
-        o = T[self._axis_links, :3, 3]
+        T_axes = T[:, self._axis_links]
+        z = (T_axes[..., :3, :3] @ self._axis_local[:, :, None])[..., 0]
+        o = T_axes[..., :3, 3]
         if len(self._prismatic):
-            values = self._A[self._axis_values] @ q + self._b[self._axis_values]
-            o = o - z * (values * self._axis_prismatic)[:, None]
-        self._cache_key = key
-        self._cache = (T, z, o)
-        return self._cache
+            values = Q @ self._A[self._axis_values].T + self._b[self._axis_values]
+            o = o - z * (values * self._axis_prismatic)[..., None]
+        return z, o
 
     def link_pose_array(self, q: np.ndarray) -> np.ndarray:
         """``T_world_link`` of every link, in ``link_names`` order: (L, 4, 4)."""
@@ -489,24 +494,26 @@ class RobotModel:
         columns = columns * moves[:, :, None]
         return columns.transpose(0, 2, 1) @ self._A
 
-    def axis_lever_arms(self, q: np.ndarray, link_indices: np.ndarray,
+    def axis_lever_arms(self, Q: np.ndarray, T_links: np.ndarray, link_indices: np.ndarray,
                         p_world_centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
-        """How fast each planned joint moves spheres attached to links, at ``q``: (P, n).
+        """How fast each planned joint moves spheres attached to links: (K, P, n).
 
-        Entry (p, k) bounds the distance of sphere p from joint k's axis (revolute: distance
-        from the centre to the axis line plus the radius; prismatic: 1, as the joint moves
-        every point by its own change), 0 when the joint does not move the sphere's link;
-        mimic joints add to their master. |q̇| @ row bounds the sphere's point speeds.
+        At configurations Q (K, n) with link poses T_links (K, L, 4, 4) and sphere centres
+        (K, P, 3). Entry (k, p, j) bounds the distance of sphere p from joint j's axis
+        (revolute: distance from the centre to the axis line plus the radius; prismatic: 1,
+        as the joint moves every point by its own change), 0 when the joint does not move
+        the sphere's link; mimic joints add to their master. |q̇| @ row bounds the sphere's
+        point speeds.
         """
-        _, z, o = self._forward(q)
-        c = np.asarray(p_world_centres, float).reshape(-1, 3)
+        z, o = self._axes(np.asarray(Q, float), T_links)  # (K, V, 3)
         moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
-        r = c[:, None, :] - o[None, :, :]  # (P, V, 3)
-        along = r[..., 0] * z[:, 0] + r[..., 1] * z[:, 1] + r[..., 2] * z[:, 2]
+        r = p_world_centres[:, :, None, :] - o[:, None, :, :]  # (K, P, V, 3)
+        z = z[:, None]
+        along = r[..., 0] * z[..., 0] + r[..., 1] * z[..., 1] + r[..., 2] * z[..., 2]
         square = np.square(r[..., 0]) + np.square(r[..., 1]) + np.square(r[..., 2])
         off_axis = np.sqrt(np.maximum(square - np.square(along), 0.0)) + \
             np.asarray(radii, float)[:, None]
-        levers = np.where(self._variable_revolute[None, :], off_axis, 1.0) * moves
+        levers = np.where(self._variable_revolute, off_axis, 1.0) * moves
         return levers @ np.abs(self._A)
 
     def point_jacobian(self, q: np.ndarray, link: str, point: Sequence[float]) -> np.ndarray:

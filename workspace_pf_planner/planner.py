@@ -353,15 +353,18 @@ class Planner:
         (see ``_safe_fraction``), that one query certifies the segment.
 
         ``rigorous`` (how returned paths are verified): conservative advancement, so that no
-        contact can hide between two checks. At each checked configuration every distance
+        contact can hide between two checks. At a checked configuration every distance
         that may close (each link element to the obstacles, each checked element pair) is
         bounded from below on the convex hulls, which contain the exact meshes, and divided
-        by how fast the motion can close it; the next check is at 0.8 of the smallest such
-        fraction (the margin covers FCL's small distance errors). Where the hulls touch,
-        the exact meshes decide at that configuration and the check continues at
-        ``resolution`` steps of robot-point motion (only non-convex links get there). A
-        motion that comes within ``_MIN_VERIFIED_CLEARANCE`` of contact is refused: it
-        cannot be told from one that touches.
+        by how fast the motion can close it: 0.8 of that fraction of the motion, either way,
+        is free of that contact (the margin covers FCL's small distance errors). The
+        bounds are first taken in one batch at configurations ``_CERTIFY_SPACING`` apart,
+        FCL measuring the pairs whose free spans do not meet (``_uncertified``); stretches
+        left open are advanced one step at a time, each to 0.8 of the smallest fraction.
+        Where the hulls touch, the exact meshes decide at that configuration and the check
+        continues at ``resolution`` steps of robot-point motion (only non-convex links get
+        there). A motion that comes within ``_MIN_VERIFIED_CLEARANCE`` of contact is
+        refused: it cannot be told from one that touches.
         """
         delta = np.asarray(q_b, float) - np.asarray(q_a, float)
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]

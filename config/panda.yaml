@@ -35,7 +35,7 @@
     floating_repulsive: true         # add each link's point closest to an obstacle [bool]
     # Gradient descent.
     joint_attraction_gain: 0.1       # pull toward the goal configuration in joint space
-    step_size: 0.03                  # alpha, step length in joint space [rad]
+    step_size: 0.05                  # alpha, step length in joint space [rad]
     goal_tolerance: 0.01             # epsilon, joint-space distance to the goal [rad]
     max_iterations: 3000             # descent iteration limit [count]
     time_limit: 2.0                  # wall-clock planning budget [s]

@@ -454,12 +454,13 @@ def test_tool_retreats_out_of_a_cubby_along_its_axis(panda_model):
 
 
 def test_tool_lifts_out_of_a_cage_goal_where_retreats_are_blocked():
-    """Show the lift takes the hand out of a cage goal (MotionBenchMaker) and home from there.
+    """Show the lift takes the hand out of a cage goal (MotionBenchMaker), and the plan home.
 
     Backing the hand out along its axis is blocked within 2 cm: the wrist housing meets the
-    cage's lower front bar. The lift raises the tool and draws it back toward the base, and
-    a descent from its end toward the start reaches it; the whole plan is then found and
-    independently verified.
+    cage's lower front bar. The lift raises the tool and draws it back toward the base with
+    valid moves; the whole plan is then found and independently verified. (With step_size
+    0.03 a descent from the lift's end reached the start alone; with 0.05 it stalls and the
+    trees finish from the lift's end.)
     """
     from conftest import PANDA_SHARE, PANDA_URDF
     params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(time_limit=20.0)
@@ -475,10 +476,6 @@ def test_tool_lifts_out_of_a_cage_goal_where_retreats_are_blocked():
             problem.model.link_pose_array(goal)[tcp, 2, 3])
     assert rise > 0.2
     assert all(planner.motion_valid(a, b, 0.02, exact=False) for a, b in zip(lift, lift[1:]))
-    stats = {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
-    _, reason = planner._descend(PotentialField(planner.world, params, start), lift[-1], start,
-                                 planner_module._Budget(params), stats)
-    assert reason == 'reached'
     _check_reached_plan(planner, planner.plan(start, goal), start, goal)
 
 

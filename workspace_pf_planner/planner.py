@@ -1162,7 +1162,11 @@ def _travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarra
     out = np.full(len(distance), np.inf)
     closing = np.isfinite(distance) & ((speed > 0.0) | (growth > 0.0))
     d, v, g = np.maximum(distance[closing], 0.0), speed[closing], growth[closing]
-    out[closing] = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
+    with np.errstate(over='ignore', invalid='ignore'):  # absurd scales: see below
+        fractions = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
+    # Overflow (distances or speeds near 1e308) gives inf / inf: count it as no fraction.
+    fractions[np.isnan(fractions)] = 0.0
+    out[closing] = fractions
     return out
 
 
@@ -1175,4 +1179,5 @@ def _travel_fraction(distance: float, speed: float, growth: float) -> float:
     if not (math.isfinite(distance) and (speed > 0.0 or growth > 0.0)):
         return math.inf
     d = max(distance, 0.0)
-    return 2.0 * d / (speed + math.sqrt(speed * speed + 2.0 * growth * d))
+    fraction = 2.0 * d / (speed + math.sqrt(speed * speed + 2.0 * growth * d))
+    return 0.0 if math.isnan(fraction) else fraction

@@ -21,6 +21,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import ParameterType, SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
@@ -176,6 +177,64 @@ class _RateLimitedLog:
         getattr(self._logger, level)(message)
 
 
+class _MessageTaker:
+    """Takes one subscription's messages in a thread of its own, in batches while ``busy()``.
+
+    rclpy's executor rebuilds a node's whole wait set in Python for every message it takes
+    (subscriptions, parameter services, event handlers), holding the GIL each time, and any
+    thread woken per message takes the GIL from the planning thread: joint states at 50 Hz
+    made this node's plans 20-40 % slower than the same plans offline. This thread waits on
+    the one subscription (as ``rclpy.wait_for_message`` does) and takes every queued message
+    in order; while ``busy()`` (a plan runs) it then sleeps ``busy_interval``, so that the
+    planning thread is interrupted 10 times a second (the subscription's queue must hold a
+    tenth of a second of messages). Otherwise each message is taken as it arrives.
+    """
+
+    def __init__(self, node: Node, msg_type, topic: str, qos: QoSProfile, callback, logger,
+                 busy, busy_interval: float = 0.1):
+        """Subscribe (on ``node``, which no executor spins); ``start`` begins taking."""
+        self._node = node
+        self._subscription = node.create_subscription(msg_type, topic, callback, qos)
+        self._wake = node.create_guard_condition(lambda: None)
+        self._callback, self._logger = callback, logger
+        self._busy, self._busy_interval = busy, busy_interval
+        self._closing = False
+        self._thread = threading.Thread(target=self._run, name=f'take {topic}', daemon=True)
+
+    def start(self) -> None:
+        """Start the taking thread."""
+        self._thread.start()
+
+    def close(self) -> None:
+        """Stop the taking thread and wait for it."""
+        self._closing = True
+        self._wake.trigger()
+        self._thread.join(timeout=5.0)
+
+    def _run(self) -> None:
+        subscription, context = self._subscription, self._node.context
+        wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, context.handle)
+        while not self._closing:
+            try:
+                with subscription.handle, self._wake.handle, context.handle:
+                    wait_set.clear_entities()
+                    wait_set.add_subscription(subscription.handle)
+                    wait_set.add_guard_condition(self._wake.handle)
+                    wait_set.wait(500_000_000)  # 0.5 s: closing is seen even if not woken
+                    while not self._closing:
+                        taken = subscription.handle.take_message(subscription.msg_type, False)
+                        if taken is None:
+                            break
+                        self._callback(taken[0])
+            except Exception as error:  # The thread must outlive any bug; say what broke.
+                if self._closing or not context.ok():
+                    return
+                self._logger.error(f'taking {subscription.topic_name}: '
+                                   f'{type(error).__name__}: {error}')
+            if self._busy():
+                time.sleep(self._busy_interval)
+
+
 def _cause(topic: str, message: str) -> str:
     """A rate-limiting key: the message with its numbers and quoted names blanked."""
     return topic + ':' + re.sub(r"'[^']*'|\[[^\]]*\]|[-+.\deE]+", '_', message)[:80]
@@ -234,14 +293,24 @@ class PlannerNode(Node):
                              durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              history=HistoryPolicy.KEEP_LAST)
         # Best effort receives from reliable and best-effort joint state publishers alike.
-        sensor = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+        # Depth 100: while a plan runs they are taken 10 times a second (_MessageTaker),
+        # and a 1 kHz publisher then still loses none.
+        sensor = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                             history=HistoryPolicy.KEEP_LAST)
         self._trajectory_pub = self.create_publisher(JointTrajectory, 'joint_trajectory',
                                                      reliable)
         self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', reliable)
         self._markers_pub = self.create_publisher(MarkerArray, '~/markers', latched)
         self.create_subscription(String, 'robot_description', self._on_description, latched)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_state, sensor)
+        # Joint states (50 Hz and more) are taken in a thread of their own (``_MessageTaker``),
+        # not by the executor. The topic is resolved by this node, so its remappings apply.
+        self._state_node = Node(f'{NODE_NAME}_joint_states', namespace=self.get_namespace(),
+                                context=self.context, start_parameter_services=False,
+                                use_global_arguments=False)
+        self._state_taker = _MessageTaker(self._state_node, JointState,
+                                          self.resolve_topic_name('joint_states'), sensor,
+                                          self._on_joint_state, self.get_logger(),
+                                          busy=lambda: self._working)
         # Raw: a byte-identical repeat of the last array (a scene republished as it is) is
         # recognised without deserializing it, which costs ~30 ms for 500 markers.
         self._last_raw: Dict[str, Tuple[bytes, Tuple]] = {}
@@ -263,6 +332,7 @@ class PlannerNode(Node):
         self._monitor_geometry: Tuple[Any, Optional[RobotGeometry]] = (None, None)
         self._monitor = threading.Thread(target=self._watch, name='recheck', daemon=True)
         self._monitor.start()
+        self._state_taker.start()
         self.get_logger().info(
             f'ready: goals on {self.resolve_topic_name("~/goal")}, trajectories on '
             f'{self.resolve_topic_name("joint_trajectory")}')
@@ -732,6 +802,8 @@ class PlannerNode(Node):
             self._lock.notify_all()
         self._worker.join(timeout=5.0)
         self._monitor.join(timeout=5.0)
+        self._state_taker.close()
+        self._state_node.destroy_node()
         super().destroy_node()
 
 

@@ -371,6 +371,28 @@ def test_remembered_self_distances_keep_verdicts_along_motions(panda_model, pand
     assert measured < 0.6 * open_checks, (measured, open_checks)
 
 
+def test_base_on_a_table_is_bounded_once_and_repels_nothing(panda_model, panda_geometry):
+    """Show the base (no joint moves it) keeps its contact verdict but adds no proximity.
+
+    Its bounds are measured once per world; the demo's table, 6 cm under it, is within an
+    influence distance of 0.1 m, yet no proximity names the base (its force would map to no
+    torque), while a table cutting into it makes every configuration collide.
+    """
+    base = panda_model.link_index('panda_link0')
+    below = CollisionWorld(panda_geometry, [_box('table', (0.5, 0.0, -0.08), (1.2, 1.2, 0.04))])
+    assert list(below.fixed_elements) == list(np.nonzero(
+        panda_geometry.element_links == base)[0])
+    rng = np.random.default_rng(6)
+    for q in rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (10, 7)):
+        proximities = below.obstacle_proximities(q, np.array([0.1]))
+        assert all(p.link != base for p in proximities)
+        gaps = below.batch_gaps(panda_model.link_pose_batch(q[None]), 0.1)[0]
+        assert 0.0 < gaps[below.fixed_elements].min() < 0.06
+    cutting = CollisionWorld(panda_geometry, [_box('table', (0.5, 0.0, 0.0), (1.2, 1.2, 0.04))])
+    assert all(cutting.in_collision(q) for q in
+               rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (5, 7)))
+
+
 def test_padding_counts_near_configurations_as_collisions(two_link_model, two_link_geometry):
     """Show a configuration 3 mm from a box collides with 5 mm padding and not with 1 mm."""
     # The arm stretched along x reaches x = 2.02 (l1 = l2 = 1, 2 cm end caps); the box face

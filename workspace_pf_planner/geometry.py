@@ -847,6 +847,16 @@ class CollisionWorld:
         self._gaps_refined = -np.inf
         # A fixed repulsive control point is probed as a tiny sphere.
         self._point_probe = fcl.Sphere(1e-6)
+        # Elements on links that no planned joint moves (the base) are never refined twice:
+        # their bounds are measured once, as far as the cover spheres go (batch_gaps).
+        moves = (robot.element_levers > 0.0).any(axis=0)
+        self._moving = np.nonzero(moves)[0] if not moves.all() else slice(None)
+        self.fixed_elements = np.nonzero(~moves)[0]
+        if len(self.fixed_elements):
+            everything, self._moving = self._moving, slice(None)
+            rest = self.model.link_pose_batch(np.zeros((1, self.model.dof)))
+            self._fixed_gaps = self.batch_gaps(rest, np.inf)[0, self.fixed_elements]
+            self._moving = everything
 
     @staticmethod
     def _obstacle_geometry(obstacle: Obstacle):
@@ -977,8 +987,11 @@ class CollisionWorld:
         T_links = self.robot.pose(q)
         q = np.asarray(q, float)
         cutoff = np.asarray(cutoff, float)
-        elements, columns = np.nonzero(self._gaps(T_links, float(cutoff.max()))
-                                       < cutoff[self._active][None, :])
+        within = self._gaps(T_links, float(cutoff.max())) < cutoff[self._active][None, :]
+        # No joint moves the fixed elements: their force would add no torque. (Their contact
+        # with an obstacle is a start in collision, refused before any descent.)
+        within[self.fixed_elements] = False
+        elements, columns = np.nonzero(within)
         entries = elements * len(self._active) + columns
         near = ~self._obstacle_memo.beyond(q, entries, cutoff[self._active][columns])
         best: Dict[Tuple[int, int], Proximity] = {}
@@ -1113,14 +1126,20 @@ class CollisionWorld:
         centres = robot.element_sphere_centres(poses)
         gaps = (_norms(centres[:, :, None, :] - self._active_centres[None, None])
                 - robot.element_radii[None, :, None] - self._active_radii[None, None, :])
-        obstacles = np.nonzero((gaps < refine_below).any(axis=(0, 1)))[0]
+        moving = self._moving
+        if not isinstance(moving, slice):  # the fixed elements' bounds were measured once
+            gaps[:, self.fixed_elements] = self._fixed_gaps
+        near = gaps[:, moving]
+        obstacles = np.nonzero((near < refine_below).any(axis=(0, 1)))[0]
         if not len(obstacles):
             return gaps
         shapes = self._near_shapes(self._active[obstacles])
-        exact = signed_distances_to_obstacles(centres.reshape(-1, 3), shapes).reshape(
-            K, -1, len(obstacles)) - robot.element_radii[None, :, None]
-        block = np.maximum(gaps[:, :, obstacles], exact)
-        rows, elements = np.nonzero((block < refine_below).any(axis=2))
+        radii = robot.element_radii[moving]
+        exact = signed_distances_to_obstacles(centres[:, moving].reshape(-1, 3), shapes).reshape(
+            K, -1, len(obstacles)) - radii[None, :, None]
+        block = np.maximum(near[:, :, obstacles], exact)
+        rows, columns = np.nonzero((block < refine_below).any(axis=2))
+        elements = np.arange(len(robot.elements))[moving][columns]
         if len(rows):
             counts = robot.cover_counts[elements]
             # Every cover sphere of every (pose, element) to refine, as flat gathers.
@@ -1133,8 +1152,9 @@ class CollisionWorld:
             distances = signed_distances_to_obstacles(cover, shapes)
             distances -= robot.cover_radii[spheres][:, None]
             fine = np.minimum.reduceat(distances, starts, axis=0)  # (pairs, len(obstacles))
-            block[rows, elements] = np.maximum(block[rows, elements], fine)
-        gaps[:, :, obstacles] = block
+            block[rows, columns] = np.maximum(block[rows, columns], fine)
+        near[:, :, obstacles] = block
+        gaps[:, moving] = near
         return gaps
 
     def batch_contact_bounds(self, poses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

@@ -58,7 +58,7 @@ class Client:
     """This process's side of the graph."""
 
     def __init__(self, context, state):
-        """Publishers, subscriptions and the 50 Hz joint-state timer."""
+        """Publishers, subscriptions and the 50 Hz joint-state thread."""
         self.node = rclpy.create_node('node_latency_benchmark', context=context)
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         n = self.node
@@ -72,18 +72,29 @@ class Client:
         n.create_subscription(DiagnosticStatus, f'{NODE}/status', self._on_status, reliable)
         n.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
                               reliable)
-        n.create_timer(0.02, self._publish_state)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(n)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
+        # Joint states from a plain thread, not an executor timer: rclpy's executor spends
+        # milliseconds of Python per timer tick, and on 2 cores this measuring process then
+        # took CPU from the node it measures (a robot's driver publishes from C++).
+        self.publisher = threading.Thread(target=self._publish_states, daemon=True)
+        self.publisher.start()
 
-    def _publish_state(self):
-        with self.cond:
-            state = dict(self.state)
-        msg = JointState(name=list(state), position=list(state.values()))
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        self.joint_states.publish(msg)
+    def _publish_states(self):
+        tick = time.monotonic()
+        while self.node.context.ok():
+            with self.cond:
+                state = dict(self.state)
+            msg = JointState(name=list(state), position=list(state.values()))
+            msg.header.stamp = self.node.get_clock().now().to_msg()
+            try:
+                self.joint_states.publish(msg)
+            except Exception:  # the context is shutting down
+                return
+            tick += 0.02
+            time.sleep(max(0.0, tick - time.monotonic()))
 
     def _on_status(self, msg):
         now = time.perf_counter()

@@ -231,6 +231,7 @@ class _MessageTaker:
                     return
                 self._logger.error(f'taking {subscription.topic_name}: '
                                    f'{type(error).__name__}: {error}')
+                time.sleep(self._busy_interval)  # a lasting fault must not spin the loop
             if self._busy():
                 time.sleep(self._busy_interval)
 

@@ -205,6 +205,26 @@ def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
             np.vstack([faces, np.asarray(hull_faces) + len(vertices)]), 0.0)
 
 
+@functools.lru_cache(maxsize=256)
+def _element_cover(kind, size, radius, length, mesh_path, mesh_scale):
+    """Cover spheres (centres, radii) of one element in its own frame, computed once.
+
+    A robot's geometry is built again for other held joint values and for the node's
+    re-check thread; the covers (0.23 s for the Panda) depend on the element alone.
+    """
+    if kind == 'sphere':
+        centres, radii = np.zeros((1, 3)), np.array([radius])
+    else:
+        mesh = None
+        if kind == 'mesh':
+            mesh = (*load_mesh(mesh_path, mesh_scale), *load_convex_hull(mesh_path, mesh_scale))
+        vertices, faces, margin = _element_triangles(kind, size, radius, length, mesh)
+        centres, radii = covering_spheres(vertices, faces, COVER_RADIUS, margin)
+    centres.flags.writeable = False
+    radii.flags.writeable = False
+    return centres, radii
+
+
 def covering_spheres(vertices: np.ndarray, faces: np.ndarray, max_radius: float,
                      margin: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
     """Spheres whose union contains every triangle of a mesh (its surface).
@@ -522,16 +542,9 @@ class RobotGeometry:
         links, local, radii, owners = [], [], [], []
         for e, element in enumerate(model.collision_elements):
             T = element.T_link_geometry
-            if element.kind == 'sphere':
-                centres, r = np.zeros((1, 3)), np.array([element.radius])
-            else:
-                mesh = None
-                if element.kind == 'mesh':
-                    mesh = (*load_mesh(element.mesh_path, element.mesh_scale),
-                            *load_convex_hull(element.mesh_path, element.mesh_scale))
-                vertices, faces, margin = _element_triangles(
-                    element.kind, element.size, element.radius, element.length, mesh)
-                centres, r = covering_spheres(vertices, faces, COVER_RADIUS, margin)
+            centres, r = _element_cover(element.kind, tuple(element.size), element.radius,
+                                        element.length, element.mesh_path,
+                                        tuple(element.mesh_scale))
             local.append(centres @ T[:3, :3].T + T[:3, 3])
             radii.append(r)
             links.append(np.full(len(r), self.elements[e].link))

@@ -569,6 +569,12 @@ class PlannerNode(Node):
         self.get_logger().info(
             f'robot {model.name!r} from {description.source}: movable joints '
             f'{list(model.variable_names)}, planning frame {model.root_link!r}')
+        # Load the link meshes, hulls and cover spheres now (cached per element), not at the
+        # first goal: that goal then only samples the self-collision pairs (~0.3 s sooner).
+        try:
+            RobotGeometry(model.with_joints(None, {}), (), self_collision=False)
+        except PlannerError as error:  # each goal then refuses with this reason
+            self.get_logger().warning(f'robot geometry: {error}')
 
     def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
         """The model with the goal's planned and held joints, and its (cached) geometry."""

@@ -452,8 +452,7 @@ class DistanceMemo:
 
     def beyond(self, q: np.ndarray, entries: np.ndarray, cutoff) -> np.ndarray:
         """Mask over ``entries``: True where the remembered bound at ``q`` is ≥ ``cutoff``."""
-        travel = np.abs(q - self.q[entries]) * self.rates[entries]
-        return self.distance[entries] - travel.sum(axis=1) >= cutoff
+        return self.bounds(np.asarray(q, float)[None], entries)[0] >= cutoff
 
     def bounds(self, configurations: np.ndarray, entries: np.ndarray) -> np.ndarray:
         """What the remembered ``entries`` (m,) bound at configurations (K, n): (K, m) [m]."""
@@ -863,13 +862,13 @@ class CollisionWorld:
         # Elements on links that no planned joint moves (the base) are never refined twice:
         # their bounds are measured once, as far as the cover spheres go (batch_gaps).
         moves = (robot.element_levers > 0.0).any(axis=0)
-        self._moving = np.nonzero(moves)[0] if not moves.all() else slice(None)
         self.fixed_elements = np.nonzero(~moves)[0]
+        self._fixed_gaps = None
+        self._moving = np.arange(len(moves))  # the elements batch_gaps refines
         if len(self.fixed_elements):
-            everything, self._moving = self._moving, slice(None)
             rest = self.model.link_pose_batch(np.zeros((1, self.model.dof)))
             self._fixed_gaps = self.batch_gaps(rest, np.inf)[0, self.fixed_elements]
-            self._moving = everything
+            self._moving = np.nonzero(moves)[0]
 
     @staticmethod
     def _obstacle_geometry(obstacle: Obstacle):
@@ -1140,7 +1139,7 @@ class CollisionWorld:
         gaps = (_norms(centres[:, :, None, :] - self._active_centres[None, None])
                 - robot.element_radii[None, :, None] - self._active_radii[None, None, :])
         moving = self._moving
-        if not isinstance(moving, slice):  # the fixed elements' bounds were measured once
+        if self._fixed_gaps is not None:  # the fixed elements' bounds were measured once
             gaps[:, self.fixed_elements] = self._fixed_gaps
         near = gaps[:, moving]
         obstacles = np.nonzero((near < refine_below).any(axis=(0, 1)))[0]
@@ -1152,7 +1151,7 @@ class CollisionWorld:
             K, -1, len(obstacles)) - radii[None, :, None]
         block = np.maximum(near[:, :, obstacles], exact)
         rows, columns = np.nonzero((block < refine_below).any(axis=2))
-        elements = np.arange(len(robot.elements))[moving][columns]
+        elements = moving[columns]
         if len(rows):
             counts = robot.cover_counts[elements]
             # Every cover sphere of every (pose, element) to refine, as flat gathers.

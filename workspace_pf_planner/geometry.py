@@ -1169,10 +1169,14 @@ class CollisionWorld:
         gaps[:, moving] = near
         return gaps
 
-    def batch_contact_bounds(self, poses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """``contact_bounds`` at K link poses (K, L, 4, 4): (K, E, A) and (K, P)."""
+    def batch_contact_bounds(self, poses: np.ndarray, refine_below: float
+                             ) -> Tuple[np.ndarray, np.ndarray]:
+        """``contact_bounds`` at K link poses (K, L, 4, 4): (K, E, A) and (K, P).
+
+        The element-obstacle bounds are refined only below ``refine_below`` (see batch_gaps).
+        """
         robot = self.robot
-        gaps = self.batch_gaps(poses, _REFINE_WITHIN)
+        gaps = self.batch_gaps(poses, refine_below)
         pair_gaps = robot.element_pair_gaps(poses) if robot.self_collision else \
             np.zeros((len(poses), 0))
         return gaps, pair_gaps

@@ -426,7 +426,10 @@ class Planner:
         if K == 1:  # the posed configuration, whose bounds are cached
             gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
         else:
-            gaps, pair_gaps = world.batch_contact_bounds(T_links)
+            # Configurations _CERTIFY_SPACING apart: a bound beyond the spacing already
+            # clears its pair to the neighbours, so refining farther pairs buys no fewer
+            # FCL calls (0.1 m: verification 34 ms, 0.02 m: 24 ms, the same FCL calls).
+            gaps, pair_gaps = world.batch_contact_bounds(T_links, _CERTIFY_SPACING)
         levers = self.model.axis_lever_arms(Q, T_links, robot.element_links,
                                             robot.element_sphere_centres(T_links),
                                             robot.element_radii)  # (K, E, n)

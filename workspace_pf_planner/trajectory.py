@@ -41,12 +41,13 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
                   ) -> np.ndarray:
     """Shorten a path by straight moves that ``motion_valid`` accepts.
 
-    First a greedy pass joins each kept waypoint to the farthest later one it can reach
-    (searched by doubling, then bisection); then up to ``attempts`` random shortcuts between
-    points on two different segments that lower the path's cost, stopping after ten
-    failures in a row. The cost is the sum of ``segment_cost`` over the segments (default:
-    joint-space length); with rest-to-rest timing, pass ``segment_duration`` so that a
-    shortcut that adds stops without saving time is not taken.
+    First a greedy pass joins each kept waypoint to the last one when it can, else to the
+    farthest later one it can reach (searched by doubling, then bisection); then up to
+    ``attempts`` random shortcuts between points on two different segments that lower the
+    path's cost, stopping after ten failures in a row. The cost is the sum of
+    ``segment_cost`` over the segments (default: joint-space length); with rest-to-rest
+    timing, pass ``segment_duration`` so that a shortcut that adds stops without saving
+    time is not taken.
 
     Args:
         path: (N, n) waypoints whose consecutive segments are valid.
@@ -69,6 +70,11 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
     while i < last:
         if deadline is not None and time.perf_counter() > deadline:
             kept.extend(range(i + 1, last + 1))
+            break
+        # The end first: one check, where a descent path's open last stretch would
+        # otherwise take a doubling and a bisection of checks (demo plans 95 -> 90 ms).
+        if last - i > 1 and motion_valid(path[i], path[last]):
+            kept.append(last)
             break
         # Doubling finds a reachable far point; bisection between reachable and not.
         good, step = i + 1, 1

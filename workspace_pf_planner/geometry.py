@@ -17,7 +17,7 @@ import functools
 import itertools
 import math
 import os
-from typing import Dict, FrozenSet, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, Dict, FrozenSet, List, NamedTuple, Optional, Sequence, Tuple
 
 import fcl
 import numpy as np
@@ -363,15 +363,17 @@ def _signed_distance(a: fcl.CollisionObject, b: fcl.CollisionObject, b_is_mesh: 
     return -1e-9, np.array(points[0]), np.array(points[1]), True
 
 
-def _distance_mesh_deciding(hull_a, hull_b, mesh_a, mesh_b, has_mesh: bool) -> float:
+def _distance_mesh_deciding(hull_a, hull_b, meshes: Optional[Callable[[], tuple]]
+                            ) -> float:
     """FCL distance of two convex hulls, or of the exact meshes where the hulls nearly touch.
 
-    The meshes are asked when the hull distance is under MESH_SEARCH_MARGIN and a mesh
-    element is involved; their distance may be much larger.
+    ``meshes`` (None when no mesh element is involved) returns the two exact objects, placed
+    only when asked: the hull distance is under MESH_SEARCH_MARGIN; the meshes' distance
+    may then be much larger.
     """
     distance = fcl.distance(hull_a, hull_b, fcl.DistanceRequest(), fcl.DistanceResult())
-    if distance <= MESH_SEARCH_MARGIN and has_mesh:
-        distance = fcl.distance(mesh_a, mesh_b, fcl.DistanceRequest(), fcl.DistanceResult())
+    if distance <= MESH_SEARCH_MARGIN and meshes is not None:
+        distance = fcl.distance(*meshes(), fcl.DistanceRequest(), fcl.DistanceResult())
     return distance
 
 
@@ -781,9 +783,9 @@ class RobotGeometry:
         a, b = self.sphere_of(i), self.sphere_of(j)
         if a is not None and b is not None:
             return _sphere_sphere(a[0], a[1], b[0], b[1])[0]
-        return _distance_mesh_deciding(self.shape(i, False), self.shape(j, False),
-                                       self.shape(i, True), self.shape(j, True),
-                                       self.is_mesh[i] or self.is_mesh[j])
+        meshes = (lambda: (self.shape(i, True), self.shape(j, True))) \
+            if self.is_mesh[i] or self.is_mesh[j] else None
+        return _distance_mesh_deciding(self.shape(i, False), self.shape(j, False), meshes)
 
     def element_pair_gaps(self, T_links: np.ndarray) -> np.ndarray:
         """Bounding-sphere gaps of the checked element pairs: (P,), or (K, P) for K poses."""
@@ -1215,9 +1217,10 @@ class CollisionWorld:
                 return _sphere_sphere(sphere[0], sphere[1], item.T_world_obstacle[:3, 3],
                                       item.radius)[0]
         obstacle_object = self._objects[obstacle]
+        meshes = (lambda: (self.robot.shape(element, True), obstacle_object)) \
+            if self.robot.is_mesh[element] else None
         return _distance_mesh_deciding(self.robot.shape(element, False), obstacle_object,
-                                       self.robot.shape(element, True), obstacle_object,
-                                       self.robot.is_mesh[element])
+                                       meshes)
 
     def clearance(self, q: np.ndarray, exact: bool = True, cutoff: float = np.inf,
                   chunk: int = 256) -> float:

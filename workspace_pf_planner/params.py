@@ -103,7 +103,7 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'collision_resolution': ParameterSpec(
         _F, 0.005, 'robot-point motion between checked configurations where the links\' '
         'convex hulls touch (elsewhere verification steps follow the free distance), and '
-        'the floor of the search checks\' 2 cm resolution [m]', 1e-5, 1.0),
+        'the floor of the search checks\' 3 cm resolution [m]', 1e-5, 1.0),
     'shortcut_iterations': ParameterSpec(
         _I, 100, 'random shortcut attempts on a found path', 0, 100000),
     'shortcut_clearance': ParameterSpec(

@@ -47,8 +47,9 @@ PREEMPTED = 'preempted'
 _MIN_DISTANCE = 1e-4
 # Resolution of the motion checks of the search (descent connects, walks, tree edges,
 # shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
-# collision_resolution.
-_SEARCH_RESOLUTION = 0.02
+# collision_resolution. MotionBenchMaker: 2 cm 104/105, median 314 ms; 3 cm 104/105,
+# 271 ms; 4 cm 103/105, 311 ms (pf-only runs).
+_SEARCH_RESOLUTION = 0.03
 # Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
 _MIN_VERIFIED_CLEARANCE = 1e-4
 # The rigorous check first bounds the distances at configurations this far apart in

@@ -438,3 +438,32 @@ def test_reach_radius_holds_the_robot_and_culls_only_unreachable_obstacles(panda
         CollisionWorld(panda_geometry, [near]).clearance(reaching))
     assert [p.other for p in world.obstacle_proximities(reaching, np.full(2, 10.0))] \
         and all(p.other == 1 for p in world.obstacle_proximities(reaching, np.full(2, 10.0)))
+
+
+def test_queries_and_rebuilt_worlds_build_no_new_fcl_objects(two_link_geometry, monkeypatch):
+    """Show point probes and worlds rebuilt from the same obstacles make no CollisionObject.
+
+    python-fcl keeps 32 bytes of every CollisionObject it builds; a node that built one per
+    probe and per obstacle and goal grew without bound (23.6 KB per two-link plan).
+    """
+    obstacles = [_box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2)),
+                 Obstacle('ball', 'sphere', pose_matrix((1.5, 0.0, 0.0)), radius=0.1)]
+    first = CollisionWorld(two_link_geometry, obstacles)
+    built = []
+    real = fcl.CollisionObject
+
+    def counting(*args):
+        built.append(args)
+        return real(*args)
+    monkeypatch.setattr(fcl, 'CollisionObject', counting)
+    again = CollisionWorld(two_link_geometry, [_box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2)),
+                                               obstacles[1]])
+    assert len(built) == 1  # the world's point probe; the obstacles' objects are reused
+    probes = [again.point_proximities(np.array([0.5, y, 0.0]), np.full(2, 0.5))
+              for y in (0.2, 0.25, 0.3)]
+    assert len(built) == 1
+    assert [len(found) for found in probes] == [1, 1, 1]
+    assert [found[0][0] for found in probes] == pytest.approx([0.2, 0.15, 0.1], abs=1e-5)
+    assert again.clearance(np.zeros(2)) == pytest.approx(first.clearance(np.zeros(2)))
+    moved = CollisionWorld(two_link_geometry, [_box('b', (0.5, 0.6, 0.0), (0.2, 0.2, 0.2))])
+    assert len(built) == 3 and moved.clearance(np.zeros(2)) > first.clearance(np.zeros(2))

@@ -164,6 +164,26 @@ def _bounding_sphere(kind, size=(), radius=0.0, length=0.0, vertices=None):
     return centre, float(np.linalg.norm(vertices - centre, axis=1).max())
 
 
+@functools.lru_cache(maxsize=4096)
+def _obstacle_object(kind, size, radius, length, mesh_path, mesh_scale, pose: bytes):
+    """An obstacle's FCL object, bounding-sphere centre (world) and radius, built once.
+
+    A node builds a world per goal and per re-check from mostly the same obstacles, and
+    python-fcl keeps 32 bytes of every CollisionObject it ever built (measured: a load run's
+    resident size grew by that per object and world); ``pose`` is T_world_obstacle's bytes.
+    Obstacle objects are never moved, so worlds can share them.
+    """
+    T = np.frombuffer(pose).reshape(4, 4)
+    if kind == 'mesh':
+        vertices, faces = load_mesh(mesh_path, mesh_scale)
+        centre, bound = _bounding_sphere('mesh', vertices=vertices)
+        geometry = _bvh(vertices, faces)
+    else:
+        centre, bound = _bounding_sphere(kind, size, radius, length)
+        geometry = _primitive(kind, size, radius, length)
+    return fcl.CollisionObject(geometry, _fcl_transform(T)), T[:3, :3] @ centre + T[:3, 3], bound
+
+
 def _fcl_transform(T: np.ndarray) -> fcl.Transform:
     return fcl.Transform(T[:3, :3], T[:3, 3])
 
@@ -836,16 +856,12 @@ class CollisionWorld:
         if duplicates:
             raise InputError(f'obstacle names must be unique; repeated: {duplicates}')
         self.obstacle_index = {name: i for i, name in enumerate(names)}
-        self._objects = []
-        centres, radii = [], []
-        for obstacle in self.obstacles:
-            geometry, centre, radius = self._obstacle_geometry(obstacle)
-            T = obstacle.T_world_obstacle
-            self._objects.append(fcl.CollisionObject(geometry, _fcl_transform(T)))
-            centres.append(T[:3, :3] @ centre + T[:3, 3])
-            radii.append(radius)
-        self._centres = np.array(centres).reshape(-1, 3)
-        self._radii = np.array(radii)
+        placed = [_obstacle_object(o.kind, tuple(o.size), o.radius, o.length, o.mesh_path,
+                                   tuple(o.mesh_scale), o.T_world_obstacle.tobytes())
+                  for o in self.obstacles]
+        self._objects = [item[0] for item in placed]
+        self._centres = np.array([item[1] for item in placed]).reshape(-1, 3)
+        self._radii = np.array([item[2] for item in placed])
         # Obstacles the robot cannot come near in any configuration are left out of every
         # query (the root link is fixed in the world): the active ones, by index.
         reach = robot.reach_radius() + _CULL_MARGIN
@@ -860,8 +876,9 @@ class CollisionWorld:
         self._gaps_stamp = -1
         self._gaps_refined = -np.inf
         self._gaps_covered = False
-        # A fixed repulsive control point is probed as a tiny sphere.
-        self._point_probe = fcl.Sphere(1e-6)
+        # A fixed repulsive control point is probed as a tiny sphere, one object moved to
+        # each point: python-fcl keeps 32 bytes of every CollisionObject it ever built.
+        self._point_probe = fcl.CollisionObject(fcl.Sphere(1e-6))
         # Elements on links that no planned joint moves (the base) are never refined twice:
         # their bounds are measured once, as far as the cover spheres go (batch_gaps).
         moves = (robot.element_levers > 0.0).any(axis=0)
@@ -872,17 +889,6 @@ class CollisionWorld:
             rest = self.model.link_pose_batch(np.zeros((1, self.model.dof)))
             self._fixed_gaps = self.batch_gaps(rest, np.inf)[0, self.fixed_elements]
             self._moving = np.nonzero(moves)[0]
-
-    @staticmethod
-    def _obstacle_geometry(obstacle: Obstacle):
-        if obstacle.kind == 'mesh':
-            vertices, faces = load_mesh(obstacle.mesh_path, tuple(obstacle.mesh_scale))
-            centre, radius = _bounding_sphere('mesh', vertices=vertices)
-            return _bvh(vertices, faces), centre, radius
-        centre, radius = _bounding_sphere(obstacle.kind, obstacle.size, obstacle.radius,
-                                          obstacle.length)
-        return _primitive(obstacle.kind, obstacle.size, obstacle.radius,
-                          obstacle.length), centre, radius
 
     @property
     def active_obstacles(self) -> np.ndarray:
@@ -1033,7 +1039,8 @@ class CollisionWorld:
             return []
         cutoff = np.asarray(cutoff, float)
         gap = _norms(self._active_centres - p_world) - self._active_radii
-        probe = fcl.CollisionObject(self._point_probe, fcl.Transform(np.asarray(p_world, float)))
+        probe = self._point_probe
+        probe.setTranslation(np.asarray(p_world, float))
         out = []
         for o in self._active[np.nonzero(gap < cutoff[self._active])[0]].tolist():
             item = self.obstacles[o]

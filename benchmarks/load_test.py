@@ -101,6 +101,9 @@ class Load:
         self.running = False
         self.sent = {'joint_states': 0, 'obstacles': 0, 'goals': 0}
         self.goal_time, self.final, self.accepted = {}, {}, {}
+        # What had been sent when each goal went out: the node's counts come with its
+        # answer to a goal, so the last goal's counts compare with these, not the totals.
+        self.sent_at_goal = {}
         self.trajectories, self.traj_time = [], []
         self.follow = None  # (t0, times, positions) of the trajectory being followed
         self.state = np.zeros(2)
@@ -144,6 +147,7 @@ class Load:
         seq = self.sent['goals']
         with self.lock:
             self.goal_time[seq] = time.monotonic()
+            self.sent_at_goal[seq] = dict(self.sent)
         self.goal_pub.publish(JointState(name=JOINTS, position=GOALS[seq % len(GOALS)]))
 
     def _status(self, msg):
@@ -251,6 +255,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'obstacles_per_message': obstacles,
             'sent': dict(load.sent),
             'rate_hz': {k: round(v / elapsed, 1) for k, v in load.sent.items()},
+            'sent_by_last_goal': load.sent_at_goal.get(max(accepted), {}) if accepted else {},
             'node_received_by_last_goal': {'joint_states': received_js,
                                            'obstacle_messages': received_ob},
             'goals_answered': len([s for s in range(1, load.sent['goals'] + 1)

@@ -82,15 +82,18 @@ def main():
     figures = load_test.run(args.duration, 500)
     problems = load_test.judge(figures)
     sent, rate, got = figures['sent'], figures['rate_hz'], figures['node_received_by_last_goal']
+    before = figures['sent_by_last_goal']
     print(f'\n## Load ({figures["duration_s"]:.0f} s)\n')
     print('| figure | value |')
     print('|---|---|')
     rows = [
         ('duration', f'{figures["duration_s"]} s'),
-        ('joint states sent / taken by the node', f'{sent["joint_states"]} '
-         f'({rate["joint_states"]} Hz) / {got["joint_states"]}'),
-        ('MarkerArrays of 500 obstacles sent / taken', f'{sent["obstacles"]} '
-         f'({rate["obstacles"]} Hz) / {got["obstacle_messages"]}'),
+        ('joint states sent (in all; when the last goal went out) / taken by the node '
+         '(when it accepted that goal)', f'{sent["joint_states"]} ({rate["joint_states"]} Hz)'
+         f'; {before.get("joint_states", "?")} / {got["joint_states"]}'),
+        ('MarkerArrays of 500 obstacles sent (in all; at the last goal) / taken',
+         f'{sent["obstacles"]} ({rate["obstacles"]} Hz); {before.get("obstacles", "?")} / '
+         f'{got["obstacle_messages"]}'),
         ('goals sent / answered', f'{sent["goals"]} ({rate["goals"]} Hz) / '
          f'{figures["goals_answered"]}'),
         ('final states', ', '.join(f'{k} {v}' for k, v in sorted(

@@ -164,23 +164,31 @@ def _bounding_sphere(kind, size=(), radius=0.0, length=0.0, vertices=None):
     return centre, float(np.linalg.norm(vertices - centre, axis=1).max())
 
 
-@functools.lru_cache(maxsize=4096)
-def _obstacle_object(kind, size, radius, length, mesh_path, mesh_scale, pose: bytes):
-    """An obstacle's FCL object, bounding-sphere centre (world) and radius, built once.
+@functools.lru_cache(maxsize=128)
+def _obstacle_geometry(kind, size, radius, length, mesh_path, mesh_scale):
+    """An obstacle shape's FCL geometry and bounding sphere (centre in its frame, radius).
 
-    A node builds a world per goal and per re-check from mostly the same obstacles, and
-    python-fcl keeps 32 bytes of every CollisionObject it ever built (measured: a load run's
-    resident size grew by that per object and world); ``pose`` is T_world_obstacle's bytes.
-    Obstacle objects are never moved, so worlds can share them.
+    Shared by every pose of the shape: a mesh's BVH is built once.
     """
-    T = np.frombuffer(pose).reshape(4, 4)
     if kind == 'mesh':
         vertices, faces = load_mesh(mesh_path, mesh_scale)
         centre, bound = _bounding_sphere('mesh', vertices=vertices)
-        geometry = _bvh(vertices, faces)
-    else:
-        centre, bound = _bounding_sphere(kind, size, radius, length)
-        geometry = _primitive(kind, size, radius, length)
+        return _bvh(vertices, faces), centre, bound
+    centre, bound = _bounding_sphere(kind, size, radius, length)
+    return _primitive(kind, size, radius, length), centre, bound
+
+
+@functools.lru_cache(maxsize=4096)
+def _obstacle_object(shape: tuple, pose: bytes):
+    """An obstacle's FCL object and world bounding sphere, built once per shape and pose.
+
+    ``shape`` is ``_obstacle_geometry``'s arguments, ``pose`` T_world_obstacle's bytes. A
+    node builds a world per goal and per re-check from mostly the same obstacles, and
+    python-fcl keeps 32 bytes of every CollisionObject it builds (200,000 built: +6.2 MB of
+    resident memory). Obstacle objects are never moved, so worlds share them.
+    """
+    T = np.frombuffer(pose).reshape(4, 4)
+    geometry, centre, bound = _obstacle_geometry(*shape)
     return fcl.CollisionObject(geometry, _fcl_transform(T)), T[:3, :3] @ centre + T[:3, 3], bound
 
 
@@ -856,8 +864,8 @@ class CollisionWorld:
         if duplicates:
             raise InputError(f'obstacle names must be unique; repeated: {duplicates}')
         self.obstacle_index = {name: i for i, name in enumerate(names)}
-        placed = [_obstacle_object(o.kind, tuple(o.size), o.radius, o.length, o.mesh_path,
-                                   tuple(o.mesh_scale), o.T_world_obstacle.tobytes())
+        placed = [_obstacle_object((o.kind, tuple(o.size), o.radius, o.length, o.mesh_path,
+                                    tuple(o.mesh_scale)), o.T_world_obstacle.tobytes())
                   for o in self.obstacles]
         self._objects = [item[0] for item in placed]
         self._centres = np.array([item[1] for item in placed]).reshape(-1, 3)

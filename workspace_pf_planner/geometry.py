@@ -1254,6 +1254,7 @@ class CollisionWorld:
             block = configurations[begin:begin + chunk]
             poses = self.model.link_pose_batch(block)
             gaps = self.batch_gaps(poses, _REFINE_WITHIN)
+            elements = self.robot.element_poses(poses)  # one batch, not one per pose
             posed = -1
             for flat in np.argsort(gaps, axis=None).tolist():
                 k, rest = divmod(flat, gaps.shape[1] * gaps.shape[2])
@@ -1261,7 +1262,7 @@ class CollisionWorld:
                 if gaps[k, e, o] >= best:
                     break
                 if k != posed:
-                    self.robot.pose(block[k], poses[k])
+                    self.robot.pose(block[k], poses[k], (elements[0][k], elements[1][k]))
                     posed = k
                 best = min(best, self._element_obstacle_distance(
                     e, int(self._active[o]), exact)[0])

@@ -8,6 +8,7 @@ import pytest
 import trimesh
 
 from conftest import one_mesh_link_urdf, PANDA_READY
+from workspace_pf_planner import geometry as geometry_module
 from workspace_pf_planner.exceptions import InputError, ResourceError
 from workspace_pf_planner.geometry import (
     CollisionWorld, MESH_SEARCH_MARGIN, Obstacle, parse_srdf_disabled_pairs, pose_matrix,
@@ -260,6 +261,33 @@ def test_panda_self_collision_detected(panda_geometry):
         assert world.in_collision(q)
         assert panda_geometry.self_proximities(q, 0.01)
     assert not world.in_collision(np.array(PANDA_READY))
+
+
+def test_rebuilt_geometry_takes_given_pairs_and_poses_its_own_shapes(
+        panda_model, panda_geometry):
+    """Show checked_pairs replaces the sampling, and geometries sharing shapes pose apart.
+
+    The node rebuilds the geometry when a held joint moves, with the pairs sampled before;
+    the link meshes are shared, the FCL objects posed per geometry.
+    """
+    some = panda_geometry.self_pairs[:3]
+    assert len(panda_geometry.self_pairs) > len(some) > 0
+    built = geometry_module._element_geometry.cache_info()
+    other = RobotGeometry(panda_model, checked_pairs=some)
+    assert other.self_pairs == tuple(some)
+    after = geometry_module._element_geometry.cache_info()
+    assert after.misses == built.misses, 'the meshes and hulls were built again'
+    assert after.hits == built.hits + len(other.elements)
+    box = Obstacle('box', 'box', pose_matrix([0.5, 0.0, 0.4]), size=(0.1, 0.1, 0.1))
+    ready, folded = np.array(PANDA_READY), np.array(PANDA_READY) + [0.8, 0, 0, 0, 0, 0, 0]
+    expected = [CollisionWorld(panda_geometry, [box]).clearance(q) for q in (ready, folded)]
+    world_a = CollisionWorld(panda_geometry, [box])
+    world_b = CollisionWorld(other, [box])
+    world_a.robot.pose(ready)
+    world_b.robot.pose(folded)  # moves only the other geometry's objects
+    assert world_a.clearance(ready) == pytest.approx(expected[0], abs=1e-9)
+    assert world_b.clearance(folded) == pytest.approx(expected[1], abs=1e-9)
+    assert abs(expected[0] - expected[1]) > 0.01
 
 
 # --- obstacles and SRDF ---------------------------------------------------------------------

@@ -234,6 +234,24 @@ def _element_triangles(kind, size=(), radius=0.0, length=0.0, mesh=None):
 
 
 @functools.lru_cache(maxsize=256)
+def _element_geometry(kind, size, radius, length, mesh_path, mesh_scale):
+    """A link element's FCL geometries (convex hull, exact) and bounding sphere, built once.
+
+    The node builds a robot geometry again whenever a held joint moves; a mesh's BVH and
+    hull (24 ms for the Panda's) depend on the element alone. FCL objects share them: a
+    query only reads a geometry, and python-fcl holds the GIL through every call.
+    """
+    if kind == 'mesh':
+        vertices, faces = load_mesh(mesh_path, mesh_scale)
+        convex = _convex(*load_convex_hull(mesh_path, mesh_scale))
+        centre, bound = _bounding_sphere('mesh', vertices=vertices)
+        return convex, _bvh(vertices, faces), centre, bound
+    primitive = _primitive(kind, size, radius, length)
+    centre, bound = _bounding_sphere(kind, size, radius, length)
+    return primitive, primitive, centre, bound
+
+
+@functools.lru_cache(maxsize=256)
 def _element_cover(kind, size, radius, length, mesh_path, mesh_scale):
     """Cover spheres (centres, radii) of one element in its own frame, computed once.
 
@@ -506,7 +524,7 @@ class RobotGeometry:
 
     def __init__(self, model: RobotModel, disabled_pairs: Sequence[Tuple[str, str]] = (),
                  self_collision: bool = True, sample_always_colliding: int = 100,
-                 seed: int = 0):
+                 seed: int = 0, checked_pairs: Optional[Sequence[Tuple[int, int]]] = None):
         """Load link shapes and choose the self-collision pairs.
 
         Args:
@@ -518,6 +536,8 @@ class RobotGeometry:
             self_collision: check and repel link-link contacts.
             sample_always_colliding: random configurations used to find always-touching pairs.
             seed: seed of that sampling.
+            checked_pairs: the link-index pairs to check, as an earlier geometry of this
+                robot chose them (its ``self_pairs``); given, nothing is sampled.
         """
         self.model = model
         self.elements = self._link_elements(model)
@@ -542,8 +562,12 @@ class RobotGeometry:
         # half of setTransform(fcl.Transform(R, t)) from slices, with the same result.
         self._frames_stamp = -1
         self.self_collision = self_collision
-        pairs = self._self_collision_pairs(disabled_pairs, sample_always_colliding, seed) \
-            if self_collision else []
+        if not self_collision:
+            pairs = []
+        elif checked_pairs is not None:
+            pairs = [(int(a), int(b)) for a, b in checked_pairs]
+        else:
+            pairs = self._self_collision_pairs(disabled_pairs, sample_always_colliding, seed)
         # Element pairs (i, j) of the checked link pairs, as two index arrays.
         self.self_pairs = tuple(pairs)
         element_pairs = [(i, j) for a, b in pairs
@@ -590,19 +614,11 @@ class RobotGeometry:
     def _link_elements(model: RobotModel) -> List[_Element]:
         elements = []
         for element in model.collision_elements:
-            if element.kind == 'mesh':
-                vertices, faces = load_mesh(element.mesh_path, element.mesh_scale)
-                hull_vertices, hull_faces = load_convex_hull(element.mesh_path,
-                                                             element.mesh_scale)
-                convex = _convex(hull_vertices, hull_faces)
-                exact = _bvh(vertices, faces)
-                centre, radius = _bounding_sphere('mesh', vertices=vertices)
-            else:
-                convex = exact = _primitive(element.kind, element.size, element.radius,
-                                            element.length)
-                centre, radius = _bounding_sphere(element.kind, element.size, element.radius,
-                                                  element.length)
+            convex, exact, centre, radius = _element_geometry(
+                element.kind, tuple(element.size), element.radius, element.length,
+                element.mesh_path, tuple(element.mesh_scale))
             T = element.T_link_geometry
+            # Objects of its own (they are posed in place), sharing the cached geometry.
             elements.append(_Element(
                 model.link_index(element.link), T, fcl.CollisionObject(convex),
                 fcl.CollisionObject(exact), T[:3, :3] @ centre + T[:3, 3], radius))

@@ -3,6 +3,7 @@
 """Goal-to-trajectory latency and resident size of the planner node, over real DDS.
 
     python benchmarks/node_latency.py [--goals 20] [--obstacles 1000] [--large-goals 2]
+        [--finger-jitter 0.0]
 
 Starts ``python -m workspace_pf_planner.planner_node --ros-args --params-file
 config/panda.yaml -p urdf_path:=<example-robot-data panda.urdf> -p package_paths:=[<share>]``
@@ -17,6 +18,8 @@ this process's callback; one warm-up goal (it builds the robot geometry) is show
 node's own ``planning_time`` comes from its final ``~/status``. Then ``--obstacles`` obstacles
 (the scene's plus far-away boxes, 3-8 m from the base) are published, ``--large-goals`` goals
 are planned among them, and the node's VmRSS (/proc/<pid>/status) is shown at each stage.
+``--finger-jitter`` adds noise to the held finger joints of every joint state, as a real
+gripper's encoder does: every goal then finds its held joints moved.
 """
 
 import argparse
@@ -52,14 +55,16 @@ NODE = '/workspace_pf_planner'
 FRAME = 'panda_link0'
 FINALS = ('reached', 'failed', 'rejected', 'preempted')
 WAIT = 60.0  # longest wait for one answer [s]
+FINGERS = ('panda_finger_joint1', 'panda_finger_joint2')
 
 
 class Client:
     """This process's side of the graph."""
 
-    def __init__(self, context, state):
+    def __init__(self, context, state, finger_jitter=0.0):
         """Publishers, subscriptions and the 50 Hz joint-state thread."""
         self.node = rclpy.create_node('node_latency_benchmark', context=context)
+        self.finger_jitter = finger_jitter
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         n = self.node
         self.state = dict(state)
@@ -84,9 +89,12 @@ class Client:
 
     def _publish_states(self):
         tick = time.monotonic()
+        rng = np.random.default_rng(0)
         while self.node.context.ok():
             with self.cond:
                 state = dict(self.state)
+            for name in FINGERS:  # a gripper encoder's noise, when asked for
+                state[name] += self.finger_jitter * rng.uniform(-1.0, 1.0)
             msg = JointState(name=list(state), position=list(state.values()))
             msg.header.stamp = self.node.get_clock().now().to_msg()
             try:
@@ -189,6 +197,9 @@ def main(argv=None):
                         help='obstacles published for the memory measurement')
     parser.add_argument('--large-goals', type=int, default=2,
                         help='goals planned among --obstacles obstacles')
+    parser.add_argument('--finger-jitter', type=float, default=0.0,
+                        help='noise added to the (held) finger joints of every joint state, '
+                        'as a gripper encoder gives [m]')
     args = parser.parse_args(argv)
     start, goal, scene_obstacles = robots.panda_scene()
     a = dict(zip(robots.PANDA_JOINTS, start.tolist()))
@@ -208,7 +219,7 @@ def main(argv=None):
                             start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context)
-    client = Client(context, state)
+    client = Client(context, state, args.finger_jitter)
     scene_markers = conv.obstacles_to_marker_array(scene_obstacles, FRAME, ns='scene')
     try:
         print(f'# Node latency (node pid {node.pid}, DDS domain {os.environ["ROS_DOMAIN_ID"]}, '

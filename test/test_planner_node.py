@@ -265,6 +265,22 @@ def test_goal_before_joint_state_is_refused(client, node_process):
     _alive(node_process)
 
 
+def test_robot_geometry_is_built_before_the_first_goal(client, node_process):
+    """Show the node builds its planning geometry from the first joint state, not at a goal.
+
+    The first goal then plans at once instead of first sampling the self-collision pairs.
+    """
+    with client.cond:
+        mark = len(client.logs)
+        goals = len(client.statuses)
+    client.state = dict(START)
+    log = client.wait_log('robot geometry for planned joints', mark)
+    assert "['joint1', 'joint2']" in log.msg and 'self-collision link pairs' in log.msg
+    with client.cond:
+        assert len(client.statuses) == goals, 'no goal was sent meanwhile'
+    _alive(node_process)
+
+
 def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
     names = list(msg.joint_names)
     assert names == ['joint1', 'joint2']

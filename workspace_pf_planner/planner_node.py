@@ -75,6 +75,14 @@ _ARRAY_TYPES = {float: Parameter.Type.DOUBLE_ARRAY, str: Parameter.Type.STRING_A
 LOG_INTERVAL = 10.0
 # Held joints whose values change less than this keep the robot geometry [rad or m].
 HELD_TOLERANCE = 1e-6
+# Held joints within this of the values the self-collision pairs were sampled at keep those
+# pairs [rad or m]: a geometry for a gripper's jittering encoder then costs 3 ms, not the
+# 110 ms of sampling. The pairs left out touch in every sampled configuration, so a
+# millimetre moves their parts rigidly together, it does not part them by the motion.
+PAIR_REUSE_TOLERANCE = 1e-3
+# How often the idle planning thread looks whether the joint state calls for another robot
+# geometry (held joints moved, a new model), built then instead of at the next goal [s].
+PREPARE_INTERVAL = 0.1
 
 
 def parameter_descriptor(name: str, spec: ParameterSpec) -> ParameterDescriptor:
@@ -281,6 +289,9 @@ class PlannerNode(Node):
         self._latest_accepted = 0
         self._geometry_key = None
         self._geometry: Optional[RobotGeometry] = None
+        # (structure key, held values, link pairs) of the last self-collision sampling.
+        self._sampled_pairs: Optional[Tuple[Any, Dict[str, float], Tuple]] = None
+        self._unbuildable_key = None  # the last geometry key whose preparation failed
         self._description_version = 0
         self._obstacle_version = 0
         self._published: Optional[_Published] = None
@@ -517,21 +528,27 @@ class PlannerNode(Node):
         while True:
             with self._lock:
                 self._lock.wait_for(lambda: self._closing or self._description is not None
-                                    or self._pending is not None)
+                                    or self._pending is not None, timeout=PREPARE_INTERVAL)
                 if self._closing:
                     return
                 description, self._description = self._description, None
-                goal = None
+                goal = preparation = None
                 if description is None:
                     goal, self._pending = self._pending, None
                     if goal is not None:
                         self._active_seq = goal.seq
+                    else:
+                        preparation = self._preparation()
+                        if preparation is None:
+                            continue
                 self._working = True
             try:
                 if description is not None:
                     self._load_model(description)
                 if goal is not None:
                     self._run_goal(goal)
+                if preparation is not None:
+                    self._prepare(preparation)
             except Exception as error:  # The thread must outlive any bug; say what broke.
                 self.get_logger().error(f'planning thread: {type(error).__name__}: {error}')
                 if goal is not None:
@@ -569,18 +586,39 @@ class PlannerNode(Node):
         self.get_logger().info(
             f'robot {model.name!r} from {description.source}: movable joints '
             f'{list(model.variable_names)}, planning frame {model.root_link!r}')
-        # Load the link meshes, hulls and cover spheres now (cached per element), not at the
-        # first goal: that goal then only samples the self-collision pairs (~0.3 s sooner).
+        # The idle thread builds the planning geometry next (_preparation), loading the
+        # meshes, hulls and covers and sampling the self-collision pairs before a goal.
+
+    def _preparation(self) -> Optional[_Goal]:
+        """A goal-less snapshot whose planning geometry is not built yet (under the lock).
+
+        None when there is no model or joint state yet, or the geometry for the current
+        ones is built (or failed to build: the goals then say why).
+        """
+        if self._model is None or not self._positions:
+            return None
+        snapshot = _Goal(0, {}, dict(self._positions), (), self._params, self._model,
+                         self._model_version, self._description_version)
+        key = self._geometry_key_of(snapshot)[0]
+        if key in (self._geometry_key, self._unbuildable_key):
+            return None
+        return snapshot
+
+    def _prepare(self, snapshot: _Goal) -> None:
+        """Build the planning geometry for a joint state before a goal needs it."""
         try:
-            RobotGeometry(model.with_joints(None, {}), (), self_collision=False)
+            self._planning_world(snapshot)
         except PlannerError as error:  # each goal then refuses with this reason
+            self._unbuildable_key = self._geometry_key_of(snapshot)[0]
             self.get_logger().warning(f'robot geometry: {error}')
 
-    def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
-        """The model with the goal's planned and held joints, and its (cached) geometry."""
-        params = goal.params
-        base = goal.model
-        planned = params.planned_joints or base.with_joints(None, {}).joint_names
+    @staticmethod
+    def _geometry_key_of(goal: _Goal):
+        """The key of a goal's planning geometry, its planned joints and held values."""
+        params, base = goal.params, goal.model
+        # The node's models are parsed with the default planned joints (every actuated
+        # non-mimic joint), the ones an empty planned_joints asks for.
+        planned = params.planned_joints or base.joint_names
         held = {}
         for name in base.variable_names:
             if name not in planned and name not in base.mimic and name in goal.state:
@@ -588,11 +626,32 @@ class PlannerNode(Node):
         key = (goal.model_version, tuple(planned), tuple(sorted(
             (n, round(v / HELD_TOLERANCE)) for n, v in held.items())),
             params.self_collision, params.random_seed)
+        return key, planned, held
+
+    def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
+        """The model with the goal's planned and held joints, and its (cached) geometry."""
+        params = goal.params
+        key, planned, held = self._geometry_key_of(goal)
         if key != self._geometry_key or self._geometry is None:
-            model = base.with_joints(planned, held)
+            model = goal.model.with_joints(planned, held)
+            structure = (key[0], key[1], key[3], key[4])
+            pairs = None
+            if self._sampled_pairs is not None:
+                sampled_structure, sampled_held, sampled = self._sampled_pairs
+                if sampled_structure == structure and sampled_held.keys() == held.keys() \
+                        and all(abs(held[n] - v) <= PAIR_REUSE_TOLERANCE
+                                for n, v in sampled_held.items()):
+                    pairs = sampled
+            began = time.monotonic()
             self._geometry = RobotGeometry(model, (), params.self_collision,
-                                           seed=params.random_seed)
+                                           seed=params.random_seed, checked_pairs=pairs)
             self._geometry_key = key
+            if pairs is None:
+                self._sampled_pairs = (structure, dict(held), self._geometry.self_pairs)
+                self.get_logger().info(
+                    f'robot geometry for planned joints {list(model.joint_names)} (held '
+                    f'{held}): {len(self._geometry.self_pairs)} self-collision link pairs '
+                    f'checked; built in {(time.monotonic() - began) * 1e3:.0f} ms')
         return self._geometry.model, self._geometry
 
     def _current_goal(self, goal: _Goal) -> Optional[_Goal]:

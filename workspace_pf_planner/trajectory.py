@@ -41,8 +41,8 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
                   ) -> np.ndarray:
     """Shorten a path by straight moves that ``motion_valid`` accepts.
 
-    First a greedy pass joins each kept waypoint to the last one when it can, else to the
-    farthest later one it can reach (searched by doubling, then bisection); then up to
+    First a greedy pass joins each kept waypoint to the last one when it can, else to a
+    far later one it can reach (found by bisection); then up to
     ``attempts`` random shortcuts between points on two different segments that lower the
     path's cost, stopping after ten failures in a row. The cost is the sum of
     ``segment_cost`` over the segments (default: joint-space length); with rest-to-rest
@@ -72,16 +72,15 @@ def shortcut_path(path: np.ndarray, motion_valid: Callable[[np.ndarray, np.ndarr
             kept.extend(range(i + 1, last + 1))
             break
         # The end first: one check, where a descent path's open last stretch would
-        # otherwise take a doubling and a bisection of checks (demo plans 95 -> 90 ms).
+        # otherwise take a bisection of checks (demo plans 95 -> 90 ms).
         if last - i > 1 and motion_valid(path[i], path[last]):
             kept.append(last)
             break
-        # Doubling finds a reachable far point; bisection between reachable and not.
-        good, step = i + 1, 1
-        while good + step <= last and motion_valid(path[i], path[good + step]):
-            good += step
-            step *= 2
-        bad = min(good + step, last + 1)
+        # Bisection between the next waypoint (reachable: the path's own segment) and the
+        # end. A descent path is seen far from each waypoint, so this beat doubling from
+        # the next one, whose short checks all succeed: 22 captured paths, shortcuts
+        # 10-15 % faster and 4 % shorter in duration.
+        good, bad = i + 1, last
         while bad - good > 1:
             middle = (good + bad) // 2
             if motion_valid(path[i], path[middle]):

@@ -44,6 +44,7 @@ BUILD_TIMEOUT = 600  # [s]
 WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
 START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
+MISSING_SRDF = '/nonexistent/two_link.srdf'
 
 pytestmark = pytest.mark.e2e
 
@@ -86,12 +87,16 @@ def workspace(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def node_process(workspace, dds_domain):
-    """The installed planner_node with the two-link parameter file, logging to a file."""
+    """The installed planner_node with the two-link parameter file, logging to a file.
+
+    Its srdf_path names no file: the node must say so and run on.
+    """
     prefix = workspace / 'install' / PACKAGE
     exe = prefix / 'lib' / PACKAGE / 'planner_node'
     params = prefix / 'share' / PACKAGE / 'config' / 'two_link.yaml'
     command = ' '.join(shlex.quote(str(a)) for a in (
-        exe, '--ros-args', '--params-file', params, '-p', 'joint_state_timeout:=2.0'))
+        exe, '--ros-args', '--params-file', params, '-p', 'joint_state_timeout:=2.0',
+        '-p', f'srdf_path:={MISSING_SRDF}'))
     setup = shlex.quote(str(workspace / 'install' / 'setup.bash'))
     log = open(workspace / 'planner_node.log', 'w')
     env = _clean_env()
@@ -115,6 +120,7 @@ class Client:
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
         n = self.node
         self.description = n.create_publisher(String, 'robot_description', latched)
+        self.semantic = n.create_publisher(String, 'robot_description_semantic', latched)
         self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
         self.obstacles = n.create_publisher(MarkerArray, 'obstacles', 10)
         self.obstacle = n.create_publisher(Marker, 'obstacle', 10)
@@ -265,6 +271,13 @@ def test_goal_before_joint_state_is_refused(client, node_process):
     _alive(node_process)
 
 
+def test_unreadable_srdf_path_is_logged(client, node_process):
+    """Show an srdf_path that names no file is reported with the path and the fallback."""
+    log = client.wait_log('cannot read srdf_path')
+    assert MISSING_SRDF in log.msg and 'sampled' in log.msg
+    _alive(node_process)
+
+
 def test_robot_geometry_is_built_before_the_first_goal(client, node_process):
     """Show the node builds its planning geometry from the first joint state, not at a goal.
 
@@ -278,6 +291,32 @@ def test_robot_geometry_is_built_before_the_first_goal(client, node_process):
     assert "['joint1', 'joint2']" in log.msg and 'self-collision link pairs' in log.msg
     with client.cond:
         assert len(client.statuses) == goals, 'no goal was sent meanwhile'
+    _alive(node_process)
+
+
+def test_srdf_disables_self_collision_pairs_and_a_bad_one_is_refused(client, node_process):
+    """Show an SRDF on robot_description_semantic takes its pairs out, as MoveIt's does.
+
+    Of the two-link arm's two checked pairs the SRDF disables one (and names a link the arm
+    lacks, which is reported); a malformed SRDF is refused with the reason and every pair is
+    checked again.
+    """
+    with client.cond:
+        mark = len(client.logs)
+    client.semantic.publish(String(data=(
+        '<robot name="two_link">'
+        '<disable_collisions link1="base_link" link2="link2" reason="Never"/>'
+        '<disable_collisions link1="gripper" link2="link1" reason="Never"/></robot>')))
+    log = client.wait_log('disabled by the SRDF', mark)
+    assert '1 self-collision link pairs checked (2 disabled by the SRDF)' in log.msg
+    client.wait_log("links the robot does not have: ['gripper']", mark)
+    with client.cond:
+        mark = len(client.logs)
+    client.semantic.publish(String(data='<robot name="two_link"'))
+    error = client.wait_log('cannot be used', mark)
+    assert 'robot_description_semantic' in error.msg and 'sampling alone' in error.msg
+    log = client.wait_log('disabled by the SRDF', mark)
+    assert '2 self-collision link pairs checked (0 disabled by the SRDF)' in log.msg
     _alive(node_process)
 
 
@@ -425,3 +464,15 @@ def test_node_still_answers_a_good_goal(client, node_process, scene):
     client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
     _check_trajectory(client.trajectories[-1], model, scene_, params)
     _alive(node_process)
+
+
+def test_rate_limited_log_takes_any_severity_in_any_order():
+    """Show one rate-limited log reports a warning, then an error, then info.
+
+    rclpy refuses a call site whose severity changes; a node that logged a refused joint
+    state and then an unusable robot description used to die there.
+    """
+    from workspace_pf_planner.planner_node import _RateLimitedLog
+    log = _RateLimitedLog(rclpy.logging.get_logger('rate_limited_log_test'))
+    for level in ('warning', 'error', 'info', 'warning'):
+        log(level, f'cause {level}', f'a {level} message')

@@ -13,7 +13,7 @@ import math
 import re
 import threading
 import time
-from typing import Any, Dict, List, NamedTuple, Optional, Tuple
+from typing import Any, Dict, FrozenSet, List, NamedTuple, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
@@ -33,7 +33,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from . import ros_conversions as conv
 from .exceptions import InputError, PlannerError
-from .geometry import CollisionWorld, Obstacle, RobotGeometry
+from .geometry import CollisionWorld, Obstacle, parse_srdf_disabled_pairs, RobotGeometry
 from .params import PARAMETERS, ParameterSpec, PlannerParameters
 from .planner import default_attractive_links, Planner, PREEMPTED
 from .robot_model import RobotModel
@@ -45,6 +45,13 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
     'robot_description': ParameterSpec(
         str, '', 'URDF XML used when nothing is published on the robot_description topic '
         '(before urdf_path)', read_only=True),
+    'robot_description_semantic': ParameterSpec(
+        str, '', 'SRDF XML used when nothing is published on the robot_description_semantic '
+        'topic (before srdf_path): its disable_collisions link pairs are never checked',
+        read_only=True),
+    'srdf_path': ParameterSpec(
+        str, '', 'SRDF file used when no robot_description_semantic is published or set',
+        read_only=True),
     'package_paths': ParameterSpec(
         tuple, (), 'directories searched for package:// URIs of robot and marker meshes '
         '(after the ament index); applies to the next robot description and marker',
@@ -122,6 +129,7 @@ class _Goal(NamedTuple):
     model_version: int
     description_version: int  # robot descriptions received when the goal arrived
     replan: bool = False  # re-planned because obstacles now block its trajectory
+    disabled_pairs: FrozenSet[Tuple[str, str]] = frozenset()  # the SRDF's, by link name
 
 
 class _Published(NamedTuple):
@@ -182,7 +190,14 @@ class _RateLimitedLog:
             self._seen[cause] = (now, 0)
         if suppressed:
             message += f' ({suppressed} more like this since the last report)'
-        getattr(self._logger, level)(message)
+        # One call per severity: rclpy refuses a call site whose severity changes
+        # ("Logger severity cannot be changed between calls"), and the callback dies.
+        if level == 'error':
+            self._logger.error(message)
+        elif level == 'warning':
+            self._logger.warning(message)
+        else:
+            self._logger.info(message)
 
 
 class _MessageTaker:
@@ -292,6 +307,8 @@ class PlannerNode(Node):
         # (structure key, held values, link pairs) of the last self-collision sampling.
         self._sampled_pairs: Optional[Tuple[Any, Dict[str, float], Tuple]] = None
         self._unbuildable_key = None  # the last geometry key whose preparation failed
+        # Link pairs never checked for self-collision (an SRDF's disable_collisions).
+        self._disabled_pairs: FrozenSet[Tuple[str, str]] = frozenset()
         self._description_version = 0
         self._obstacle_version = 0
         self._published: Optional[_Published] = None
@@ -314,6 +331,9 @@ class PlannerNode(Node):
         self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', reliable)
         self._markers_pub = self.create_publisher(MarkerArray, '~/markers', latched)
         self.create_subscription(String, 'robot_description', self._on_description, latched)
+        # MoveIt's move_group publishes the SRDF so, beside the URDF.
+        self.create_subscription(String, 'robot_description_semantic', self._on_semantic,
+                                 latched)
         # Joint states (50 Hz and more) are taken in a thread of their own (``_MessageTaker``),
         # not by the executor. The topic is resolved by this node, so its remappings apply.
         self._state_node = Node(f'{NODE_NAME}_joint_states', namespace=self.get_namespace(),
@@ -331,6 +351,7 @@ class PlannerNode(Node):
         self.create_subscription(Marker, 'obstacle', self._on_marker, reliable)
         self.create_subscription(JointState, '~/goal', self._on_goal, reliable)
 
+        self._semantic_from_parameters()
         text = self.get_parameter('robot_description').value
         urdf_path = self._params.urdf_path
         if text:
@@ -413,6 +434,42 @@ class PlannerNode(Node):
             self._description_version += 1  # Abandons the plan in flight.
             self._lock.notify_all()
 
+    def _on_semantic(self, msg: String) -> None:
+        self._take_semantic(msg.data, 'the robot_description_semantic topic')
+
+    def _semantic_from_parameters(self) -> None:
+        """The robot_description_semantic parameter's SRDF, else srdf_path's file."""
+        text = self.get_parameter('robot_description_semantic').value
+        path = self.get_parameter('srdf_path').value
+        if text:
+            self._take_semantic(text, 'the robot_description_semantic parameter')
+        elif path:
+            try:
+                with open(path, 'r', encoding='utf-8') as stream:
+                    text = stream.read()
+            except OSError as error:
+                self._log('error', 'srdf_path', f'cannot read srdf_path {path!r}: {error}; '
+                          'every link pair is sampled for self-collision checks instead')
+                return
+            self._take_semantic(text, f'srdf_path {path!r}')
+
+    def _take_semantic(self, text: str, source: str) -> None:
+        """Take an SRDF's disabled link pairs; the next planning geometry leaves them out.
+
+        A malformed SRDF leaves every pair to the sampling (safe: more pairs are checked).
+        """
+        try:
+            pairs = parse_srdf_disabled_pairs(text)
+        except InputError as error:
+            self._log('error', _cause('robot_description_semantic', str(error)),
+                      f'the SRDF from {source} cannot be used: {error}; self-collision pairs '
+                      'are chosen by sampling alone until a valid one arrives')
+            pairs = frozenset()
+        with self._lock:
+            self._disabled_pairs = pairs
+        self.get_logger().info(f'SRDF from {source}: {len(pairs)} link pairs are never '
+                               'checked for self-collision')
+
     def _on_joint_state(self, msg: JointState) -> None:
         try:
             positions = conv.joint_state_positions(msg)
@@ -491,7 +548,8 @@ class PlannerNode(Node):
                 superseded = self._pending
                 self._pending = _Goal(seq, positions, dict(self._positions), tuple(obstacles),
                                       self._params, self._model, self._model_version,
-                                      self._description_version)
+                                      self._description_version,
+                                      disabled_pairs=self._disabled_pairs)
                 self._latest_accepted = seq
                 counts = {k: str(v) for k, v in self._counts.items()}
                 counts['obstacle_entries'] = str(len(self._store))
@@ -598,7 +656,8 @@ class PlannerNode(Node):
         if self._model is None or not self._positions:
             return None
         snapshot = _Goal(0, {}, dict(self._positions), (), self._params, self._model,
-                         self._model_version, self._description_version)
+                         self._model_version, self._description_version,
+                         disabled_pairs=self._disabled_pairs)
         key = self._geometry_key_of(snapshot)[0]
         if key in (self._geometry_key, self._unbuildable_key):
             return None
@@ -625,7 +684,7 @@ class PlannerNode(Node):
                 held[name] = goal.state[name]
         key = (goal.model_version, tuple(planned), tuple(sorted(
             (n, round(v / HELD_TOLERANCE)) for n, v in held.items())),
-            params.self_collision, params.random_seed)
+            params.self_collision, params.random_seed, tuple(sorted(goal.disabled_pairs)))
         return key, planned, held
 
     def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
@@ -634,7 +693,7 @@ class PlannerNode(Node):
         key, planned, held = self._geometry_key_of(goal)
         if key != self._geometry_key or self._geometry is None:
             model = goal.model.with_joints(planned, held)
-            structure = (key[0], key[1], key[3], key[4])
+            structure = (key[0], key[1], key[3], key[4], key[5])
             pairs = None
             if self._sampled_pairs is not None:
                 sampled_structure, sampled_held, sampled = self._sampled_pairs
@@ -643,15 +702,23 @@ class PlannerNode(Node):
                                 for n, v in sampled_held.items()):
                     pairs = sampled
             began = time.monotonic()
-            self._geometry = RobotGeometry(model, (), params.self_collision,
+            self._geometry = RobotGeometry(model, goal.disabled_pairs, params.self_collision,
                                            seed=params.random_seed, checked_pairs=pairs)
             self._geometry_key = key
             if pairs is None:
                 self._sampled_pairs = (structure, dict(held), self._geometry.self_pairs)
+                disabled = goal.disabled_pairs
                 self.get_logger().info(
                     f'robot geometry for planned joints {list(model.joint_names)} (held '
                     f'{held}): {len(self._geometry.self_pairs)} self-collision link pairs '
-                    f'checked; built in {(time.monotonic() - began) * 1e3:.0f} ms')
+                    f'checked ({len(disabled)} disabled by the SRDF); built in '
+                    f'{(time.monotonic() - began) * 1e3:.0f} ms')
+                unknown = sorted({name for pair in disabled for name in pair}
+                                 - set(model.link_names))
+                if unknown:
+                    self._log('warning', 'srdf:unknown_links',
+                              f'the SRDF names links the robot does not have: {unknown} (is '
+                              'it for another robot?); its pairs of them are ignored')
         return self._geometry.model, self._geometry
 
     def _current_goal(self, goal: _Goal) -> Optional[_Goal]:

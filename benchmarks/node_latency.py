@@ -3,7 +3,7 @@
 """Goal-to-trajectory latency and resident size of the planner node, over real DDS.
 
     python benchmarks/node_latency.py [--goals 20] [--obstacles 1000] [--large-goals 2]
-        [--finger-jitter 0.0]
+        [--finger-jitter 0.0] [--srdf]
 
 Starts ``python -m workspace_pf_planner.planner_node --ros-args --params-file
 config/panda.yaml -p urdf_path:=<example-robot-data panda.urdf> -p package_paths:=[<share>]``
@@ -18,8 +18,9 @@ this process's callback; one warm-up goal (it builds the robot geometry) is show
 node's own ``planning_time`` comes from its final ``~/status``. Then ``--obstacles`` obstacles
 (the scene's plus far-away boxes, 3-8 m from the base) are published, ``--large-goals`` goals
 are planned among them, and the node's VmRSS (/proc/<pid>/status) is shown at each stage.
-``--finger-jitter`` adds noise to the held finger joints of every joint state, as a real
-gripper's encoder does: every goal then finds its held joints moved.
+``--srdf`` gives the node the Panda's SRDF (``srdf_path``). ``--finger-jitter`` adds noise to
+the held finger joints of every joint state, as a real gripper's encoder does: every goal then
+finds its held joints moved.
 """
 
 import argparse
@@ -197,6 +198,9 @@ def main(argv=None):
                         help='obstacles published for the memory measurement')
     parser.add_argument('--large-goals', type=int, default=2,
                         help='goals planned among --obstacles obstacles')
+    parser.add_argument('--srdf', action='store_true',
+                        help="give the node example-robot-data's panda.srdf (srdf_path): "
+                        'its disabled link pairs are not checked, as with MoveIt')
     parser.add_argument('--finger-jitter', type=float, default=0.0,
                         help='noise added to the (held) finger joints of every joint state, '
                         'as a gripper encoder gives [m]')
@@ -209,6 +213,8 @@ def main(argv=None):
                '--params-file', os.path.join(robots.CONFIG, 'panda.yaml'),
                '-p', f'urdf_path:={robots.PANDA_URDF}',
                '-p', f'package_paths:=[{robots.SHARE}]']
+    if args.srdf:
+        command += ['-p', f'srdf_path:={robots.PANDA_SRDF}']
     env = dict(os.environ)
     env['PYTHONPATH'] = REPO + (os.pathsep + env['PYTHONPATH'] if env.get('PYTHONPATH')
                                 else '')

@@ -26,6 +26,8 @@ CONFIG = os.path.join(REPO, 'config')
 SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
 PANDA_URDF = os.path.join(SHARE, 'example-robot-data', 'robots', 'panda_description', 'urdf',
                           'panda.urdf')
+PANDA_SRDF = os.path.join(SHARE, 'example-robot-data', 'robots', 'panda_description', 'srdf',
+                          'panda.srdf')
 PANDA_JOINTS = tuple(f'panda_joint{i}' for i in range(1, 8))
 PANDA_HELD = {'panda_finger_joint1': 0.04}
 DUAL_PREFIXES = ('left_', 'right_')

@@ -4,7 +4,8 @@
 
 ``python -m workspace_pf_planner.demo [--robot two_link|planar_polygon|panda]`` starts the
 planner node as its own process, then plays the rest of the graph in this process: a
-simulated robot that publishes ``robot_description`` and ``joint_states`` and follows the
+simulated robot that publishes ``robot_description`` (and, for the Panda, its SRDF on
+``robot_description_semantic``) and ``joint_states`` and follows the
 published ``joint_trajectory`` in time, an obstacle publisher (the scene's obstacles as a
 MarkerArray) and a goal sender. It prints what happens, draws the motion into a PNG and ends by
 itself; the exit code is 0 only when the robot reached the goal.
@@ -109,7 +110,8 @@ class SimRobot:
 class DemoGraph:
     """This process's side of the graph: robot, obstacles, goal sender, listeners."""
 
-    def __init__(self, context, urdf_text: str, sim: SimRobot, obstacles: MarkerArray):
+    def __init__(self, context, urdf_text: str, sim: SimRobot, obstacles: MarkerArray,
+                 srdf_text: str = ''):
         """Create publishers, subscriptions and timers."""
         self.node = rclpy.create_node('demo', context=context)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -119,6 +121,9 @@ class DemoGraph:
         self.obstacles = obstacles
         self.description = n.create_publisher(String, 'robot_description', latched)
         self.description.publish(String(data=urdf_text))
+        if srdf_text:  # as MoveIt's move_group does, beside the URDF
+            self.semantic = n.create_publisher(String, 'robot_description_semantic', latched)
+            self.semantic.publish(String(data=srdf_text))
         self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
         # Latched, so the node has the obstacles whenever it joins the graph.
         self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', latched)
@@ -333,7 +338,9 @@ def run(argv=None) -> int:
     sim = SimRobot(list(state), state)
     markers = conv.obstacles_to_marker_array(problem.obstacles, problem.model.root_link,
                                              ns='scene')
-    graph = DemoGraph(context, Path(urdf).read_text(), sim, markers)
+    srdf = Path(urdf).parent.parent / 'srdf' / f'{Path(urdf).stem}.srdf'
+    graph = DemoGraph(context, Path(urdf).read_text(), sim, markers,
+                      srdf.read_text() if urdf_name is None and srdf.is_file() else '')
     code = 1
     try:
         status = run_goal(graph, goal, deadline)

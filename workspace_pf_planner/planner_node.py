@@ -669,7 +669,9 @@ class PlannerNode(Node):
             self._planning_world(snapshot)
         except PlannerError as error:  # each goal then refuses with this reason
             self._unbuildable_key = self._geometry_key_of(snapshot)[0]
-            self.get_logger().warning(f'robot geometry: {error}')
+            # Rate-limited: held joints that keep moving ask for a new geometry each time.
+            self._log('warning', _cause('robot_geometry', str(error)),
+                      f'robot geometry: {error}')
 
     @staticmethod
     def _geometry_key_of(goal: _Goal):

@@ -176,6 +176,21 @@ def test_plans_are_deterministic():
     np.testing.assert_array_equal(first.path, second.path)
 
 
+def test_clearance_measured_later_is_the_plans_own():
+    """Show a plan asked not to measure its clearance leaves NaN, and path_clearance gives it.
+
+    The node publishes the trajectory first and measures the clearance after.
+    """
+    planner, start, goal = _scene_planner('two_link_scene.yaml', 'two_link.yaml')
+    measured = planner.plan(start, goal)
+    unmeasured = planner.plan(start, goal, measure_clearance=False)
+    assert unmeasured.reached and np.isnan(unmeasured.min_clearance)
+    np.testing.assert_array_equal(unmeasured.trajectory.positions,
+                                  measured.trajectory.positions)
+    later = planner.path_clearance(unmeasured.trajectory.positions)
+    assert later == measured.min_clearance and later > 0.0
+
+
 def _two_link_planner_with(obstacles, **changes):
     """Planner of the two-link arm with config/two_link.yaml among the given obstacles."""
     params = PlannerParameters.from_yaml(config_path('two_link.yaml')).replace(**changes)

@@ -573,13 +573,17 @@ class Planner:
 
     # --- planning ----------------------------------------------------------------------
 
-    def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None) -> PlanResult:
+    def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None,
+             measure_clearance: bool = True) -> PlanResult:
         """Plan from ``start`` to ``goal`` (planned-joint vectors).
 
         Args:
             start: start configuration (n,).
             goal: goal configuration (n,).
             should_stop: optional callable; True pre-empts the plan.
+            measure_clearance: measure the reached trajectory's ``min_clearance`` (else NaN):
+                the node publishes the trajectory first and measures it after
+                (``path_clearance``), 3-6 ms sooner.
 
         Returns:
             A PlanResult; its path and trajectory, when reached, have been verified.
@@ -609,7 +613,8 @@ class Planner:
         velocity = model.velocity_limits * params.velocity_scaling
         trajectory = time_parameterize(path, velocity, params.acceleration_limit,
                                        params.trajectory_sample_time)
-        clearance = self.path_clearance(trajectory.positions)
+        clearance = self.path_clearance(trajectory.positions) if measure_clearance else \
+            float('nan')
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         return PlanResult(
             REACHED, f'goal reached in {budget.iterations} iterations '

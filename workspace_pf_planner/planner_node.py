@@ -9,6 +9,7 @@ every plan sees one consistent snapshot of robot, state, obstacles and parameter
 docs/NODE.md describes the interface.
 """
 
+import dataclasses
 import math
 import re
 import threading
@@ -766,7 +767,8 @@ class PlannerNode(Node):
         except PlannerError as error:
             self._reject(seq, 'invalid_input', str(error))
             return
-        result = planner.plan(start, q_goal, should_stop=lambda: self._stopped(goal))
+        result = planner.plan(start, q_goal, should_stop=lambda: self._stopped(goal),
+                              measure_clearance=False)
         if result.status == PREEMPTED or (not result.reached and self._stopped(goal)):
             self._publish_status('preempted', seq, PREEMPTED, self._stop_reason(goal),
                                  result)
@@ -794,6 +796,10 @@ class PlannerNode(Node):
                     obstacles_fingerprint(goal.obstacles))
                 self._lock.notify_all()
             self._trajectory_pub.publish(trajectory)
+            # Measured once the trajectory is out: the status reports it, the robot need not
+            # wait for it.
+            result = dataclasses.replace(result, min_clearance=planner.path_clearance(
+                result.trajectory.positions))
             message = result.message
             if goal.replan:
                 message = f'replanned around the changed obstacles: {message}'

@@ -244,7 +244,8 @@ class RobotModel:
         self._prismatic_direction = (self._joint_origin[self._prismatic, :3, :3]
                                      @ self._joint_axis[self._prismatic][:, :, None])[:, :, 0]
         # Pointer jumping: after step i every link holds the product of up to 2^(i+1) joint
-        # transforms above it, so ceil(log2(depth)) batched products give all world poses.
+        # transforms above it, so ceil(log2(depth)) batched products give all world poses
+        # (a link at depth 1 holds its world pose from the start: the root's is identity).
         parent = np.zeros(L, dtype=int)
         parent[self._joint_child] = self._joint_parent
         depth = np.zeros(L, dtype=int)
@@ -252,12 +253,10 @@ class RobotModel:
             depth[self._joint_child[j]] = depth[self._joint_parent[j]] + 1
         self._ancestor_steps = []
         reach = 1
-        while reach < max(int(depth.max()), 1):
+        while reach < int(depth.max(initial=0)):
             self._ancestor_steps.append(parent.copy())
             parent = parent[parent]
             reach *= 2
-        if depth.max() >= 1:
-            self._ancestor_steps.append(parent.copy())
         # World joint axes and origins are read from the child links, in variable order.
         order = np.argsort(self._joint_variable[self._movable])
         self._axis_links = self._joint_child[self._movable][order]

@@ -11,11 +11,11 @@ wrapping them.
 
     python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
 
-Prints, per obstacle count, the median iteration time, the median FCL time of an iteration,
-and their ratio; obstacles beyond the first 10 are placed out of reach (only a few are near
-the arm), which shows what the broad phase culls. A last row measures iterations along real
-descents (10 of them, up to 200 iterations each) among the 10 boxes: there a configuration's
-measured distances spare FCL calls at the next ones.
+Prints, per obstacle count (measured in interleaved rounds), the median iteration time, the
+median FCL time of an iteration, and their ratio; obstacles beyond the first 10 are placed out
+of reach (only a few are near the arm), which shows what the broad phase culls. A last row
+measures iterations along real descents (10 of them, up to 200 iterations each) among the 10
+boxes: there a configuration's measured distances spare FCL calls at the next ones.
 """
 
 import argparse
@@ -147,9 +147,14 @@ def main(argv=None):
           f'{args.repeats} runs')
     print('| obstacles | iteration [µs] | FCL queries [µs] | ratio | FCL calls |')
     print('|---|---|---|---|---|')
-    for count in args.obstacles:
-        world = CollisionWorld(robot, make_obstacles(count, np.random.default_rng(1)))
-        runs = [measure(world, params, configurations, goal) for _ in range(args.repeats)]
+    worlds = [CollisionWorld(robot, make_obstacles(count, np.random.default_rng(1)))
+              for count in args.obstacles]
+    # Rounds over all obstacle counts, not all runs of one count then the next: the
+    # machine's speed drifts within minutes, and so each count sees the same drift.
+    rounds = [[measure(world, params, configurations, goal) for world in worlds]
+              for _ in range(args.repeats)]
+    for column, count in enumerate(args.obstacles):
+        runs = [round_[column] for round_ in rounds]
         iteration = statistics.median(r[0] for r in runs)
         floor = statistics.median(r[1] for r in runs)
         calls = statistics.median(r[2] for r in runs)

@@ -122,14 +122,19 @@ def obstacle_table(args):
           'distances [s] | FCL [s] | 2 s limit |')
     print('|---|---|---|---|---|---|---|---|')
     rows = []
-    for count in args.obstacles:
-        world = CollisionWorld(robot, near[:count] + robots.far_boxes(max(0, count - len(near))))
-        iteration = median_iteration(world, params, configurations, args.repeats)
-        runs = [timed_plan(world, long_params, start, goal) for _ in range(args.plan_repeats)]
-        runs.sort(key=lambda run: run[0])
+    worlds = [CollisionWorld(robot, near[:count] + robots.far_boxes(max(0, count - len(near))))
+              for count in args.obstacles]
+    # Interleaved rounds over the obstacle counts: the machine's speed drifts within
+    # minutes, and so each count sees the same drift.
+    iterations = [[measure(world, params, configurations, configurations[-1])[0]
+                   for world in worlds] for _ in range(args.repeats)]
+    plans = [[(timed_plan(world, long_params, start, goal), timed_plan(world, params, start, goal))
+              for world in worlds] for _ in range(args.plan_repeats)]
+    for column, count in enumerate(args.obstacles):
+        iteration = statistics.median(round_[column] for round_ in iterations)
+        runs = sorted((round_[column][0] for round_ in plans), key=lambda run: run[0])
         elapsed, result, spheres, fcl_time = runs[len(runs) // 2]
-        shorts = sorted((timed_plan(world, params, start, goal)
-                         for _ in range(args.plan_repeats)), key=lambda run: run[0])
+        shorts = sorted((round_[column][1] for round_ in plans), key=lambda run: run[0])
         short = shorts[len(shorts) // 2][1]
         rows.append((count, iteration, elapsed))
         print(f'| {count} | {iteration * 1e3:.2f} | {elapsed:.2f} | {result.status} | '

@@ -576,3 +576,35 @@ def test_repeated_obstacle_arrays_are_recognised_without_changing_meaning(planne
     assert ('repeat', 0) in node._store._entries
     node._on_raw_markers(b'\x00\x01garbage')  # unreadable CDR: refused, logged
     node._on_marker(delete)
+
+
+def test_held_joint_jitter_rebuilds_the_geometry_but_keeps_the_sampled_pairs(context):
+    """Show a held joint that moves a little rebuilds the geometry with the pairs it had.
+
+    With joint2 held, the planning thread builds the geometry from the joint state; a move
+    of 1e-5 rad (an encoder's noise) gives a new geometry with the same sampled pairs, a move
+    beyond ``PAIR_REUSE_TOLERANCE`` samples them again.
+    """
+    node = InProcessNode(context, robot_description=URDF, planned_joints=['joint1'],
+                         joint_state_timeout=0.0, publish_markers=False)
+    try:
+        def geometry_for(joint2):
+            node.node._on_joint_state(JointState(name=list(JOINTS), position=[0.0, joint2]))
+            deadline = time.monotonic() + 10.0
+            while time.monotonic() < deadline:
+                with node.node._lock:
+                    geometry, sampled = node.node._geometry, node.node._sampled_pairs
+                if geometry is not None and \
+                        geometry.model.held_positions.get('joint2') == joint2:
+                    return geometry, sampled
+                time.sleep(0.02)
+            pytest.fail(f'no planning geometry for joint2 = {joint2}')
+        first, sampled = geometry_for(0.3)
+        assert sampled[1] == {'joint2': 0.3}
+        jittered, kept = geometry_for(0.3 + 1e-5)
+        assert jittered is not first and kept is sampled
+        assert jittered.self_pairs == first.self_pairs
+        moved, resampled = geometry_for(0.3 + 10 * pn.PAIR_REUSE_TOLERANCE)
+        assert resampled is not sampled and resampled[1] == {'joint2': 0.3 + 0.01}
+    finally:
+        node.destroy()

@@ -63,8 +63,9 @@ def test_seed_scene_reaches_and_writes_result(tmp_path, capsys):
     assert np.all(np.diff(times) > 0.0) and times[0] == 0.0
     assert np.array(trajectory['positions']).shape == (len(times), 2)
     assert np.array(trajectory['velocities']).shape == (len(times), 2)
-    assert document['iterations'] > 0 and document['planning_time'] > 0.0
-    assert document['min_clearance'] > 0.0
+    # The scene's straight joint-space motion is free: taken without a descent.
+    assert document['iterations'] == 0 and len(document['path']) == 2
+    assert document['planning_time'] > 0.0 and document['min_clearance'] > 0.0
 
 
 def test_urdf_on_command_line(tmp_path):
@@ -132,7 +133,8 @@ def test_goal_out_of_limits_exits_1(tmp_path, capsys):
 def test_impossible_time_limit_exits_1(tmp_path):
     """Show a plan that runs out of its tiny time budget exits 1 with a failure status."""
     output = tmp_path / 'result.json'
-    params = _fast_params(tmp_path, 'planar_polygon.yaml', time_limit=0.001)
+    params = _fast_params(tmp_path, 'planar_polygon.yaml', time_limit=0.001,
+                          try_direct_motion=False)
     assert run([config_path('planar_polygon_scene.yaml'), '--params', params, '--output',
                 str(output)]) == 1
     document = json.loads(output.read_text())

@@ -161,11 +161,33 @@ def test_panda_free_space_reaches_goal(panda_model):
     ('planar_polygon_scene.yaml', 'planar_polygon.yaml'),
 ])
 def test_seed_scenes_reach_goal_collision_free(scene_name, params_name):
-    """Show the seed scenes are solved with positive clearance and a collision-free motion."""
-    planner, start, goal = _scene_planner(scene_name, params_name)
+    """Show the seed scenes are solved by the descent with a collision-free motion.
+
+    Their straight joint-space motions are free: with ``try_direct_motion`` (the default)
+    the plan takes it without descending, and it is the path the descent and shortcut give.
+    """
+    planner, start, goal = _scene_planner(scene_name, params_name, try_direct_motion=False)
     result = planner.plan(start, goal)
     _check_reached_plan(planner, result, start, goal)
     assert result.iterations > 0 and result.planning_time > 0.0
+    direct_planner, _, _ = _scene_planner(scene_name, params_name)
+    direct = direct_planner.plan(start, goal)
+    _check_reached_plan(direct_planner, direct, start, goal)
+    assert direct.iterations == 0 and 'straight joint-space motion' in direct.message
+    np.testing.assert_array_equal(direct.path, result.path)
+    np.testing.assert_array_equal(direct.trajectory.positions, result.trajectory.positions)
+
+
+def test_blocked_direct_motion_leaves_the_plan_as_it_was():
+    """Show a direct motion that collides changes nothing: the same descent and path."""
+    planner, start, goal = _panda_scene_planner()
+    assert not planner.motion_valid(start, goal, 0.03, exact=False)  # the post blocks it
+    results = []
+    for direct in (True, False):
+        planner.params = planner.params.replace(try_direct_motion=direct, time_limit=10.0)
+        results.append(planner.plan(start, goal))
+    assert results[0].reached and results[0].iterations == results[1].iterations > 0
+    np.testing.assert_array_equal(results[0].path, results[1].path)
 
 
 def test_plans_are_deterministic():
@@ -234,7 +256,8 @@ def test_goal_out_of_limits_is_reported():
 def test_unreachable_within_time_limit_fails_with_reason():
     """Show a plan stopped by a tiny time limit fails, keeps its path and says why."""
     planner, start, goal = _scene_planner('planar_polygon_scene.yaml', 'planar_polygon.yaml',
-                                          time_limit=1e-3, escape_local_minima=False)
+                                          time_limit=1e-3, escape_local_minima=False,
+                                          try_direct_motion=False)
     result = planner.plan(start, goal)
     assert not result.reached
     assert result.status in ('timeout', 'max_iterations', 'local_minimum')

@@ -355,7 +355,9 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
     values = conv.status_values(status)
     assert values['state'] == 'reached', status.message
     assert status.level == DiagnosticStatus.OK
-    assert int(values['iterations']) > 0 and float(values['planning_time']) > 0
+    # The two-link scene's straight joint-space motion is free: no descent is needed.
+    assert int(values['iterations']) == 0 and 'straight joint-space motion' in status.message
+    assert float(values['planning_time']) > 0
     assert float(values['min_clearance']) > 0
     accepted = [s for s in client.statuses[mark:]
                 if conv.status_values(s)['state'] == 'accepted']

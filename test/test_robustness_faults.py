@@ -124,14 +124,16 @@ def _after_blocked(planner, seq, timeout=10.0):
 
 
 def _slow(planner):
-    """Make the next plans slow (tiny steps until the time limit)."""
+    """Make the next plans slow (tiny steps until the time limit, no direct motion)."""
     planner.node.set_parameters([Parameter('step_size', value=1e-5),
+                                 Parameter('try_direct_motion', value=False),
                                  Parameter('escape_local_minima', value=False),
                                  Parameter('max_iterations', value=10_000_000)])
 
 
 def _fast(planner):
     planner.node.set_parameters([Parameter('step_size', value=0.01),
+                                 Parameter('try_direct_motion', value=True),
                                  Parameter('escape_local_minima', value=True),
                                  Parameter('max_iterations', value=5000)])
 

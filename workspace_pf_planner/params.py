@@ -82,6 +82,10 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'use_metric': ParameterSpec(
         _B, True, 'precondition τ by the attractive points\' metric so that wrist and '
         'shoulder joints move alike (false: the textbook normalized step)'),
+    'try_direct_motion': ParameterSpec(
+        _B, True, 'before descending, check the straight joint-space motion to the goal as '
+        'the shortcut would (convex hulls, shortcut_clearance) and take it when free: the '
+        'path the descent and shortcut would return, without the descent'),
     'goal_connect_distance': ParameterSpec(
         _F, 0.5, 'joint-space distance from the goal below which a checked straight move '
         'to the goal is tried [rad]', 0.0, 100.0),
@@ -149,6 +153,7 @@ class PlannerParameters:
     joint_attraction_gain: float = PARAMETERS['joint_attraction_gain'].default
     metric_damping: float = PARAMETERS['metric_damping'].default
     use_metric: bool = True
+    try_direct_motion: bool = True
     goal_connect_distance: float = PARAMETERS['goal_connect_distance'].default
     goal_influence_scaling: bool = True
     escape_local_minima: bool = True

@@ -601,8 +601,16 @@ class Planner:
         field_ = PotentialField(self.world, params, goal)
         rng = np.random.default_rng(params.random_seed)
         stats = {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
-        path, reason = self._descend(field_, start, goal, budget, stats)
-        stats['descents'] += 1
+        # The shortcut's first check joins the path's ends; where it passes, every descent
+        # path ends shortcut to [start, goal]. Checked first, the descent is not needed.
+        direct = params.try_direct_motion and self.motion_valid(
+            start, goal, self._search_resolution, exact=False,
+            padding=params.shortcut_clearance)
+        if direct:
+            path, reason = [start.copy(), goal.copy()], REACHED
+        else:
+            path, reason = self._descend(field_, start, goal, budget, stats)
+            stats['descents'] += 1
         if reason != REACHED and params.escape_local_minima and not budget.spent():
             path, reason = self._escape(field_, path, goal, budget, rng, stats)
         if reason == REACHED:
@@ -616,10 +624,12 @@ class Planner:
         clearance = self.path_clearance(trajectory.positions) if measure_clearance else \
             float('nan')
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        route = 'by the straight joint-space motion, which is free (0 iterations)' \
+            if direct else \
+            (f'in {budget.iterations} iterations ({stats["descents"]} descents, '
+             f'{stats["random_walks"]} random walks, {stats["tree_nodes"]} tree nodes)')
         return PlanResult(
-            REACHED, f'goal reached in {budget.iterations} iterations '
-            f'({stats["descents"]} descents, {stats["random_walks"]} random walks, '
-            f'{stats["tree_nodes"]} tree nodes); path of {len(path)} waypoints, '
+            REACHED, f'goal reached {route}; path of {len(path)} waypoints, '
             f'{length:.3f} rad, {trajectory.duration:.2f} s',
             names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
             stats)

@@ -164,11 +164,12 @@ def _bounding_sphere(kind, size=(), radius=0.0, length=0.0, vertices=None):
     return centre, float(np.linalg.norm(vertices - centre, axis=1).max())
 
 
-@functools.lru_cache(maxsize=128)
-def _obstacle_geometry(kind, size, radius, length, mesh_path, mesh_scale):
-    """An obstacle shape's FCL geometry and bounding sphere (centre in its frame, radius).
+@functools.lru_cache(maxsize=256)
+def _exact_geometry(kind, size, radius, length, mesh_path, mesh_scale):
+    """A shape's exact FCL geometry and bounding sphere (centre in its frame, radius).
 
-    Shared by every pose of the shape: a mesh's BVH is built once.
+    Shared by every pose of an obstacle shape and every robot geometry of a link element:
+    a mesh's BVH is built once.
     """
     if kind == 'mesh':
         vertices, faces = load_mesh(mesh_path, mesh_scale)
@@ -182,13 +183,13 @@ def _obstacle_geometry(kind, size, radius, length, mesh_path, mesh_scale):
 def _obstacle_object(shape: tuple, pose: bytes):
     """An obstacle's FCL object and world bounding sphere, built once per shape and pose.
 
-    ``shape`` is ``_obstacle_geometry``'s arguments, ``pose`` T_world_obstacle's bytes. A
+    ``shape`` is ``_exact_geometry``'s arguments, ``pose`` T_world_obstacle's bytes. A
     node builds a world per goal and per re-check from mostly the same obstacles, and
     python-fcl keeps 32 bytes of every CollisionObject it builds (200,000 built: +6.2 MB of
     resident memory). Obstacle objects are never moved, so worlds share them.
     """
     T = np.frombuffer(pose).reshape(4, 4)
-    geometry, centre, bound = _obstacle_geometry(*shape)
+    geometry, centre, bound = _exact_geometry(*shape)
     return fcl.CollisionObject(geometry, _fcl_transform(T)), T[:3, :3] @ centre + T[:3, 3], bound
 
 
@@ -241,14 +242,9 @@ def _element_geometry(kind, size, radius, length, mesh_path, mesh_scale):
     hull (24 ms for the Panda's) depend on the element alone. FCL objects share them: a
     query only reads a geometry, and python-fcl holds the GIL through every call.
     """
-    if kind == 'mesh':
-        vertices, faces = load_mesh(mesh_path, mesh_scale)
-        convex = _convex(*load_convex_hull(mesh_path, mesh_scale))
-        centre, bound = _bounding_sphere('mesh', vertices=vertices)
-        return convex, _bvh(vertices, faces), centre, bound
-    primitive = _primitive(kind, size, radius, length)
-    centre, bound = _bounding_sphere(kind, size, radius, length)
-    return primitive, primitive, centre, bound
+    exact, centre, bound = _exact_geometry(kind, size, radius, length, mesh_path, mesh_scale)
+    convex = _convex(*load_convex_hull(mesh_path, mesh_scale)) if kind == 'mesh' else exact
+    return convex, exact, centre, bound
 
 
 @functools.lru_cache(maxsize=256)

@@ -377,6 +377,14 @@ class Planner:
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
         return self.world.first_collision(configurations, exact=exact, padding=padding) < 0
 
+    def _shortcut_motion_valid(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        """The search's check of a shortcut move: convex hulls, ``shortcut_clearance`` kept.
+
+        Shortcuts, detours and the direct motion to the goal use it alike.
+        """
+        return self.motion_valid(q_a, q_b, self._search_resolution, exact=False,
+                                 padding=self.params.shortcut_clearance)
+
     def _safe_fraction(self, q: np.ndarray, delta: np.ndarray, remaining: float) -> float:
         """How much of the motion ``delta`` may follow ``q`` with no contact (a fraction).
 
@@ -603,9 +611,7 @@ class Planner:
         stats = {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
         # The shortcut's first check joins the path's ends; where it passes, every descent
         # path ends shortcut to [start, goal]. Checked first, the descent is not needed.
-        direct = params.try_direct_motion and self.motion_valid(
-            start, goal, self._search_resolution, exact=False,
-            padding=params.shortcut_clearance)
+        direct = params.try_direct_motion and self._shortcut_motion_valid(start, goal)
         if direct:
             path, reason = [start.copy(), goal.copy()], REACHED
         else:
@@ -1068,12 +1074,9 @@ class Planner:
         stats['descent_points'] = len(raw)
         deadline = time.perf_counter() + 0.15 * params.time_limit
         # The search uses hull checks at a coarse resolution; the rigorous check follows.
-        coarse = self._search_resolution
         velocity = self.model.velocity_limits * params.velocity_scaling
         short = shortcut_path(
-            raw, lambda a, b: self.motion_valid(a, b, coarse, exact=False,
-                                                padding=params.shortcut_clearance),
-            params.shortcut_iterations, rng, deadline,
+            raw, self._shortcut_motion_valid, params.shortcut_iterations, rng, deadline,
             lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
         # A failed verification gets its own time for detours: 10 % of the limit for the
         # shortcut path, 5 % more for the unshortened one.
@@ -1133,7 +1136,7 @@ class Planner:
         checks (with the shortcut clearance) before the rigorous ones.
         """
         params, model = self.params, self.model
-        coarse, resolution = self._search_resolution, params.collision_resolution
+        resolution = params.collision_resolution
         middle = 0.5 * (q_a + q_b)
         length = float(np.linalg.norm(q_b - q_a))
         tries = 20
@@ -1144,8 +1147,7 @@ class Planner:
             direction = rng.standard_normal(model.dof)
             candidate = np.clip(middle + radius * direction / np.linalg.norm(direction),
                                 model.lower_limits, model.upper_limits)
-            if not all(self.motion_valid(a, b, coarse, exact=False,
-                                         padding=params.shortcut_clearance)
+            if not all(self._shortcut_motion_valid(a, b)
                        for a, b in ((q_a, candidate), (candidate, q_b))):
                 continue
             if self.world.in_collision(candidate, exact=True):

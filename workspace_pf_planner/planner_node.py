@@ -676,7 +676,11 @@ class PlannerNode(Node):
 
     @staticmethod
     def _geometry_key_of(goal: _Goal):
-        """The key of a goal's planning geometry, its planned joints and held values."""
+        """The key of a goal's planning geometry, its planned joints and held values.
+
+        The key is (structure, rounded held values); the self-collision pairs sampled for
+        one structure serve nearby held values (PAIR_REUSE_TOLERANCE).
+        """
         params, base = goal.params, goal.model
         # The node's models are parsed with the default planned joints (every actuated
         # non-mimic joint), the ones an empty planned_joints asks for.
@@ -685,9 +689,9 @@ class PlannerNode(Node):
         for name in base.variable_names:
             if name not in planned and name not in base.mimic and name in goal.state:
                 held[name] = goal.state[name]
-        key = (goal.model_version, tuple(planned), tuple(sorted(
-            (n, round(v / HELD_TOLERANCE)) for n, v in held.items())),
-            params.self_collision, params.random_seed, tuple(sorted(goal.disabled_pairs)))
+        structure = (goal.model_version, tuple(planned), params.self_collision,
+                     params.random_seed, tuple(sorted(goal.disabled_pairs)))
+        key = (structure, tuple(sorted((n, round(v / HELD_TOLERANCE)) for n, v in held.items())))
         return key, planned, held
 
     def _planning_world(self, goal: _Goal) -> Tuple[RobotModel, RobotGeometry]:
@@ -696,7 +700,7 @@ class PlannerNode(Node):
         key, planned, held = self._geometry_key_of(goal)
         if key != self._geometry_key or self._geometry is None:
             model = goal.model.with_joints(planned, held)
-            structure = (key[0], key[1], key[3], key[4], key[5])
+            structure = key[0]
             pairs = None
             if self._sampled_pairs is not None:
                 sampled_structure, sampled_held, sampled = self._sampled_pairs

@@ -42,38 +42,11 @@ sys.path.insert(0, os.path.dirname(BENCHMARKS))
 sys.path.insert(0, BENCHMARKS)
 
 import robots  # noqa: E402
-from iteration_cost import FclTimer, measure  # noqa: E402
+from iteration_cost import fcl_timer, measure, Timer  # noqa: E402
 
 from workspace_pf_planner import geometry  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
 from workspace_pf_planner.planner import attractive_control_points, Planner  # noqa: E402
-
-
-class FunctionTimer:
-    """Adds up the time spent in a module-level function, by replacing it while active."""
-
-    def __init__(self, module, name):
-        """Remember the function ``module.name``."""
-        self.module, self.name = module, name
-        self.original = getattr(module, name)
-        self.total = 0.0
-
-    def __enter__(self):
-        """Install the timing wrapper."""
-        original = self.original
-
-        def wrapper(*args, **kwargs):
-            began = time.perf_counter()
-            try:
-                return original(*args, **kwargs)
-            finally:
-                self.total += time.perf_counter() - began
-        setattr(self.module, self.name, wrapper)
-        return self
-
-    def __exit__(self, *exc):
-        """Restore the function."""
-        setattr(self.module, self.name, self.original)
 
 
 def free_configurations(world, count, rng):
@@ -95,12 +68,12 @@ def median_iteration(world, params, configurations, repeats):
 
 def timed_plan(world, params, start, goal):
     """One plan: (wall time [s], result, cover-sphere time [s], FCL time [s])."""
-    with FunctionTimer(geometry, 'signed_distances_to_obstacles') as spheres, \
-            FclTimer() as fcl_timer:
+    with Timer(geometry, ('signed_distances_to_obstacles',)) as spheres, \
+            fcl_timer() as fcl_calls:
         began = time.perf_counter()
         result = Planner(world, params).plan(start, goal)
         elapsed = time.perf_counter() - began
-    return elapsed, result, spheres.total, fcl_timer.total
+    return elapsed, result, spheres.total, fcl_calls.total
 
 
 def obstacle_table(args):

@@ -9,5 +9,9 @@ REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "${REPO_ROOT}/scripts/setup_venv.sh"
 # shellcheck source=ros_env.sh
 source "${REPO_ROOT}/scripts/ros_env.sh"
+# The planner's numba kernels: compiled here once per checkout (~10-15 s), loaded afterwards
+# (~1 s), so that no node's first plan waits for the compiler.
+"${REPO_ROOT}/.venv/bin/python" -c \
+    'from workspace_pf_planner.planner import load_compiled_kernels; load_compiled_kernels()'
 
 exec "${REPO_ROOT}/.venv/bin/python" -m workspace_pf_planner.demo "$@"

@@ -9,6 +9,10 @@ REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "${REPO_ROOT}/scripts/setup_venv.sh"
 # shellcheck source=ros_env.sh
 source "${REPO_ROOT}/scripts/ros_env.sh"
+# The planner's numba kernels: compiled here once per checkout (~10-15 s), loaded afterwards
+# (~1 s), so that no node's first plan waits for the compiler.
+"${REPO_ROOT}/.venv/bin/python" -c \
+    'from workspace_pf_planner.planner import load_compiled_kernels; load_compiled_kernels()'
 
 cd "${REPO_ROOT}"
 exec "${REPO_ROOT}/.venv/bin/python" -m pytest -q test "$@"

@@ -350,44 +350,6 @@ def test_field_contact_verdict_is_the_collision_check(panda_model, floating):
     assert 10 < touching < 140  # both answers occur
 
 
-def test_remembered_distances_leave_the_field_unchanged(panda_model):
-    """Show the distance memo changes no force: a walk gives the field of a memo-less world.
-
-    Along a walk of small steps (as a descent takes) the memo skips pairs measured beyond
-    the influence distance at a nearby configuration; a second world whose memory is wiped
-    before every step measures every candidate. Both must give the same τ and verdict, and
-    the memo must have saved FCL calls (or the test shows nothing).
-    """
-    boxes = [Obstacle(f'box{i}', 'box', pose_matrix((0.45 * np.cos(a), 0.45 * np.sin(a),
-                                                     0.3 + 0.1 * i)), size=(0.15, 0.15, 0.15))
-             for i, a in enumerate(np.linspace(0.0, 2 * np.pi, 6, endpoint=False))]
-    params = PlannerParameters.from_yaml(config_path('panda.yaml'))
-    worlds = [CollisionWorld(RobotGeometry(panda_model), boxes) for _ in range(2)]
-    fields = [PotentialField(world, params, np.array(PANDA_READY)) for world in worlds]
-    measured = {id(world.robot): 0 for world in worlds}
-    measure = RobotGeometry.element_distance
-
-    def counted(self, i, j):
-        measured[id(self)] += 1
-        return measure(self, i, j)
-    rng = np.random.default_rng(5)
-    q = np.array(PANDA_READY) + rng.uniform(-0.6, 0.6, 7)
-    RobotGeometry.element_distance = counted
-    try:
-        for _ in range(40):
-            q = np.clip(q + rng.uniform(-0.03, 0.03, 7), *panda_model.sampling_bounds())
-            worlds[1].robot._pair_memo.distance[:] = -np.inf
-            worlds[1]._obstacle_memo.distance[:] = -np.inf
-            (tau, _, _, touching), (expected, _, _, expected_touching) = (
-                field.evaluate(q) for field in fields)
-            np.testing.assert_array_equal(tau, expected)
-            assert touching == expected_touching
-    finally:
-        RobotGeometry.element_distance = measure
-    with_memo, without = (measured[id(world.robot)] for world in worlds)
-    assert 0 < with_memo < 0.8 * without
-
-
 def test_link_pairs_ignore_the_joints_that_carry_both():
     """Show joints above both links of a pair do not count toward closing their distance."""
     planner, _, _ = _panda_scene_planner()

@@ -42,6 +42,7 @@ NODE = '/workspace_pf_planner'
 VENV_BIN = Path(sys.executable).parent
 BUILD_TIMEOUT = 600  # [s]
 WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
+KERNEL_WAIT = 180.0  # longest wait for the node's compiled kernels [s]
 START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
 MISSING_SRDF = '/nonexistent/two_link.srdf'
@@ -188,11 +189,11 @@ class Client:
         with self.cond:
             return final()[0]
 
-    def wait_log(self, words, mark=0):
+    def wait_log(self, words, mark=0, timeout=WAIT):
         """The first node log message after ``mark`` containing ``words``."""
         def found():
             return [m for m in self.logs[mark:] if words in m.msg]
-        self.wait(lambda: found(), f'a log message containing {words!r}')
+        self.wait(lambda: found(), f'a log message containing {words!r}', timeout)
         with self.cond:
             return found()[0]
 
@@ -231,6 +232,8 @@ def client(node_process, dds_domain):
            and c.node.count_publishers(f'{NODE}/status') > 0,
            'the planner node to appear on the graph')
     c.wait_log('ready')
+    # A fresh install compiles the kernels at the node's first start (about 10-20 s).
+    c.wait_log('compiled kernels ready', timeout=KERNEL_WAIT)
     yield c
     c.executor.shutdown()
     c.node.destroy_node()

@@ -388,7 +388,7 @@ def test_axis_lever_arms_bound_sphere_speeds(panda_model):
         q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits)
         T = panda_model.link_pose_array(q)
         centres = T[links, :3, 3] + T[links, :3, :3] @ np.array([0.02, 0.01, 0.03])
-        levers = panda_model.axis_lever_arms(q[None], T[None], links, centres[None], radii)[0]
+        levers = panda_model.axis_lever_arms(q[None], links, centres[None], radii)[0]
         J = panda_model.points_jacobians(q, links, centres)
         velocity = rng.normal(size=7)
         speed = np.linalg.norm(J @ velocity, axis=1)
@@ -397,14 +397,13 @@ def test_axis_lever_arms_bound_sphere_speeds(panda_model):
         moved = levers > 0.0
         np.testing.assert_allclose((np.linalg.norm(J, axis=1) + radii[:, None])[moved],
                                    levers[moved], atol=1e-12)
-    hand = panda_model.axis_lever_arms(q[None], T[None], links[1:], centres[None, 1:],
-                                       radii[1:])
+    hand = panda_model.axis_lever_arms(q[None], links[1:], centres[None, 1:], radii[1:])
     assert np.all(hand > 0.0)  # every arm joint moves the hand
     assert np.count_nonzero(levers[0]) == 4  # joints 1-4 move link 4
     Q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (5, 7))
     poses = panda_model.link_pose_batch(Q)
     centres = poses[:, links][..., :3, 3]
-    batch = panda_model.axis_lever_arms(Q, poses, links, centres, radii)
+    batch = panda_model.axis_lever_arms(Q, links, centres, radii)
     for k in range(len(Q)):
         np.testing.assert_allclose(batch[k], panda_model.axis_lever_arms(
-            Q[k:k + 1], poses[k:k + 1], links, centres[k:k + 1], radii)[0], atol=1e-12)
+            Q[k:k + 1], links, centres[k:k + 1], radii)[0], atol=1e-12)

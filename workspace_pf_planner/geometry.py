@@ -2,13 +2,15 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Collision geometry with python-fcl: link and obstacle shapes, distances, collision checks.
 
-Two versions of every link mesh are kept: its convex hull (``fcl.Convex``), which gives fast
-signed distances with nearest points for the descent, and the exact triangle mesh
-(``fcl.BVHModel``), against which every published path is validated. Obstacles are always
-exact. A staged broad phase keeps FCL calls to the pairs that are close: bounding spheres
-for all link-obstacle pairs, then, only where a query needs it (contact, an influence
-distance), the link's bounding sphere and then small spheres covering the link mesh against
-the exact analytic shape of boxes, cylinders and spheres.
+Three versions of every link shape are kept: its convex hull (``fcl.Convex``), on which the
+search checks contact; the exact triangle mesh (``fcl.BVHModel``), against which every
+published path is validated; and a few dozen spheres fitted to the hull (``fitted_spheres``),
+on which the descent measures its repulsion with compiled loops (``kernels``), asking FCL
+only where the spheres come within their deviation of contact. Obstacles are always exact.
+A staged broad phase keeps the FCL calls of the checks to the pairs that are close: bounding
+spheres for all link-obstacle pairs, then, only where a query needs it (contact, an
+influence distance), the link's bounding sphere and then small spheres covering the link
+mesh against the exact analytic shape of boxes, cylinders and spheres.
 """
 
 import collections
@@ -23,6 +25,7 @@ import fcl
 import numpy as np
 import trimesh
 
+from . import kernels
 from .exceptions import InputError, ResourceError
 from .robot_model import RobotModel
 
@@ -204,6 +207,9 @@ _MAX_COVER_SPHERES = 32
 # The verification's distance bounds are refined up to this [m]: farther pairs keep the
 # cheaper bound, more than a conservative-advancement step needs.
 _REFINE_WITHIN = 0.1
+# The descent's spheres lie inside each link element's convex shape and reach within about
+# this of its surface [m] (see fitted_spheres).
+SPHERE_TOLERANCE = 0.01
 # Where a mesh link's convex hull touches, the search's checks (exact=False) ask the exact
 # mesh and count it as contact closer than this [m]: a margin over the verification's
 # refusal distance (planner._MIN_VERIFIED_CLEARANCE), so search paths can be verified.
@@ -302,6 +308,100 @@ def covering_spheres(vertices: np.ndarray, faces: np.ndarray, max_radius: float,
         nearest = np.minimum(nearest, distance)
 
 
+@functools.lru_cache(maxsize=256)
+def _element_spheres(kind, size, radius, length, mesh_path, mesh_scale):
+    """Spheres fitted to one element's convex shape (centres, radii, deviation), computed once.
+
+    The descent measures its repulsion on these (``CollisionWorld.descent_proximities``);
+    see ``fitted_spheres``. A mesh element gets spheres fitted to its convex hull, the shape
+    the descent checks; a cylinder's deviation includes the sagitta of the prism fitted.
+    """
+    if kind == 'sphere':
+        centres, radii, deviation = np.zeros((1, 3)), np.array([float(radius)]), 0.0
+    else:
+        if kind == 'mesh':
+            vertices, faces = load_convex_hull(mesh_path, mesh_scale)
+            margin = 0.0
+        else:
+            vertices, faces, margin = _element_triangles(kind, size, radius, length)
+        centres, radii, deviation = fitted_spheres(vertices, faces, SPHERE_TOLERANCE)
+        deviation += margin
+    centres.flags.writeable = False
+    radii.flags.writeable = False
+    return centres, radii, deviation
+
+
+def _sharp_edge_points(hull: trimesh.Trimesh, spacing: float) -> np.ndarray:
+    """Points ``spacing`` apart along the hull's edges sharper than 20° (box edges...).
+
+    Inscribed spheres reach edges and corners worst; random surface samples seldom fall there.
+    """
+    sharp = hull.face_adjacency_angles > np.radians(20.0)
+    ends = hull.vertices[hull.face_adjacency_edges[sharp]]  # (K, 2, 3)
+    if not len(ends):
+        return np.zeros((0, 3))
+    steps = np.maximum(np.ceil(_norms(ends[:, 1] - ends[:, 0]) / spacing).astype(int), 1)
+    fractions = np.concatenate([np.arange(k + 1) / k for k in steps])
+    starts = np.repeat(ends[:, 0], steps + 1, axis=0)
+    return starts + fractions[:, None] * np.repeat(ends[:, 1] - ends[:, 0], steps + 1, axis=0)
+
+
+def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
+                   samples: int = 1000, seed: int = 0) -> Tuple[np.ndarray, np.ndarray, float]:
+    """Few spheres inside a convex shape whose union reaches within ``tolerance`` of its surface.
+
+    Candidates are spheres tangent to the surface from inside at sampled surface points (the
+    largest that stays inside, and a half and a quarter of it, for edges); a greedy set cover
+    picks candidates until every sample (and every vertex and sharp edge) is within the
+    tolerance of a chosen sphere. The union lies inside the shape, so a distance measured on
+    the spheres is never less than the shape's, and at most the deviation more (CHOMP's and
+    cuRobo's robot model, fitted here at load time).
+
+    Returns:
+        centres (S, 3), radii (S,), and the deviation [m]: how far a point of the surface
+        lies outside the union, at most, over a second, denser sample set (about the
+        tolerance). A distance measured on the spheres minus the deviation is a lower bound
+        of the shape's.
+    """
+    hull = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, dtype=np.int64),
+                           process=True).convex_hull
+    normals = hull.face_normals
+    offsets = np.einsum('ij,ij->i', normals, hull.vertices[hull.faces[:, 0]])
+    targets, _ = trimesh.sample.sample_surface(hull, samples, seed=seed)
+    targets = np.vstack([targets, hull.vertices, _sharp_edge_points(hull, tolerance)])
+    points, face = trimesh.sample.sample_surface(hull, samples, seed=seed + 1)
+    inward = -normals[face]
+    # The sphere tangent at p with centre p + r·inward stays inside every face plane
+    # n·x <= b while r (1 - n·normal_p) <= b - n·p.
+    slack = offsets[None, :] - points @ normals.T
+    cosine = -inward @ normals.T
+    with np.errstate(divide='ignore', invalid='ignore'):
+        limits = np.where(cosine < 1.0 - 1e-9, slack / (1.0 - cosine), np.inf)
+    largest = np.minimum(limits.min(axis=1), 0.5 * float(np.min(hull.extents)))
+    scales = np.array([1.0, 0.5, 0.25])
+    r = (scales[:, None] * largest[None, :]).reshape(-1)
+    centres = np.tile(points, (len(scales), 1)) + np.tile(inward, (len(scales), 1)) * r[:, None]
+    radii = r
+    # |t - c| <= r + tolerance, squared and expanded: one matrix product, no (C, T, 3).
+    squared = np.square(targets).sum(axis=1)[None, :] - 2.0 * centres @ targets.T + \
+        np.square(centres).sum(axis=1)[:, None]
+    covers = squared <= np.square(radii + tolerance)[:, None]
+    counts = covers.sum(axis=1)
+    uncovered = np.ones(len(targets), dtype=bool)
+    chosen = []
+    while uncovered.any() and counts.max() > 0:
+        best = int(np.argmax(counts))
+        chosen.append(best)
+        newly = covers[best] & uncovered
+        counts -= covers[:, newly].sum(axis=1)
+        uncovered &= ~newly
+    centres, radii = centres[chosen], radii[chosen]
+    check, _ = trimesh.sample.sample_surface(hull, 4 * samples, seed=seed + 2)
+    check = np.vstack([check, hull.vertices, _sharp_edge_points(hull, 0.25 * tolerance)])
+    outside = (_norms(check[:, None, :] - centres[None]) - radii[None]).min(axis=1)
+    return centres, radii, max(float(outside.max()), 0.0)
+
+
 def _norms(vectors: np.ndarray) -> np.ndarray:
     """Euclidean norms over the last axis of length 3 (faster than np.linalg.norm there)."""
     return np.sqrt(np.square(vectors[..., 0]) + np.square(vectors[..., 1])
@@ -356,6 +456,39 @@ class Proximity(NamedTuple):
     p_world_link: np.ndarray  # (3,) nearest point on the link
     p_world_other: np.ndarray  # (3,) nearest point on the obstacle / other link
     penetrating: bool
+
+
+class SphereProximities(NamedTuple):
+    """Nearest points of links and obstacles (or other links), one row per pair, as arrays."""
+
+    link: np.ndarray  # (P,) indices into RobotModel.link_names
+    other: np.ndarray  # (P,) obstacle indices, or the other links' for self-proximity
+    distance: np.ndarray  # (P,) [m]; <= 0 in contact
+    p_world_link: np.ndarray  # (P, 3) nearest points on the links
+    p_world_other: np.ndarray  # (P, 3) nearest points on the obstacles / other links
+    direction: np.ndarray  # (P, 3) ∇ρ: unit vectors from the other point toward the link's
+
+
+_EMPTY_INDICES = np.zeros(0, dtype=np.int64)
+_EMPTY_INDICES.flags.writeable = False
+NO_PROXIMITIES = SphereProximities(_EMPTY_INDICES, _EMPTY_INDICES, np.zeros(0), np.zeros((0, 3)),
+                                   np.zeros((0, 3)), np.zeros((0, 3)))
+
+
+def away(p_robot: np.ndarray, p_other: np.ndarray, fallback_origin: np.ndarray) -> np.ndarray:
+    """∇ρ: the unit vector from the obstacle point toward the robot point.
+
+    In contact both points coincide; the direction from the obstacle point toward the link
+    origin is then the best guess of "out".
+    """
+    direction = p_robot - p_other
+    norm = np.linalg.norm(direction)
+    if norm < 1e-9:
+        direction = fallback_origin - p_other
+        norm = np.linalg.norm(direction)
+        if norm < 1e-9:
+            return np.array([0.0, 0.0, 1.0])
+    return direction / norm
 
 
 class _Element(NamedTuple):
@@ -549,7 +682,7 @@ class RobotGeometry:
         self._build_covers(model)
         self._posed_key = None
         self._T_links = None
-        self._T_elements = None
+        self._element_batch = None
         # Elements get their FCL transform only when a query needs them at this pose.
         self._stamp = 0
         self._posed_stamp = {True: [-1] * len(self.elements), False: [-1] * len(self.elements)}
@@ -581,6 +714,7 @@ class RobotGeometry:
                                        self.element_levers[:, j])
         self._pair_memo = DistanceMemo(
             self.pair_joints * (self.element_levers[:, i] + self.element_levers[:, j]).T)
+        self._build_fitted_spheres(model)
 
     def _build_covers(self, model: RobotModel) -> None:
         """Cover every element's surface with small spheres (in the link frame).
@@ -605,6 +739,30 @@ class RobotGeometry:
         # Owners are consecutive: an element's spheres start here and number cover_counts.
         self.cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
         self.cover_counts = np.bincount(self.cover_owner, minlength=len(self.elements))
+
+    def _build_fitted_spheres(self, model: RobotModel) -> None:
+        """The descent's spheres of every element, in the link frame (``fitted_spheres``).
+
+        An element's spheres are consecutive: ``sphere_starts``, ``sphere_counts``; each has
+        its link (``sphere_links``), centre (``sphere_local``) and radius; each element its
+        deviation (``sphere_deviation``).
+        """
+        links, local, radii, deviation = [], [], [], []
+        for e, element in enumerate(model.collision_elements):
+            T = element.T_link_geometry
+            centres, r, gap = _element_spheres(element.kind, tuple(element.size),
+                                               element.radius, element.length,
+                                               element.mesh_path, tuple(element.mesh_scale))
+            local.append(centres @ T[:3, :3].T + T[:3, 3])
+            radii.append(r)
+            links.append(np.full(len(r), self.elements[e].link))
+            deviation.append(gap)
+        self.sphere_links = np.concatenate(links) if links else np.zeros(0, dtype=int)
+        self.sphere_local = np.vstack(local) if local else np.zeros((0, 3))
+        self.sphere_radii = np.concatenate(radii) if radii else np.zeros(0)
+        self.sphere_counts = np.array([len(r) for r in radii], dtype=int)
+        self.sphere_starts = np.cumsum(self.sphere_counts) - self.sphere_counts
+        self.sphere_deviation = np.array(deviation, float)
 
     @staticmethod
     def _link_elements(model: RobotModel) -> List[_Element]:
@@ -656,13 +814,19 @@ class RobotGeometry:
         key = np.asarray(q, float).tobytes()
         if key != self._posed_key:
             self._T_links = self.model.link_pose_array(q) if T_links is None else T_links
-            if batch is None:
-                T_elements, centres = self.element_poses(self._T_links[None])
-                batch = T_elements[0], centres[0]
-            self._T_elements, self._centres = batch
+            # The element poses, when not given, are computed when first needed
+            # (``_element_frames``): the descent's spheres work from the link poses.
+            self._element_batch = batch
             self._stamp += 1
             self._posed_key = key
         return self._T_links
+
+    def _element_frames(self) -> Tuple[np.ndarray, np.ndarray]:
+        """World poses (E, 4, 4) and bounding-sphere centres (E, 3) of the elements, posed."""
+        if self._element_batch is None:
+            T_elements, centres = self.element_poses(self._T_links[None])
+            self._element_batch = T_elements[0], centres[0]
+        return self._element_batch
 
     def element_poses(self, poses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """World poses (K, E, 4, 4) and sphere centres (K, E, 3) of the elements at K poses.
@@ -676,7 +840,7 @@ class RobotGeometry:
         """World centre and radius of a sphere element at the current pose, else None."""
         if self.model.collision_elements[element].kind != 'sphere':
             return None
-        return (self._T_elements[element][:3, 3].copy(),
+        return (self._element_frames()[0][element][:3, 3].copy(),
                 self.model.collision_elements[element].radius)
 
     def box_of(self, element: int):
@@ -684,7 +848,7 @@ class RobotGeometry:
         item = self.model.collision_elements[element]
         if item.kind != 'box':
             return None
-        return self._T_elements[element], 0.5 * np.asarray(item.size)
+        return self._element_frames()[0][element], 0.5 * np.asarray(item.size)
 
     def element_distance(self, i: int, j: int):
         """Signed distance and nearest points of two elements' convex hulls.
@@ -714,8 +878,9 @@ class RobotGeometry:
         stamps = self._posed_stamp[exact]
         if stamps[element] != self._stamp:
             if self._frames_stamp != self._stamp:
-                self._rotations = np.ascontiguousarray(self._T_elements[:, :3, :3])
-                self._translations = np.ascontiguousarray(self._T_elements[:, :3, 3])
+                T_elements = self._element_frames()[0]
+                self._rotations = np.ascontiguousarray(T_elements[:, :3, :3])
+                self._translations = np.ascontiguousarray(T_elements[:, :3, 3])
                 self._frames_stamp = self._stamp
             obj.setRotation(self._rotations[element])
             obj.setTranslation(self._translations[element])
@@ -725,7 +890,7 @@ class RobotGeometry:
     def element_sphere_centres(self, T_links: np.ndarray) -> np.ndarray:
         """World centres of the elements' bounding spheres: (E, 3), or (K, E, 3) for K poses."""
         if T_links is self._T_links:
-            return self._centres
+            return self._element_frames()[1]
         return self._sphere_centres(T_links)
 
     def _sphere_centres(self, T_links: np.ndarray) -> np.ndarray:
@@ -760,6 +925,23 @@ class RobotGeometry:
             if distance < cutoff and (key not in best or distance < best[key].distance):
                 best[key] = Proximity(key[0], key[1], distance, p_a, p_b, penetrating)
         return list(best.values())
+
+    def self_sphere_proximities(self, q: np.ndarray, cutoff: float):
+        """Nearest points of checked link pairs closer than ``cutoff`` [m], on fitted spheres.
+
+        The descent's self-repulsion (``kernels.sphere_self_proximities``): returns the link
+        pairs' ``SphereProximities`` (``other`` is the second link, ``direction`` points from
+        it toward the first) and the checked element pairs (indices into
+        ``self_element_pairs``) that may touch: their sphere distance, less both deviations,
+        is <= 0.
+        """
+        T_links = self.pose(q)
+        *found, touching = kernels.sphere_self_proximities(
+            T_links, self.element_links, self.element_centres, self.element_radii,
+            self._self_i, self._self_j, self.sphere_starts, self.sphere_counts,
+            self.sphere_links, self.sphere_local, self.sphere_radii, self.sphere_deviation,
+            float(cutoff), len(self.model.link_names))
+        return SphereProximities(*found), touching
 
     def self_collides(self, q: np.ndarray, exact: bool = True, candidates=None) -> bool:
         """True when two checked links touch at ``q``.
@@ -889,6 +1071,9 @@ class CollisionWorld:
         self._active_centres = self._centres[self._active]
         self._active_radii = self._radii[self._active]
         self._shapes = self._analytic_shapes()
+        self._active_mesh = np.array([self.obstacles[o].kind == 'mesh' for o in self._active],
+                                     dtype=bool)
+        self._kernel_obstacles = self._analytic_obstacles()
         # Element-obstacle distances, flat index element * len(active) + column.
         self._obstacle_memo = DistanceMemo(np.repeat(robot.element_levers.T,
                                                      len(self._active), axis=0))
@@ -943,6 +1128,28 @@ class CollisionWorld:
         self._near_cache = (len(near), framed(boxes), framed(cylinders),
                             (remap[index[keep]], centre[keep], radius[keep]))
         return self._near_cache
+
+    def _analytic_obstacles(self):
+        """The active obstacles as the sphere kernels take them (``kernels.BOX`` ...).
+
+        Kinds (A,) (-1: a mesh, which FCL measures), rotations (A, 3, 3), translations
+        (A, 3), sizes (A, 3): half extents, (radius, half length, 0), (radius, 0, 0).
+        """
+        kinds = np.full(len(self._active), -1, dtype=np.int64)
+        sizes = np.zeros((len(self._active), 3))
+        T = np.array([self.obstacles[o].T_world_obstacle for o in self._active]).reshape(
+            -1, 4, 4)
+        for column, o in enumerate(self._active.tolist()):
+            item = self.obstacles[o]
+            if item.kind == 'box':
+                kinds[column], sizes[column] = kernels.BOX, 0.5 * np.asarray(item.size, float)
+            elif item.kind == 'cylinder':
+                kinds[column] = kernels.CYLINDER
+                sizes[column, :2] = item.radius, 0.5 * item.length
+            elif item.kind == 'sphere':
+                kinds[column], sizes[column, 0] = kernels.SPHERE, item.radius
+        return (kinds, np.ascontiguousarray(T[:, :3, :3]), np.ascontiguousarray(T[:, :3, 3]),
+                sizes)
 
     def _analytic_shapes(self):
         """Obstacles grouped by kind as arrays for ``signed_distances_to_obstacles``."""
@@ -1052,6 +1259,86 @@ class CollisionWorld:
             if key not in best or distance < best[key].distance:
                 best[key] = Proximity(element.link, o, distance, p_link, p_other, penetrating)
         return list(best.values())
+
+    def descent_proximities(self, q: np.ndarray, cutoff: np.ndarray, self_cutoff: float
+                            ) -> Tuple[SphereProximities, SphereProximities, bool]:
+        """The descent's repulsion and contact verdict at ``q``, from the fitted spheres.
+
+        Args:
+            q: planned configuration (n,).
+            cutoff: per obstacle, its influence distance ρ0 (O,) [m].
+            self_cutoff: the influence distance between the robot's own links [m].
+
+        Returns:
+            The (link, obstacle) pairs closer than the obstacle's cutoff; the checked link
+            pairs closer than ``self_cutoff`` (``other`` is the second link); both measured
+            on the links' fitted spheres (inside the convex hulls: at least the hulls'
+            distance, at most the spheres' deviation more; mesh obstacles with FCL). And
+            whether the robot touches: FCL decides every pair whose sphere distance, less
+            the deviation, is <= 0 (the convex hulls, the exact mesh where a hull touches,
+            as ``in_collision(exact=False)``).
+        """
+        robot = self.robot
+        T_links = robot.pose(q)
+        empty = _EMPTY_INDICES
+        obstacle_proximities, touching_pairs, touching = NO_PROXIMITIES, (empty, empty), False
+        if len(self._active):
+            obstacle_proximities, touching_pairs, touching = \
+                self._sphere_obstacle_proximities(T_links, np.asarray(cutoff, float))
+        self_proximities, self_touching = NO_PROXIMITIES, empty
+        if robot.self_collision:
+            self_proximities, self_touching = robot.self_sphere_proximities(q, self_cutoff)
+        if not touching and (len(touching_pairs[0]) or len(self_touching)):
+            touching = self._touching(q, touching_pairs, bool(len(self_touching)), False,
+                                      self_touching)
+        return obstacle_proximities, self_proximities, touching
+
+    def _sphere_obstacle_proximities(self, T_links: np.ndarray, cutoff: np.ndarray):
+        """Link-obstacle part of ``descent_proximities``, at the posed configuration.
+
+        Returns the ``SphereProximities``, the (elements, obstacles) pairs FCL must decide
+        contact of, and True when a mesh obstacle (measured with FCL) already touches.
+        """
+        robot = self.robot
+        kinds, rotations, translations, sizes = self._kernel_obstacles
+        *found, elements, columns = kernels.sphere_obstacle_proximities(
+            T_links, robot.element_links, robot.element_centres, robot.element_radii,
+            self._moving, robot.sphere_starts, robot.sphere_counts, robot.sphere_links,
+            robot.sphere_local, robot.sphere_radii, robot.sphere_deviation, kinds, rotations,
+            translations, sizes, self._active_centres, self._active_radii,
+            cutoff[self._active], len(self.model.link_names))
+        links, columns_found, distances, p_link, p_other, directions = found
+        found = SphereProximities(links, self._active[columns_found], distances, p_link,
+                                  p_other, directions)
+        touching = False
+        if self._active_mesh.any():
+            found, touching = self._with_mesh_obstacles(found, cutoff)
+        return found, (elements, self._active[columns]), touching
+
+    def _with_mesh_obstacles(self, found, cutoff):
+        """``found`` and the mesh obstacles' proximities (FCL), and whether one touches."""
+        robot = self.robot
+        centres = robot.element_sphere_centres(robot._T_links)
+        mesh_columns = np.nonzero(self._active_mesh)[0]
+        gaps = (_norms(centres[:, None, :] - self._active_centres[mesh_columns][None])
+                - robot.element_radii[:, None] - self._active_radii[mesh_columns][None, :])
+        gaps[self.fixed_elements] = np.inf
+        best: Dict[Tuple[int, int], Tuple] = {}
+        touching = False
+        for e, column in zip(*(index.tolist() for index in np.nonzero(
+                gaps < cutoff[self._active[mesh_columns]][None, :]))):
+            o = int(self._active[mesh_columns[column]])
+            distance, p_link, p_other, _ = self._element_obstacle_distance(e, o)
+            touching = touching or distance <= 0.0
+            key = (robot.elements[e].link, o)
+            if distance < cutoff[o] and (key not in best or distance < best[key][2]):
+                best[key] = (key[0], o, distance, p_link, p_other,
+                             away(p_link, p_other, robot._T_links[key[0], :3, 3]))
+        if not best:
+            return found, touching
+        extra = SphereProximities(*(np.array(column) for column in zip(*best.values())))
+        return SphereProximities(*(np.concatenate([x, y]) for x, y in zip(found, extra))), \
+            touching
 
     def point_proximities(self, p_world: np.ndarray, cutoff: np.ndarray):
         """Obstacles within ``cutoff`` (O,) of a point: (distance, nearest point, index) each."""

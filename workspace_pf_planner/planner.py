@@ -26,9 +26,9 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .geometry import CollisionWorld
+from . import kernels
+from .geometry import away, CollisionWorld, NO_PROXIMITIES, Obstacle, pose_matrix, RobotGeometry
 from .params import PlannerParameters
-from .potentials import attractive, repulsive
 from .robot_model import RobotModel
 from .trajectory import segment_duration, shortcut_path, time_parameterize, Trajectory
 
@@ -204,93 +204,81 @@ class PotentialField:
     def evaluate(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray, bool]:
         """τ, U and M at ``q`` (see ``torque``), and whether the robot touches there.
 
-        The contact verdict is the descent's check (convex hulls; the exact mesh where a
-        mesh link's hull touches). With floating repulsive points it comes from the
-        nearest points the repulsion measures anyway (every touching pair is within the
-        influence distance); without them from ``CollisionWorld.in_collision``.
+        The floating repulsive points are measured on the links' fitted spheres
+        (``CollisionWorld.descent_proximities``), and τ, U and M are summed in one compiled
+        call (``kernels.descent_field``). The contact verdict is the descent's check (convex
+        hulls; the exact mesh where a mesh link's hull touches): with floating repulsive
+        points FCL decides the pairs whose spheres come within their deviation; without
+        them it comes from ``CollisionWorld.in_collision``.
         """
         model, params = self.model, self.params
-        n = model.dof
-        T = model.link_pose_array(q)
-        points = self.attractive_points
-        p_att = points.positions(T)
-        U_att, F_att = attractive(p_att - self.goal_positions, points.gains,
-                                  params.switch_distance)
-        U = float(U_att.sum())
-        links, p_link, distances, directions, gains, influences = [], [], [], [], [], []
+        T, z, o, moves, revolute, A = model.jacobian_terms(q)
+        touching = False
         if params.floating_repulsive:
-            for prox in self.world.obstacle_proximities(q, self.influence):
-                links.append(prox.link)
-                p_link.append(prox.p_world_link)
-                distances.append(prox.distance)
-                directions.append(_away(prox.p_world_link, prox.p_world_other,
-                                        T[prox.link, :3, 3]))
-                gains.append(self.obstacle_gain[prox.other])
-                influences.append(self.influence[prox.other])
-            if self.world.robot.self_collision:
-                for prox in self.world.robot.self_proximities(q, self.self_influence):
-                    direction = _away(prox.p_world_link, prox.p_world_other,
-                                      T[prox.link, :3, 3])
-                    # Both links are pushed apart: equal and opposite forces.
-                    for link, point, sign in ((prox.link, prox.p_world_link, 1.0),
-                                              (prox.other, prox.p_world_other, -1.0)):
-                        links.append(link)
-                        p_link.append(point)
-                        distances.append(prox.distance)
-                        directions.append(sign * direction)
-                        gains.append(params.repulsive_gain)
-                        influences.append(self.self_influence)
+            near, own, touching = self.world.descent_proximities(q, self.influence,
+                                                                 self.self_influence)
+        else:
+            near = own = NO_PROXIMITIES
+        # Repulsive rows: links, points on them, ρ, ∇ρ, η, ρ0. Both links of a
+        # self-proximity are pushed apart: equal and opposite forces.
+        gain = np.full(len(own.link), params.repulsive_gain)
+        influence = np.full(len(own.link), self.self_influence)
+        rows = [(near.link, near.p_world_link, near.distance, near.direction,
+                 self.obstacle_gain[near.other], self.influence[near.other]),
+                (own.link, own.p_world_link, own.distance, own.direction, gain, influence),
+                (own.other, own.p_world_other, own.distance, -own.direction, gain, influence)]
         if len(self.repulsive_points.links) and len(self.world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
             for link, point in zip(self.repulsive_points.links, p_fixed):
-                proximities = self.world.point_proximities(point, self.influence)
-                for distance, p_obstacle, o in proximities:
-                    links.append(int(link))
-                    p_link.append(point)
-                    distances.append(distance)
-                    directions.append(_away(point, p_obstacle, T[link, :3, 3]))
-                    gains.append(self.obstacle_gain[o])
-                    influences.append(self.influence[o])
-        # One Jacobian evaluation for the attractive and the repulsive points together;
-        # (P, 3, n) stacked to (3P, n): one matrix product each (tensordot is slower here).
-        attracting = len(points.links)
-        J_flat = model.points_jacobians(
-            q, np.concatenate([points.links, np.asarray(links, dtype=int)]),
-            np.concatenate([p_att, np.reshape(p_link, (-1, 3))])).reshape(-1, n)
-        J_att = J_flat[:3 * attracting]
-        tau = J_att.T @ F_att.reshape(-1)
-        metric = (J_att * np.repeat(points.gains, 3)[:, None]).T @ J_att
-        if links:
-            U_rep, F_rep = repulsive(np.array(distances), np.array(directions),
-                                     np.array(gains), np.array(influences), _MIN_DISTANCE)
-            tau = tau + J_flat[3 * attracting:].T @ F_rep.reshape(-1)
-            U += float(U_rep.sum())
-        if params.joint_attraction_gain > 0.0:
-            error = self.q_goal - q
-            tau = tau + params.joint_attraction_gain * error
-            metric = metric + params.joint_attraction_gain * np.eye(n)
-            U += 0.5 * params.joint_attraction_gain * float(error @ error)
-        if params.floating_repulsive:
-            touching = bool(distances) and min(distances) <= 0.0
-        else:
+                for distance, p_obstacle, k in self.world.point_proximities(point,
+                                                                            self.influence):
+                    rows.append((np.array([link]), point[None], np.array([distance]),
+                                 away(point, p_obstacle, T[link, :3, 3])[None],
+                                 self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))
+        links, p_link, distances, directions, gains, influences = (
+            np.concatenate(column) for column in zip(*rows))
+        points = self.attractive_points
+        tau, U, metric = kernels.descent_field(
+            np.asarray(q, float), self.q_goal, A, T, z, o, moves, revolute, points.links,
+            points.points, points.gains, self.goal_positions, params.switch_distance,
+            links.astype(np.int64), p_link, distances, directions, gains, influences,
+            _MIN_DISTANCE, params.joint_attraction_gain)
+        if not params.floating_repulsive:
             touching = self.world.in_collision(q, exact=False)
         return tau, U, metric, touching
 
 
-def _away(p_robot: np.ndarray, p_other: np.ndarray, fallback_origin: np.ndarray) -> np.ndarray:
-    """∇ρ: the unit vector from the obstacle point toward the robot point.
+# A two-joint arm of boxes: the compiled kernels take any robot's arrays with the same types,
+# so loading them for this one loads them for every robot.
+_KERNEL_LOAD_URDF = """<robot name="kernel_load">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <link name="l1"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.1 0.1"/>
+    </geometry></collision></link>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.5 0 0"/><axis xyz="1 0 0"/><limit lower="0" upper="0.2" velocity="1"
+    effort="1"/></joint>
+  <link name="l2"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.5 0.1 0.1"/>
+    </geometry></collision></link>
+</robot>"""
 
-    In contact both points coincide; the direction from the obstacle point toward the link
-    origin is then the best guess of "out".
+
+def load_compiled_kernels() -> None:
+    """Run every compiled kernel once (``kernels``): a plan near a box with a small arm.
+
+    A process's first call of each kernel loads it from numba's cache, or compiles it (about
+    10 s, once per install, when the cache is missing or older than the source): the node
+    does this at start, before its first goal.
     """
-    direction = p_robot - p_other
-    norm = np.linalg.norm(direction)
-    if norm < 1e-9:
-        direction = fallback_origin - p_other
-        norm = np.linalg.norm(direction)
-        if norm < 1e-9:
-            return np.array([0.0, 0.0, 1.0])
-    return direction / norm
+    model = RobotModel.from_urdf_string(_KERNEL_LOAD_URDF)
+    robot = RobotGeometry(model, sample_always_colliding=0)
+    q = np.array([0.3, 0.1])
+    tool = model.link_pose_array(q)[-1, :3, 3]
+    world = CollisionWorld(robot, [Obstacle('kernel_load', 'box', pose_matrix(tool + 0.05),
+                                            size=(0.05, 0.05, 0.05))])
+    PotentialField(world, PlannerParameters(), q).evaluate(q)
+    model.points_jacobians(q, np.array([1]), tool[None])
 
 
 class _Budget:
@@ -439,7 +427,7 @@ class Planner:
             # clears its pair to the neighbours, so refining farther pairs buys no fewer
             # FCL calls (0.1 m: verification 34 ms, 0.02 m: 24 ms, the same FCL calls).
             gaps, pair_gaps = world.batch_contact_bounds(T_links, _CERTIFY_SPACING)
-        levers = self.model.axis_lever_arms(Q, T_links, robot.element_links,
+        levers = self.model.axis_lever_arms(Q, robot.element_links,
                                             robot.element_sphere_centres(T_links),
                                             robot.element_radii)  # (K, E, n)
         bound = magnitude @ self._element_levers  # chain-length speed bound (E,)

@@ -36,7 +36,7 @@ from . import ros_conversions as conv
 from .exceptions import InputError, PlannerError
 from .geometry import CollisionWorld, Obstacle, parse_srdf_disabled_pairs, RobotGeometry
 from .params import PARAMETERS, ParameterSpec, PlannerParameters
-from .planner import default_attractive_links, Planner, PREEMPTED
+from .planner import default_attractive_links, load_compiled_kernels, Planner, PREEMPTED
 from .robot_model import RobotModel
 
 NODE_NAME = 'workspace_pf_planner'
@@ -359,6 +359,9 @@ class PlannerNode(Node):
             self._description = _Description('parameter', text, self._package_paths)
         elif urdf_path:
             self._description = _Description('urdf_path', urdf_path, self._package_paths)
+        self._kernel_loader = threading.Thread(target=self._load_kernels, name='kernels',
+                                               daemon=True)
+        self._kernel_loader.start()
         self._worker = threading.Thread(target=self._work, name='planner', daemon=True)
         self._worker.start()
         # The re-check has its own thread and robot geometry (RobotGeometry is not
@@ -609,6 +612,8 @@ class PlannerNode(Node):
                 if preparation is not None:
                     self._prepare(preparation)
             except Exception as error:  # The thread must outlive any bug; say what broke.
+                if self._closing:
+                    return  # the node is gone (a compile outlasted destroy_node's wait)
                 self.get_logger().error(f'planning thread: {type(error).__name__}: {error}')
                 if goal is not None:
                     self._publish_status('failed', goal.seq, 'internal_error',
@@ -616,6 +621,25 @@ class PlannerNode(Node):
             finally:
                 with self._lock:
                     self._working = False
+
+    def _load_kernels(self) -> None:
+        """Load (or, after an install, compile) the compiled kernels; say how long it took.
+
+        Its own thread, started with the node: descriptions and joint states are taken
+        meanwhile, and a goal that comes first waits in its plan for numba's compiler.
+        """
+        began = time.monotonic()
+        try:
+            load_compiled_kernels()
+        except Exception as error:  # the plans then load them, and fail alike if broken
+            if not self._closing:
+                self.get_logger().error(f'compiled kernels: {type(error).__name__}: {error}')
+            return
+        if self._closing:
+            return
+        self.get_logger().info(
+            f'compiled kernels ready in {time.monotonic() - began:.1f} s (numba: the first '
+            'start after an install compiles them, later starts load them)')
 
     def _load_model(self, description: _Description) -> None:
         """Parse a robot description (planning thread); goals then use it."""

@@ -3,11 +3,14 @@
 """Attractive and repulsive workspace potentials: value and force side by side.
 
 Pure functions of arrays, vectorized over control points (MATH.md, "Potentials and
-workspace forces"). Forces are ``F = -grad U``.
+workspace forces"). Forces are ``F = -grad U``. The ``*_terms`` cores are compiled with
+numba, so the descent's compiled field (``kernels.descent_field``) uses the same formulas.
 """
 
+import math
 from typing import Tuple
 
+import numba
 import numpy as np
 
 
@@ -23,16 +26,29 @@ def attractive(error: np.ndarray, gain: np.ndarray, switch_distance: float
     Returns:
         U (P,) and F (P, 3); value and gradient are continuous at ``‖e‖ = d``.
     """
-    error = np.asarray(error, float).reshape(-1, 3)
-    gain = np.asarray(gain, float)
-    norm = np.sqrt(np.add.reduce(error * error, axis=1))
-    # Both branches in one expression each (a branch-wise np.where costs more than the
-    # arithmetic): with m = min(‖e‖, d), U = ζ m (‖e‖ - m/2), i.e. ζ‖e‖²/2 near the goal and
-    # ζ d ‖e‖ - ζ d²/2 far from it; F = -ζ e near, -ζ d e / ‖e‖ far, the smaller scale.
-    m = np.minimum(norm, switch_distance)
-    U = gain * m * (norm - 0.5 * m)
-    scale = np.minimum(gain, switch_distance * gain / np.maximum(norm, 1e-300))
-    return U, -scale[:, None] * error
+    error = np.ascontiguousarray(error, dtype=float).reshape(-1, 3)
+    gain = np.broadcast_to(np.asarray(gain, float), (len(error),)).copy()
+    return attractive_terms(error, gain, float(switch_distance))
+
+
+@numba.njit(cache=True)
+def attractive_terms(error, gain, switch_distance):
+    """``attractive`` on (P, 3) errors and (P,) gains, compiled: the descent's field calls it.
+
+    Per point, with m = min(‖e‖, d): U = ζ m (‖e‖ - m/2), i.e. ζ‖e‖²/2 near the goal and
+    ζ d ‖e‖ - ζ d²/2 far from it; F = -ζ e near, -ζ d e / ‖e‖ far.
+    """
+    count = error.shape[0]
+    U = np.empty(count)
+    F = np.empty((count, 3))
+    for p in range(count):
+        norm = math.sqrt(error[p, 0] ** 2 + error[p, 1] ** 2 + error[p, 2] ** 2)
+        m = min(norm, switch_distance)
+        U[p] = gain[p] * m * (norm - 0.5 * m)
+        scale = gain[p] if norm <= switch_distance else switch_distance * gain[p] / norm
+        for i in range(3):
+            F[p, i] = -scale * error[p, i]
+    return U, F
 
 
 def repulsive(distance: np.ndarray, direction: np.ndarray, gain: np.ndarray,
@@ -53,11 +69,26 @@ def repulsive(distance: np.ndarray, direction: np.ndarray, gain: np.ndarray,
     Returns:
         U (P,) and F (P, 3).
     """
-    rho = np.maximum(np.asarray(distance, float), min_distance)
-    influence = np.asarray(influence, float)
-    gain = np.asarray(gain, float)
-    inside = rho <= influence
-    inverse_gap = np.where(inside, 1.0 / rho - 1.0 / influence, 0.0)
-    U = 0.5 * gain * inverse_gap ** 2
-    magnitude = gain * inverse_gap / rho ** 2
-    return U, magnitude[:, None] * np.asarray(direction, float).reshape(-1, 3)
+    distance = np.ascontiguousarray(distance, dtype=float).reshape(-1)
+    count = len(distance)
+    return repulsive_terms(
+        distance, np.ascontiguousarray(direction, dtype=float).reshape(-1, 3),
+        np.broadcast_to(np.asarray(gain, float), (count,)).copy(),
+        np.broadcast_to(np.asarray(influence, float), (count,)).copy(), float(min_distance))
+
+
+@numba.njit(cache=True)
+def repulsive_terms(distance, direction, gain, influence, min_distance):
+    """``repulsive`` on (P,) arrays and (P, 3) directions, compiled (see attractive_terms)."""
+    count = distance.shape[0]
+    U = np.zeros(count)
+    F = np.zeros((count, 3))
+    for p in range(count):
+        rho = max(distance[p], min_distance)
+        if rho <= influence[p]:
+            inverse_gap = 1.0 / rho - 1.0 / influence[p]
+            U[p] = 0.5 * gain[p] * inverse_gap ** 2
+            magnitude = gain[p] * inverse_gap / rho ** 2
+            for i in range(3):
+                F[p, i] = magnitude * direction[p, i]
+    return U, F

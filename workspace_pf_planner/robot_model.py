@@ -15,10 +15,12 @@ from xml.etree import ElementTree
 import numpy as np
 import yourdfpy
 
+from . import kernels
 from .exceptions import UnknownJointError, UrdfError
 from .resources import resolve_uri
 
-_FIXED, _REVOLUTE, _PRISMATIC = 0, 1, 2
+_FIXED, _REVOLUTE, _PRISMATIC = (kernels.JOINT_FIXED, kernels.JOINT_REVOLUTE,
+                                 kernels.JOINT_PRISMATIC)
 _KINDS = {'fixed': _FIXED, 'revolute': _REVOLUTE, 'continuous': _REVOLUTE,
           'prismatic': _PRISMATIC}
 # Velocity used when a URDF joint has no <limit velocity>: slow enough to be safe [rad/s or m/s].
@@ -225,65 +227,30 @@ class RobotModel:
         self._prepare_kinematics()
 
     def _prepare_kinematics(self) -> None:
-        """Constants of the vectorized forward kinematics (see _link_poses)."""
-        L = len(self.link_names)
-        # Per link, the transform from its parent link at zero joint values (root: identity).
-        self._link_local = np.tile(np.eye(4), (L, 1, 1))
-        self._link_local[self._joint_child] = self._joint_origin
+        """Constants of the compiled forward kinematics (``kernels.forward_kinematics``)."""
+        J = len(self._joints)
         # Revolute: origin_R @ R(axis, a) = B0 + cos(a) B1 + sin(a) B2 (Rodrigues' formula,
         # R = k kᵀ + cos(a) (I - k kᵀ) + sin(a) [k]x, premultiplied by the joint origin).
-        k = self._joint_axis[self._revolute]
-        origin = self._joint_origin[self._revolute, :3, :3]
+        k = self._joint_axis
+        origin = self._joint_origin[:, :3, :3]
         outer = k[:, :, None] * k[:, None, :]
-        cross = np.zeros((len(k), 3, 3))
+        cross = np.zeros((J, 3, 3))
         cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
         cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
-        self._rotation_terms = (origin @ outer, origin - origin @ outer, origin @ cross)
-        self._revolute_child = self._joint_child[self._revolute]
-        self._prismatic_child = self._joint_child[self._prismatic]
-        self._prismatic_direction = (self._joint_origin[self._prismatic, :3, :3]
-                                     @ self._joint_axis[self._prismatic][:, :, None])[:, :, 0]
-        # Pointer jumping: after step i every link holds the product of up to 2^(i+1) joint
-        # transforms above it, so ceil(log2(depth)) batched products give all world poses
-        # (a link at depth 1 holds its world pose from the start: the root's is identity).
-        parent = np.zeros(L, dtype=int)
-        parent[self._joint_child] = self._joint_parent
-        depth = np.zeros(L, dtype=int)
-        for j in range(len(self._joints)):  # parents come before children
-            depth[self._joint_child[j]] = depth[self._joint_parent[j]] + 1
-        self._ancestor_steps = []
-        reach = 1
-        while reach < int(depth.max(initial=0)):
-            self._ancestor_steps.append(parent.copy())
-            parent = parent[parent]
-            reach *= 2
         # World joint axes and origins are read from the child links, in variable order.
         order = np.argsort(self._joint_variable[self._movable])
-        self._axis_links = self._joint_child[self._movable][order]
-        self._axis_local = self._joint_axis[self._movable][order]
-        self._axis_prismatic = self._movable_is_prismatic[order]
-        self._axis_values = self._movable_variable[order]
+        self._kinematics = (
+            self._joint_parent, self._joint_child,
+            np.maximum(self._joint_variable, 0), self._joint_kind,
+            np.ascontiguousarray(self._joint_origin), origin @ outer, origin - origin @ outer,
+            origin @ cross, (origin @ k[:, :, None])[:, :, 0],
+            self._joint_child[self._movable][order], self._joint_axis[self._movable][order],
+            self._movable_variable[order], self._movable_is_prismatic[order])
 
-    def _link_poses(self, Q: np.ndarray) -> np.ndarray:
-        """``T_world_link`` (K, L, 4, 4) for planned configurations Q (K, n).
-
-        Joint motions for all joints at once, then ``_ancestor_steps`` batched products
-        instead of one product per joint: numpy's per-call cost dominates at these sizes.
-        """
-        V = Q @ self._A.T + self._b  # (K, V)
-        values = V[:, self._movable_variable]
-        T = np.repeat(self._link_local[None], len(Q), axis=0)
-        if len(self._revolute):
-            angle = values[:, self._revolute_in, None, None]
-            B0, B1, B2 = self._rotation_terms
-            T[:, self._revolute_child, :3, :3] = B0 + np.cos(angle) * B1 + np.sin(angle) * B2
-        if len(self._prismatic):
-            # 3:4, not 3: an integer index after the slice would move the batch axis.
-            T[:, self._prismatic_child, :3, 3:4] += \
-                (self._prismatic_direction * values[:, self._prismatic_in, None])[..., None]
-        for ancestors in self._ancestor_steps:
-            T = T[:, ancestors] @ T
-        return T
+    def _kinematics_at(self, Q: np.ndarray):
+        """Link poses (K, L, 4, 4), world joint axes and origins (K, V, 3) at Q (K, n)."""
+        return kernels.forward_kinematics(np.ascontiguousarray(Q, dtype=float), self._A,
+                                          self._b, *self._kinematics)
 
     def _parse_collisions(self, robot):
         elements = []
@@ -438,23 +405,20 @@ class RobotModel:
         key = q.tobytes()
         if key == self._cache_key:
             return self._cache
-        T = self._link_poses(q[None])
-        z, o = self._axes(q[None], T)
+        T, z, o = self._kinematics_at(q[None])
         self._cache_key = key
         self._cache = (T[0], z[0], o[0])
         return self._cache
 
-    def _axes(self, Q: np.ndarray, T: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """World joint axes and origins (K, V, 3) at configurations Q (K, n), poses T."""
-        # The joint axis is fixed in the child frame; the joint origin is the child origin
-        # (less the prismatic travel).
-        T_axes = T[:, self._axis_links]
-        z = (T_axes[..., :3, :3] @ self._axis_local[:, :, None])[..., 0]
-        o = T_axes[..., :3, 3]
-        if len(self._prismatic):
-            values = Q @ self._A[self._axis_values].T + self._b[self._axis_values]
-            o = o - z * (values * self._axis_prismatic)[..., None]
-        return z, o
+    def jacobian_terms(self, q: np.ndarray):
+        """What point Jacobians at ``q`` are made of (see ``points_jacobians``).
+
+        Returns T_world_link (L, 4, 4), world joint axes and origins (V, 3) at q, which
+        variables move each link (L, V), which are revolute (V,), and the map from planned
+        joints to variables ``A`` (V, n): a point's Jacobian is its variable Jacobian @ A.
+        """
+        T, z, o = self._forward(q)
+        return T, z, o, self._variable_moves_link, self._variable_revolute, self._A
 
     def link_pose_array(self, q: np.ndarray) -> np.ndarray:
         """``T_world_link`` of every link, in ``link_names`` order: (L, 4, 4)."""
@@ -481,30 +445,23 @@ class RobotModel:
             (P, 3, n) Jacobians with respect to the planned joints.
         """
         _, z, o = self._forward(q)
-        p = np.asarray(p_world_points, float).reshape(-1, 3)
-        moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
-        r = p[:, None, :] - o[None, :, :]  # (P, V, 3)
-        zx, zy, zz = z[:, 0], z[:, 1], z[:, 2]
-        # z x r written out: np.cross costs ~50 µs on arrays this small.
-        cross = np.stack([zy * r[..., 2] - zz * r[..., 1], zz * r[..., 0] - zx * r[..., 2],
-                          zx * r[..., 1] - zy * r[..., 0]], axis=-1)
-        columns = np.where(self._variable_revolute[None, :, None], cross,
-                           z[None, :, :])  # (P, V, 3)
-        columns = columns * moves[:, :, None]
-        return columns.transpose(0, 2, 1) @ self._A
+        return kernels.point_jacobians(
+            z, o, self._variable_moves_link, self._variable_revolute, self._A,
+            np.asarray(link_indices, dtype=np.int64).reshape(-1),
+            np.ascontiguousarray(p_world_points, dtype=float).reshape(-1, 3))
 
-    def axis_lever_arms(self, Q: np.ndarray, T_links: np.ndarray, link_indices: np.ndarray,
+    def axis_lever_arms(self, Q: np.ndarray, link_indices: np.ndarray,
                         p_world_centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
         """How fast each planned joint moves spheres attached to links: (K, P, n).
 
-        At configurations Q (K, n) with link poses T_links (K, L, 4, 4) and sphere centres
-        (K, P, 3). Entry (k, p, j) bounds the distance of sphere p from joint j's axis
-        (revolute: distance from the centre to the axis line plus the radius; prismatic: 1,
+        At configurations Q (K, n) with sphere centres (K, P, 3). Entry (k, p, j) bounds the
+        distance of sphere p from joint j's axis (revolute: distance from the centre to the
+        axis line plus the radius; prismatic: 1,
         as the joint moves every point by its own change), 0 when the joint does not move
         the sphere's link; mimic joints add to their master. |q̇| @ row bounds the sphere's
         point speeds.
         """
-        z, o = self._axes(np.asarray(Q, float), T_links)  # (K, V, 3)
+        _, z, o = self._kinematics_at(np.asarray(Q, float))  # (K, V, 3)
         moves = self._variable_moves_link[np.asarray(link_indices, dtype=int)]  # (P, V)
         r = p_world_centres[:, :, None, :] - o[:, None, :, :]  # (K, P, V, 3)
         z = z[:, None]
@@ -654,4 +611,4 @@ class RobotModel:
 
         A densely interpolated motion costs little more than one configuration.
         """
-        return self._link_poses(np.asarray(Q, dtype=float).reshape(-1, self.dof))
+        return self._kinematics_at(np.asarray(Q, dtype=float).reshape(-1, self.dof))[0]

@@ -1,0 +1,460 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Compiled inner loops: forward kinematics and the descent's sphere distances.
+
+One descent iteration needs the link poses and the distances of a few hundred fitted spheres
+(``geometry.fitted_spheres``) to the obstacles and to each other. In numpy each of these is a
+chain of calls on arrays of a few dozen elements, where the per-call cost, not the
+arithmetic, sets the time (a numpy iteration measured ~0.6 ms, ten times its FCL queries).
+Here they are plain loops compiled by numba (``cache=True``: compiled once per install and
+loaded from ``__pycache__`` afterwards). Callers pass arrays; the meaning of every array is
+documented where it is built (``RobotModel._prepare_kinematics``,
+``RobotGeometry._build_fitted_spheres``, ``CollisionWorld._analytic_obstacles``).
+"""
+
+import math
+
+import numba
+import numpy as np
+
+from . import potentials
+
+# Joint kinds (robot_model's numbering).
+JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
+# Analytic obstacle kinds of the sphere kernels.
+BOX, CYLINDER, SPHERE = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def forward_kinematics(Q, A, b, joint_parent, joint_child, joint_variable, joint_kind,
+                       joint_origin, rotation_constant, rotation_cosine, rotation_sine,
+                       prismatic_direction, axis_links, axis_local, axis_variable,
+                       axis_prismatic):
+    """Link poses (K, L, 4, 4), world joint axes and origins (K, V, 3) at Q (K, n).
+
+    Joints are in depth-first order (parents first). A revolute joint's rotation is
+    ``constant + cos(a) cosine + sin(a) sine`` (Rodrigues' formula premultiplied by the
+    joint origin); a prismatic joint adds ``value * direction`` to its origin's translation.
+    Variables are ``A q + b`` (held and mimic joints included).
+    """
+    K, n = Q.shape
+    V = A.shape[0]
+    L = joint_child.shape[0] + 1
+    T = np.empty((K, L, 4, 4))
+    z = np.empty((K, axis_links.shape[0], 3))
+    o = np.empty((K, axis_links.shape[0], 3))
+    values = np.empty(V)
+    M = np.empty((4, 4))
+    for k in range(K):
+        for v in range(V):
+            s = b[v]
+            for i in range(n):
+                s += A[v, i] * Q[k, i]
+            values[v] = s
+        for r in range(4):
+            for col in range(4):
+                T[k, 0, r, col] = 1.0 if r == col else 0.0
+        for j in range(joint_child.shape[0]):
+            for r in range(4):
+                for col in range(4):
+                    M[r, col] = joint_origin[j, r, col]
+            if joint_kind[j] == JOINT_REVOLUTE:
+                c, s = math.cos(values[joint_variable[j]]), math.sin(values[joint_variable[j]])
+                for r in range(3):
+                    for col in range(3):
+                        M[r, col] = rotation_constant[j, r, col] + \
+                            c * rotation_cosine[j, r, col] + s * rotation_sine[j, r, col]
+            elif joint_kind[j] == JOINT_PRISMATIC:
+                for r in range(3):
+                    M[r, 3] += values[joint_variable[j]] * prismatic_direction[j, r]
+            P = T[k, joint_parent[j]]
+            C = T[k, joint_child[j]]
+            for r in range(3):
+                for col in range(4):
+                    C[r, col] = P[r, 0] * M[0, col] + P[r, 1] * M[1, col] + \
+                        P[r, 2] * M[2, col] + P[r, 3] * M[3, col]
+            C[3, 0], C[3, 1], C[3, 2], C[3, 3] = 0.0, 0.0, 0.0, 1.0
+        # The joint axis is fixed in the child frame; the joint origin is the child origin
+        # (less the prismatic travel).
+        for a in range(axis_links.shape[0]):
+            C = T[k, axis_links[a]]
+            for r in range(3):
+                z[k, a, r] = C[r, 0] * axis_local[a, 0] + C[r, 1] * axis_local[a, 1] + \
+                    C[r, 2] * axis_local[a, 2]
+            travel = values[axis_variable[a]] * axis_prismatic[a]
+            for r in range(3):
+                o[k, a, r] = C[r, 3] - z[k, a, r] * travel
+    return T, z, o
+
+
+@numba.njit(cache=True)
+def _world_points(T, links, local):
+    """World positions (S, 3) of points ``local`` (S, 3) fixed in links ``links``."""
+    out = np.empty((links.shape[0], 3))
+    for s in range(links.shape[0]):
+        F = T[links[s]]
+        for r in range(3):
+            out[s, r] = F[r, 0] * local[s, 0] + F[r, 1] * local[s, 1] + \
+                F[r, 2] * local[s, 2] + F[r, 3]
+    return out
+
+
+@numba.njit(cache=True)
+def _obstacle_distance(kind, R, t, size, x, y, z):
+    """Signed distance of point (x, y, z) to an analytic obstacle (pose R, t).
+
+    ``size``: half extents (box), (radius, half length, 0) (cylinder about its z axis),
+    (radius, 0, 0) (sphere).
+    """
+    dx, dy, dz = x - t[0], y - t[1], z - t[2]
+    if kind == SPHERE:
+        return math.sqrt(dx * dx + dy * dy + dz * dz) - size[0]
+    lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
+    ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
+    lz = R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz
+    if kind == BOX:
+        qx, qy, qz = abs(lx) - size[0], abs(ly) - size[1], abs(lz) - size[2]
+        outside = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
+        return outside + min(max(qx, max(qy, qz)), 0.0)
+    radial = math.sqrt(lx * lx + ly * ly) - size[0]
+    axial = abs(lz) - size[1]
+    outside = math.sqrt(max(radial, 0.0) ** 2 + max(axial, 0.0) ** 2)
+    return outside + min(max(radial, axial), 0.0)
+
+
+@numba.njit(cache=True)
+def _obstacle_surface(kind, R, t, size, point, surface, normal):
+    """Write the nearest surface point of an analytic obstacle to ``point``, and ∇ρ there.
+
+    ∇ρ (unit) points from the surface toward the point; inside, it is the outward normal of
+    the nearest face. ``surface`` and ``normal`` (3,) receive them.
+    """
+    dx, dy, dz = point[0] - t[0], point[1] - t[1], point[2] - t[2]
+    if kind == SPHERE:
+        norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+        nx, ny, nz = (dx / norm, dy / norm, dz / norm) if norm > 1e-12 else (0.0, 0.0, 1.0)
+        surface[0], surface[1], surface[2] = (t[0] + size[0] * nx, t[1] + size[0] * ny,
+                                              t[2] + size[0] * nz)
+        normal[0], normal[1], normal[2] = nx, ny, nz
+        return
+    lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
+    ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
+    lz = R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz
+    sx, sy, sz = lx, ly, lz  # the nearest surface point, in the obstacle frame
+    ox, oy, oz = 0.0, 0.0, 0.0  # ∇ρ in the obstacle frame, when inside
+    if kind == BOX:
+        inside = abs(lx) <= size[0] and abs(ly) <= size[1] and abs(lz) <= size[2]
+        if inside:  # out through the face of least depth
+            gx, gy, gz = size[0] - abs(lx), size[1] - abs(ly), size[2] - abs(lz)
+            if gx <= gy and gx <= gz:
+                ox = 1.0 if lx >= 0.0 else -1.0
+                sx = ox * size[0]
+            elif gy <= gz:
+                oy = 1.0 if ly >= 0.0 else -1.0
+                sy = oy * size[1]
+            else:
+                oz = 1.0 if lz >= 0.0 else -1.0
+                sz = oz * size[2]
+        else:
+            sx = min(max(lx, -size[0]), size[0])
+            sy = min(max(ly, -size[1]), size[1])
+            sz = min(max(lz, -size[2]), size[2])
+    else:  # cylinder about its z axis
+        radial = math.sqrt(lx * lx + ly * ly)
+        inside = radial <= size[0] and abs(lz) <= size[1]
+        if inside:
+            if size[0] - radial < size[1] - abs(lz) and radial > 1e-12:
+                ox, oy = lx / radial, ly / radial
+                sx, sy = ox * size[0], oy * size[0]
+            else:
+                oz = 1.0 if lz >= 0.0 else -1.0
+                sz = oz * size[1]
+        else:
+            if radial > size[0]:
+                sx, sy = lx * size[0] / radial, ly * size[0] / radial
+            sz = min(max(lz, -size[1]), size[1])
+    if not inside:
+        ox, oy, oz = lx - sx, ly - sy, lz - sz
+        norm = math.sqrt(ox * ox + oy * oy + oz * oz)
+        ox, oy, oz = (ox / norm, oy / norm, oz / norm) if norm > 1e-12 else (0.0, 0.0, 1.0)
+    for i in range(3):
+        surface[i] = R[i, 0] * sx + R[i, 1] * sy + R[i, 2] * sz + t[i]
+        normal[i] = R[i, 0] * ox + R[i, 1] * oy + R[i, 2] * oz
+
+
+@numba.njit(cache=True)
+def sphere_obstacle_proximities(T, element_links, element_centres, element_radii, moving,
+                                sphere_starts, sphere_counts, sphere_links, sphere_local,
+                                sphere_radii, deviation, kinds, rotations, translations,
+                                sizes, bound_centres, bound_radii, cutoff, link_count):
+    """Nearest points of links and analytic obstacles, measured on the fitted spheres.
+
+    Obstacles of kind < 0 (meshes) are skipped. Per (moving element, obstacle) pair whose
+    bounding spheres are within the obstacle's ``cutoff``: the smallest signed distance of
+    the element's spheres to the obstacle. Per (link, obstacle) the nearest of its elements
+    is kept when closer than the cutoff.
+
+    Returns:
+        (links, obstacles, distances, points on the links, points on the obstacles, ∇ρ) of
+        the kept pairs, and the (elements, obstacles) pairs whose distance less the
+        element's deviation is <= 0, which may touch.
+    """
+    count_obstacles = kinds.shape[0]
+    best = np.full((link_count, count_obstacles), np.inf)
+    best_sphere = np.full((link_count, count_obstacles), -1)
+    contact_elements = np.empty(moving.shape[0] * count_obstacles, dtype=np.int64)
+    contact_obstacles = np.empty(moving.shape[0] * count_obstacles, dtype=np.int64)
+    contacts = 0
+    world = _world_points(T, sphere_links, sphere_local)  # every sphere: a microsecond
+    for e in moving:
+        F = T[element_links[e]]
+        c = element_centres[e]
+        cx = F[0, 0] * c[0] + F[0, 1] * c[1] + F[0, 2] * c[2] + F[0, 3]
+        cy = F[1, 0] * c[0] + F[1, 1] * c[1] + F[1, 2] * c[2] + F[1, 3]
+        cz = F[2, 0] * c[0] + F[2, 1] * c[1] + F[2, 2] * c[2] + F[2, 3]
+        link = element_links[e]
+        first = sphere_starts[e]
+        for ob in range(count_obstacles):
+            gap = math.sqrt((cx - bound_centres[ob, 0]) ** 2 + (cy - bound_centres[ob, 1]) ** 2
+                            + (cz - bound_centres[ob, 2]) ** 2) - element_radii[e] - \
+                bound_radii[ob]
+            if kinds[ob] < 0 or gap >= cutoff[ob]:
+                continue  # a mesh obstacle (FCL measures it) or out of reach
+            nearest, which = np.inf, -1
+            for s in range(first, first + sphere_counts[e]):
+                d = _obstacle_distance(kinds[ob], rotations[ob], translations[ob], sizes[ob],
+                                       world[s, 0], world[s, 1], world[s, 2]) - sphere_radii[s]
+                if d < nearest:
+                    nearest, which = d, s
+            if nearest - deviation[e] <= 0.0:
+                contact_elements[contacts] = e
+                contact_obstacles[contacts] = ob
+                contacts += 1
+            if nearest < cutoff[ob] and nearest < best[link, ob]:
+                best[link, ob] = nearest
+                best_sphere[link, ob] = which
+    count = 0
+    for link in range(link_count):
+        for ob in range(count_obstacles):
+            if best_sphere[link, ob] >= 0:
+                count += 1
+    links = np.empty(count, dtype=np.int64)
+    obstacles = np.empty(count, dtype=np.int64)
+    distances = np.empty(count)
+    p_link = np.empty((count, 3))
+    p_other = np.empty((count, 3))
+    directions = np.empty((count, 3))
+    k = 0
+    for link in range(link_count):
+        for ob in range(count_obstacles):
+            s = best_sphere[link, ob]
+            if s < 0:
+                continue
+            _obstacle_surface(kinds[ob], rotations[ob], translations[ob], sizes[ob], world[s],
+                              p_other[k], directions[k])
+            links[k], obstacles[k], distances[k] = link, ob, best[link, ob]
+            for i in range(3):
+                p_link[k, i] = world[s, i] - sphere_radii[s] * directions[k, i]
+            k += 1
+    return (links, obstacles, distances, p_link, p_other, directions,
+            contact_elements[:contacts].copy(), contact_obstacles[:contacts].copy())
+
+
+@numba.njit(cache=True)
+def sphere_self_proximities(T, element_links, element_centres, element_radii, pair_i, pair_j,
+                            sphere_starts, sphere_counts, sphere_links, sphere_local,
+                            sphere_radii, deviation, cutoff, link_count):
+    """Nearest points of checked link pairs, measured on the fitted spheres.
+
+    Per checked element pair (pair_i[k], pair_j[k]) whose bounding spheres are within
+    ``cutoff``: the smallest distance between a sphere of each, where only spheres within
+    ``cutoff`` (or both deviations, if more) of the other element's bounding sphere are
+    compared: the spheres lie inside it, so the others can be neither nearer than
+    ``cutoff`` nor in contact. Per link pair the nearest element pair is kept when closer
+    than ``cutoff``.
+
+    Returns:
+        (first links, second links, distances, points on the first, points on the second,
+        ∇ρ of the first: unit, from the second toward it) of the kept pairs, and the
+        indices of the element pairs whose distance less both deviations is <= 0.
+    """
+    S = sphere_links.shape[0]
+    world = _world_points(T, sphere_links, sphere_local)
+    centres = _world_points(T, element_links, element_centres)
+    best = np.full((link_count, link_count), np.inf)
+    best_a = np.full((link_count, link_count), -1)
+    best_b = np.full((link_count, link_count), -1)
+    contacts = np.empty(pair_i.shape[0], dtype=np.int64)
+    contact_count = 0
+    near_a = np.empty(S, dtype=np.int64)
+    near_b = np.empty(S, dtype=np.int64)
+    for k in range(pair_i.shape[0]):
+        i, j = pair_i[k], pair_j[k]
+        gap = math.sqrt((centres[i, 0] - centres[j, 0]) ** 2 +
+                        (centres[i, 1] - centres[j, 1]) ** 2 +
+                        (centres[i, 2] - centres[j, 2]) ** 2) - element_radii[i] - \
+            element_radii[j]
+        if gap >= cutoff:
+            continue
+        reach = max(cutoff, deviation[i] + deviation[j])
+        count_a = 0
+        for s in range(sphere_starts[i], sphere_starts[i] + sphere_counts[i]):
+            d = math.sqrt((world[s, 0] - centres[j, 0]) ** 2 + (world[s, 1] - centres[j, 1]) ** 2
+                          + (world[s, 2] - centres[j, 2]) ** 2) - sphere_radii[s] - \
+                element_radii[j]
+            if d < reach:
+                near_a[count_a] = s
+                count_a += 1
+        count_b = 0
+        for s in range(sphere_starts[j], sphere_starts[j] + sphere_counts[j]):
+            d = math.sqrt((world[s, 0] - centres[i, 0]) ** 2 + (world[s, 1] - centres[i, 1]) ** 2
+                          + (world[s, 2] - centres[i, 2]) ** 2) - sphere_radii[s] - \
+                element_radii[i]
+            if d < reach:
+                near_b[count_b] = s
+                count_b += 1
+        nearest, which_a, which_b = np.inf, -1, -1
+        for x in range(count_a):
+            a = near_a[x]
+            for y in range(count_b):
+                b = near_b[y]
+                d = math.sqrt((world[a, 0] - world[b, 0]) ** 2 + (world[a, 1] - world[b, 1]) ** 2
+                              + (world[a, 2] - world[b, 2]) ** 2) - sphere_radii[a] - \
+                    sphere_radii[b]
+                if d < nearest:
+                    nearest, which_a, which_b = d, a, b
+        if nearest - deviation[i] - deviation[j] <= 0.0:
+            contacts[contact_count] = k
+            contact_count += 1
+        la, lb = element_links[i], element_links[j]
+        if nearest < cutoff and nearest < best[la, lb]:
+            best[la, lb] = nearest
+            best_a[la, lb] = which_a
+            best_b[la, lb] = which_b
+    count = 0
+    for la in range(link_count):
+        for lb in range(link_count):
+            if best_a[la, lb] >= 0:
+                count += 1
+    first = np.empty(count, dtype=np.int64)
+    second = np.empty(count, dtype=np.int64)
+    distances = np.empty(count)
+    p_first = np.empty((count, 3))
+    p_second = np.empty((count, 3))
+    directions = np.empty((count, 3))
+    k = 0
+    for la in range(link_count):
+        for lb in range(link_count):
+            a, b = best_a[la, lb], best_b[la, lb]
+            if a < 0:
+                continue
+            ox, oy, oz = world[a, 0] - world[b, 0], world[a, 1] - world[b, 1], \
+                world[a, 2] - world[b, 2]
+            norm = math.sqrt(ox * ox + oy * oy + oz * oz)
+            ox, oy, oz = (ox / norm, oy / norm, oz / norm) if norm > 1e-12 else (0.0, 0.0, 1.0)
+            first[k], second[k], distances[k] = la, lb, best[la, lb]
+            directions[k, 0], directions[k, 1], directions[k, 2] = ox, oy, oz
+            for i in range(3):
+                p_first[k, i] = world[a, i] - sphere_radii[a] * directions[k, i]
+                p_second[k, i] = world[b, i] + sphere_radii[b] * directions[k, i]
+            k += 1
+    return first, second, distances, p_first, p_second, directions, \
+        contacts[:contact_count].copy()
+
+
+@numba.njit(cache=True)
+def _variable_jacobian(J, z, o, moves, revolute, point):
+    """Fill J (3, V): a point's linear-velocity Jacobian over the joint variables.
+
+    Column v is ``z_v x (p - o_v)`` (revolute) or ``z_v`` (prismatic) where variable v moves
+    the point's link (``moves``, that link's row), else zero.
+    """
+    for v in range(z.shape[0]):
+        if not moves[v]:
+            J[0, v], J[1, v], J[2, v] = 0.0, 0.0, 0.0
+        elif revolute[v]:
+            rx, ry, rz = point[0] - o[v, 0], point[1] - o[v, 1], point[2] - o[v, 2]
+            J[0, v] = z[v, 1] * rz - z[v, 2] * ry
+            J[1, v] = z[v, 2] * rx - z[v, 0] * rz
+            J[2, v] = z[v, 0] * ry - z[v, 1] * rx
+        else:
+            J[0, v], J[1, v], J[2, v] = z[v, 0], z[v, 1], z[v, 2]
+
+
+@numba.njit(cache=True)
+def point_jacobians(z, o, moves, revolute, A, links, points):
+    """Jacobians (P, 3, n) of world points on links ``links``: the variable Jacobian @ A."""
+    J = np.empty((3, z.shape[0]))
+    out = np.zeros((links.shape[0], 3, A.shape[1]))
+    for p in range(links.shape[0]):
+        _variable_jacobian(J, z, o, moves[links[p]], revolute, points[p])
+        for r in range(3):
+            for v in range(z.shape[0]):
+                if J[r, v] != 0.0:
+                    for i in range(A.shape[1]):
+                        out[p, r, i] += J[r, v] * A[v, i]
+    return out
+
+
+@numba.njit(cache=True)
+def _add_point_terms(J, tau, metric, z, o, moves, revolute, point, force, weight):
+    """Add J_pᵀ F_p to ``tau`` and weight J_pᵀ J_p to ``metric`` (both over variables)."""
+    _variable_jacobian(J, z, o, moves, revolute, point)
+    V = z.shape[0]
+    for v in range(V):
+        tau[v] += J[0, v] * force[0] + J[1, v] * force[1] + J[2, v] * force[2]
+    if weight != 0.0:
+        for v in range(V):
+            for w in range(V):
+                metric[v, w] += weight * (J[0, v] * J[0, w] + J[1, v] * J[1, w] +
+                                          J[2, v] * J[2, w])
+
+
+@numba.njit(cache=True)
+def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attractive_local,
+                  attractive_gains, goal_positions, switch_distance, links, points, distances,
+                  directions, gains, influences, min_distance, joint_gain):
+    """τ (n,), U and the metric M (n, n) of the workspace potential at ``q``.
+
+    τ = Σ_i J_iᵀ F_att,i + Σ_j J_jᵀ F_rep,j (+ the joint-space pull), M = Σ_i ζ_i J_iᵀ J_i
+    (+ its gain times I), with Jacobians over the joint variables mapped to the planned
+    joints by ``A`` (τ = Aᵀ τ_v, M = Aᵀ M_v A: held joints drop out, mimic joints add to their
+    master). ``T``, ``z``, ``o``: link poses, world joint axes and origins at q; ``moves``
+    (L, V): which variables move each link; the repulsive rows (``links`` ... ``influences``)
+    are the floating and fixed repulsive points with their ρ, ∇ρ, η and ρ0.
+    """
+    n = q.shape[0]
+    V = A.shape[0]
+    p_attractive = _world_points(T, attractive_links, attractive_local)
+    U_att, F_att = potentials.attractive_terms(p_attractive - goal_positions, attractive_gains,
+                                               switch_distance)
+    U_rep, F_rep = potentials.repulsive_terms(distances, directions, gains, influences,
+                                              min_distance)
+    U = U_att.sum() + U_rep.sum()
+    tau_v = np.zeros(V)
+    metric_v = np.zeros((V, V))
+    J = np.empty((3, V))
+    for p in range(attractive_links.shape[0]):
+        _add_point_terms(J, tau_v, metric_v, z, o, moves[attractive_links[p]], revolute,
+                         p_attractive[p], F_att[p], attractive_gains[p])
+    for p in range(links.shape[0]):
+        _add_point_terms(J, tau_v, metric_v, z, o, moves[links[p]], revolute, points[p],
+                         F_rep[p], 0.0)
+    tau = np.zeros(n)
+    metric = np.zeros((n, n))
+    for i in range(n):
+        for v in range(V):
+            tau[i] += A[v, i] * tau_v[v]
+    for v in range(V):
+        for w in range(V):
+            if metric_v[v, w] != 0.0:
+                for i in range(n):
+                    for k in range(n):
+                        metric[i, k] += A[v, i] * metric_v[v, w] * A[w, k]
+    if joint_gain > 0.0:
+        for i in range(n):
+            error = q_goal[i] - q[i]
+            tau[i] += joint_gain * error
+            metric[i, i] += joint_gain
+            U += 0.5 * joint_gain * error * error
+    return tau, U, metric

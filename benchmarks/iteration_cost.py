@@ -12,8 +12,10 @@ configurations (issue 5 asks for both when the design changes):
   queries the FCL design's iteration needed (``CollisionWorld.obstacle_proximities`` and
   ``RobotGeometry.self_proximities`` on the convex hulls, as the descent called them before
   the fitted spheres), measured apart from the iteration by wrapping the FCL calls;
-- the sphere floor: the time inside the two compiled sphere kernels of the iteration itself
-  (``kernels.sphere_obstacle_proximities`` and ``kernels.sphere_self_proximities``).
+- the sphere floor: the time inside the two compiled sphere kernels that measure what the
+  iteration measures (``kernels.sphere_obstacle_proximities`` and
+  ``kernels.sphere_self_proximities``, called by ``CollisionWorld.descent_proximities`` at
+  the same configuration; the iteration calls them inside its one compiled field call).
 
     python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
 
@@ -98,6 +100,13 @@ def fcl_floor(world, field, q):
     return timer.total
 
 
+def sphere_floor(world, field, q):
+    """Time [s] inside the sphere kernels measuring the iteration's distances at q."""
+    with sphere_timer() as timer:
+        world.descent_proximities(q, field.influence, field.self_influence)
+    return timer.total
+
+
 def make_obstacles(count, rng):
     """10 boxes around the arm's workspace, the rest far away (out of any influence)."""
     obstacles = []
@@ -118,12 +127,13 @@ def measure(world, params, configurations, goal):
     rows = []
     for q in configurations:
         q = q + 1e-9 * np.random.default_rng(len(rows)).standard_normal(q.shape)
-        with fcl_timer() as fcl_calls, sphere_timer() as spheres:
+        with fcl_timer() as fcl_calls:
             began = time.perf_counter()
             tau, _, metric, _ = field.evaluate(q)
             np.linalg.solve(metric + params.metric_damping * np.eye(len(q)), tau)
             iteration = time.perf_counter() - began
-        rows.append((iteration, fcl_floor(world, field, q), spheres.total, fcl_calls.calls))
+        rows.append((iteration, fcl_floor(world, field, q), sphere_floor(world, field, q),
+                     fcl_calls.calls))
     return tuple(statistics.median(row[i] for row in rows) for i in range(4))
 
 
@@ -139,13 +149,14 @@ def measure_descents(world, params, configurations, count=10):
         start, goal = configurations[k], configurations[-1 - k]
         field = PotentialField(world, params, goal)
         budget = _Budget(params.replace(time_limit=100.0))
-        with fcl_timer() as fcl_calls, sphere_timer() as spheres:
+        with fcl_timer() as fcl_calls:
             began = time.perf_counter()
             path, _ = planner._descend(field, start, goal, budget, {}, max_iterations=200)
             elapsed = time.perf_counter() - began
         iterations = max(len(path) - 1, 1)
         floor = sum(fcl_floor(world, field, q) for q in path[:-1])
-        rows.append((elapsed / iterations, floor / iterations, spheres.total / iterations,
+        spheres = sum(sphere_floor(world, field, q) for q in path[:-1])
+        rows.append((elapsed / iterations, floor / iterations, spheres / iterations,
                      fcl_calls.calls / iterations))
     return tuple(statistics.median(row[i] for row in rows) for i in range(4))
 

@@ -382,10 +382,15 @@ def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
     r = (scales[:, None] * largest[None, :]).reshape(-1)
     centres = np.tile(points, (len(scales), 1)) + np.tile(inward, (len(scales), 1)) * r[:, None]
     radii = r
-    # |t - c| <= r + tolerance, squared and expanded: one matrix product, no (C, T, 3).
-    squared = np.square(targets).sum(axis=1)[None, :] - 2.0 * centres @ targets.T + \
-        np.square(centres).sum(axis=1)[:, None]
-    covers = squared <= np.square(radii + tolerance)[:, None]
+    # |t - c| <= r + tolerance, squared and expanded: matrix products, no (C, T, 3); in
+    # chunks of candidates, as a (C, T) float temporary would grow the heap for good.
+    covers = np.empty((len(centres), len(targets)), dtype=bool)
+    target_squares = np.square(targets).sum(axis=1)[None, :]
+    for begin in range(0, len(centres), 256):
+        chunk = slice(begin, begin + 256)
+        squared = target_squares - 2.0 * centres[chunk] @ targets.T + \
+            np.square(centres[chunk]).sum(axis=1)[:, None]
+        covers[chunk] = squared <= np.square(radii[chunk] + tolerance)[:, None]
     counts = covers.sum(axis=1)
     uncovered = np.ones(len(targets), dtype=bool)
     chosen = []
@@ -1073,7 +1078,9 @@ class CollisionWorld:
         self._shapes = self._analytic_shapes()
         self._active_mesh = np.array([self.obstacles[o].kind == 'mesh' for o in self._active],
                                      dtype=bool)
-        self._kernel_obstacles = self._analytic_obstacles()
+        # The fitted spheres and the active obstacles as the compiled kernels take them.
+        self.kernel_obstacles = (*self._analytic_obstacles(), self._active_centres,
+                                 self._active_radii)
         # Element-obstacle distances, flat index element * len(active) + column.
         self._obstacle_memo = DistanceMemo(np.repeat(robot.element_levers.T,
                                                      len(self._active), axis=0))
@@ -1094,6 +1101,10 @@ class CollisionWorld:
             rest = self.model.link_pose_batch(np.zeros((1, self.model.dof)))
             self._fixed_gaps = self.batch_gaps(rest, np.inf)[0, self.fixed_elements]
             self._moving = np.nonzero(moves)[0]
+        self.kernel_spheres = (robot.element_links, robot.element_centres, robot.element_radii,
+                               self._moving, robot.sphere_starts, robot.sphere_counts,
+                               robot.sphere_links, robot.sphere_local, robot.sphere_radii,
+                               robot.sphere_deviation, *robot.self_element_pairs)
 
     @property
     def active_obstacles(self) -> np.ndarray:
@@ -1102,6 +1113,11 @@ class CollisionWorld:
         The others are never queried: no configuration brings the robot near them.
         """
         return self._active
+
+    @property
+    def has_mesh_obstacles(self) -> bool:
+        """True when an active obstacle is a mesh (its distances come from FCL)."""
+        return bool(self._active_mesh.any())
 
     @property
     def obstacle_names(self) -> Tuple[str, ...]:
@@ -1281,42 +1297,42 @@ class CollisionWorld:
         robot = self.robot
         T_links = robot.pose(q)
         empty = _EMPTY_INDICES
-        obstacle_proximities, touching_pairs, touching = NO_PROXIMITIES, (empty, empty), False
+        obstacle_proximities, elements, columns, touching = NO_PROXIMITIES, empty, empty, False
         if len(self._active):
-            obstacle_proximities, touching_pairs, touching = \
+            obstacle_proximities, (elements, columns), touching = \
                 self._sphere_obstacle_proximities(T_links, np.asarray(cutoff, float))
         self_proximities, self_touching = NO_PROXIMITIES, empty
         if robot.self_collision:
             self_proximities, self_touching = robot.self_sphere_proximities(q, self_cutoff)
-        if not touching and (len(touching_pairs[0]) or len(self_touching)):
-            touching = self._touching(q, touching_pairs, bool(len(self_touching)), False,
-                                      self_touching)
+        touching = touching or self.sphere_contact(q, elements, columns, self_touching)
         return obstacle_proximities, self_proximities, touching
 
     def _sphere_obstacle_proximities(self, T_links: np.ndarray, cutoff: np.ndarray):
         """Link-obstacle part of ``descent_proximities``, at the posed configuration.
 
-        Returns the ``SphereProximities``, the (elements, obstacles) pairs FCL must decide
-        contact of, and True when a mesh obstacle (measured with FCL) already touches.
+        Returns the ``SphereProximities``, the (elements, columns of ``active_obstacles``)
+        pairs FCL must decide contact of, and True when a mesh obstacle (measured with FCL)
+        already touches.
         """
-        robot = self.robot
-        kinds, rotations, translations, sizes = self._kernel_obstacles
         *found, elements, columns = kernels.sphere_obstacle_proximities(
-            T_links, robot.element_links, robot.element_centres, robot.element_radii,
-            self._moving, robot.sphere_starts, robot.sphere_counts, robot.sphere_links,
-            robot.sphere_local, robot.sphere_radii, robot.sphere_deviation, kinds, rotations,
-            translations, sizes, self._active_centres, self._active_radii,
+            T_links, *self.kernel_spheres[:10], *self.kernel_obstacles,
             cutoff[self._active], len(self.model.link_names))
         links, columns_found, distances, p_link, p_other, directions = found
         found = SphereProximities(links, self._active[columns_found], distances, p_link,
                                   p_other, directions)
-        touching = False
-        if self._active_mesh.any():
-            found, touching = self._with_mesh_obstacles(found, cutoff)
-        return found, (elements, self._active[columns]), touching
+        meshes, touching = self.mesh_obstacle_proximities(cutoff)
+        if len(meshes.link):
+            found = SphereProximities(*(np.concatenate([x, y]) for x, y in zip(found, meshes)))
+        return found, (elements, columns), touching
 
-    def _with_mesh_obstacles(self, found, cutoff):
-        """``found`` and the mesh obstacles' proximities (FCL), and whether one touches."""
+    def mesh_obstacle_proximities(self, cutoff: np.ndarray) -> Tuple[SphereProximities, bool]:
+        """The mesh obstacles' nearest points (FCL, convex hulls) at the posed configuration.
+
+        The fitted spheres have no analytic distance to a mesh: per (link, mesh obstacle)
+        within the obstacle's ``cutoff`` (O,), FCL's nearest points; and whether one touches.
+        """
+        if not self._active_mesh.any():
+            return NO_PROXIMITIES, False
         robot = self.robot
         centres = robot.element_sphere_centres(robot._T_links)
         mesh_columns = np.nonzero(self._active_mesh)[0]
@@ -1335,10 +1351,23 @@ class CollisionWorld:
                 best[key] = (key[0], o, distance, p_link, p_other,
                              away(p_link, p_other, robot._T_links[key[0], :3, 3]))
         if not best:
-            return found, touching
-        extra = SphereProximities(*(np.array(column) for column in zip(*best.values())))
-        return SphereProximities(*(np.concatenate([x, y]) for x, y in zip(found, extra))), \
+            return NO_PROXIMITIES, touching
+        return SphereProximities(*(np.array(column) for column in zip(*best.values()))), \
             touching
+
+    def sphere_contact(self, q: np.ndarray, elements: np.ndarray, columns: np.ndarray,
+                       self_pairs: np.ndarray) -> bool:
+        """Whether the pairs the fitted spheres could not clear touch at ``q`` (FCL decides).
+
+        ``elements``/``columns``: element-obstacle pairs (columns index
+        ``active_obstacles``); ``self_pairs``: checked element pairs. Convex hulls, the
+        exact mesh where a hull touches, as ``in_collision(exact=False)``.
+        """
+        if not len(elements) and not len(self_pairs):
+            return False
+        self.robot.pose(q)
+        return self._touching(q, (elements, self._active[columns]), bool(len(self_pairs)),
+                              False, self_pairs)
 
     def point_proximities(self, p_world: np.ndarray, cutoff: np.ndarray):
         """Obstacles within ``cutoff`` (O,) of a point: (distance, nearest point, index) each."""

@@ -458,3 +458,79 @@ def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attr
             metric[i, i] += joint_gain
             U += 0.5 * joint_gain * error * error
     return tau, U, metric
+
+
+@numba.njit(cache=True)
+def sphere_descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive, switch_distance,
+                         spheres, obstacles, cutoff, obstacle_gain, self_collision,
+                         self_cutoff, self_gain, extra, min_distance, joint_gain, link_count):
+    """``descent_field`` with the floating repulsive points measured on the fitted spheres.
+
+    One call for a descent step: the sphere distances to the obstacles
+    (``sphere_obstacle_proximities``) and, with ``self_collision``, between checked link
+    pairs (``sphere_self_proximities``, both links pushed apart), then τ, U and M. Tuples:
+    ``attractive`` (links, local points, gains, goal positions); ``spheres`` (element links,
+    centres, radii, moving elements, sphere starts, counts, links, local centres, radii,
+    deviations, checked pairs i, j); ``obstacles`` (kinds, rotations, translations, sizes,
+    bounding centres, bounding radii), with per-obstacle ``cutoff`` (ρ0) and gain (η);
+    ``extra`` rows as ``descent_field`` takes them (mesh obstacles, fixed points).
+
+    Returns τ, U, M and the pairs that may touch: (elements, obstacles) and checked pairs.
+    """
+    (element_links, element_centres, element_radii, moving, sphere_starts, sphere_counts,
+     sphere_links, sphere_local, sphere_radii, deviation, pair_i, pair_j) = spheres
+    kinds, rotations, translations, sizes, bound_centres, bound_radii = obstacles
+    near = sphere_obstacle_proximities(
+        T, element_links, element_centres, element_radii, moving, sphere_starts,
+        sphere_counts, sphere_links, sphere_local, sphere_radii, deviation, kinds, rotations,
+        translations, sizes, bound_centres, bound_radii, cutoff, link_count)
+    near_links, near_obstacles, near_distances, near_points, _, near_directions, \
+        contact_elements, contact_obstacles = near
+    if self_collision:
+        own = sphere_self_proximities(
+            T, element_links, element_centres, element_radii, pair_i, pair_j, sphere_starts,
+            sphere_counts, sphere_links, sphere_local, sphere_radii, deviation, self_cutoff,
+            link_count)
+    else:
+        own = sphere_self_proximities(
+            T, element_links, element_centres, element_radii, pair_i[:0], pair_j[:0],
+            sphere_starts, sphere_counts, sphere_links, sphere_local, sphere_radii,
+            deviation, self_cutoff, link_count)
+    first, second, own_distances, p_first, p_second, own_directions, self_contacts = own
+    extra_links, extra_points, extra_distances, extra_directions, extra_gains, \
+        extra_influences = extra
+    a, b, c = near_links.shape[0], first.shape[0], extra_links.shape[0]
+    count = a + 2 * b + c
+    links = np.empty(count, dtype=np.int64)
+    points = np.empty((count, 3))
+    distances = np.empty(count)
+    directions = np.empty((count, 3))
+    gains = np.empty(count)
+    influences = np.empty(count)
+    for k in range(a):
+        links[k], distances[k] = near_links[k], near_distances[k]
+        gains[k], influences[k] = obstacle_gain[near_obstacles[k]], cutoff[near_obstacles[k]]
+        for i in range(3):
+            points[k, i], directions[k, i] = near_points[k, i], near_directions[k, i]
+    for k in range(b):  # both links of a self-proximity: equal and opposite forces
+        for side in range(2):
+            row = a + 2 * k + side
+            links[row] = first[k] if side == 0 else second[k]
+            distances[row], gains[row], influences[row] = own_distances[k], self_gain, \
+                self_cutoff
+            sign = 1.0 if side == 0 else -1.0
+            for i in range(3):
+                points[row, i] = p_first[k, i] if side == 0 else p_second[k, i]
+                directions[row, i] = sign * own_directions[k, i]
+    for k in range(c):
+        row = a + 2 * b + k
+        links[row], distances[row] = extra_links[k], extra_distances[k]
+        gains[row], influences[row] = extra_gains[k], extra_influences[k]
+        for i in range(3):
+            points[row, i], directions[row, i] = extra_points[k, i], extra_directions[k, i]
+    attractive_links, attractive_local, attractive_gains, goal_positions = attractive
+    tau, U, metric = descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links,
+                                   attractive_local, attractive_gains, goal_positions,
+                                   switch_distance, links, points, distances, directions,
+                                   gains, influences, min_distance, joint_gain)
+    return tau, U, metric, contact_elements, contact_obstacles, self_contacts

@@ -27,7 +27,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from . import kernels
-from .geometry import away, CollisionWorld, NO_PROXIMITIES, Obstacle, pose_matrix, RobotGeometry
+from .geometry import away, CollisionWorld, Obstacle, pose_matrix, RobotGeometry
 from .params import PlannerParameters
 from .robot_model import RobotModel
 from .trajectory import segment_duration, shortcut_path, time_parameterize, Trajectory
@@ -45,6 +45,9 @@ PREEMPTED = 'preempted'
 
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 _MIN_DISTANCE = 1e-4
+# No extra repulsive rows (see PotentialField.evaluate).
+_NO_ROWS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
+            np.zeros(0), np.zeros(0))
 # Resolution of the motion checks of the search (descent connects, walks, tree edges,
 # shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
 # collision_resolution. MotionBenchMaker: 2 cm 104/105, median 314 ms; 3 cm 104/105,
@@ -196,6 +199,14 @@ class PotentialField:
         self.influence = influence
         self.obstacle_gain = gain
         self.self_influence = params.influence_distance
+        # What the compiled field takes: the attractive points and goals, ρ0 and η per
+        # active obstacle (the kernels' obstacle columns).
+        points = self.attractive_points
+        self._attractive = (points.links.astype(np.int64), np.ascontiguousarray(points.points),
+                            np.ascontiguousarray(points.gains, dtype=float),
+                            np.ascontiguousarray(self.goal_positions))
+        self._active_influence = np.ascontiguousarray(influence[world.active_obstacles])
+        self._active_gain = np.ascontiguousarray(gain[world.active_obstacles])
 
     def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
         """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
@@ -211,40 +222,41 @@ class PotentialField:
         points FCL decides the pairs whose spheres come within their deviation; without
         them it comes from ``CollisionWorld.in_collision``.
         """
-        model, params = self.model, self.params
+        model, params, world = self.model, self.params, self.world
+        q = np.asarray(q, float)
         T, z, o, moves, revolute, A = model.jacobian_terms(q)
+        # Repulsive rows FCL measures (mesh obstacles) and fixed repulsive points: links,
+        # points on them, ρ, ∇ρ, η, ρ0. Usually none.
+        rows = []
         touching = False
-        if params.floating_repulsive:
-            near, own, touching = self.world.descent_proximities(q, self.influence,
-                                                                 self.self_influence)
-        else:
-            near = own = NO_PROXIMITIES
-        # Repulsive rows: links, points on them, ρ, ∇ρ, η, ρ0. Both links of a
-        # self-proximity are pushed apart: equal and opposite forces.
-        gain = np.full(len(own.link), params.repulsive_gain)
-        influence = np.full(len(own.link), self.self_influence)
-        rows = [(near.link, near.p_world_link, near.distance, near.direction,
-                 self.obstacle_gain[near.other], self.influence[near.other]),
-                (own.link, own.p_world_link, own.distance, own.direction, gain, influence),
-                (own.other, own.p_world_other, own.distance, -own.direction, gain, influence)]
-        if len(self.repulsive_points.links) and len(self.world.obstacles):
+        if params.floating_repulsive and world.has_mesh_obstacles:
+            world.robot.pose(q, T)
+            meshes, touching = world.mesh_obstacle_proximities(self.influence)
+            rows.append((meshes.link, meshes.p_world_link, meshes.distance, meshes.direction,
+                         self.obstacle_gain[meshes.other], self.influence[meshes.other]))
+        if len(self.repulsive_points.links) and len(world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
             for link, point in zip(self.repulsive_points.links, p_fixed):
-                for distance, p_obstacle, k in self.world.point_proximities(point,
-                                                                            self.influence):
+                for distance, p_obstacle, k in world.point_proximities(point, self.influence):
                     rows.append((np.array([link]), point[None], np.array([distance]),
                                  away(point, p_obstacle, T[link, :3, 3])[None],
                                  self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))
-        links, p_link, distances, directions, gains, influences = (
-            np.concatenate(column) for column in zip(*rows))
-        points = self.attractive_points
-        tau, U, metric = kernels.descent_field(
-            np.asarray(q, float), self.q_goal, A, T, z, o, moves, revolute, points.links,
-            points.points, points.gains, self.goal_positions, params.switch_distance,
-            links.astype(np.int64), p_link, distances, directions, gains, influences,
-            _MIN_DISTANCE, params.joint_attraction_gain)
-        if not params.floating_repulsive:
-            touching = self.world.in_collision(q, exact=False)
+        extra = tuple(np.concatenate(column) for column in zip(*rows)) if rows else _NO_ROWS
+        if params.floating_repulsive:
+            tau, U, metric, elements, columns, self_pairs = kernels.sphere_descent_field(
+                q, self.q_goal, A, T, z, o, moves, revolute, self._attractive,
+                params.switch_distance, world.kernel_spheres, world.kernel_obstacles,
+                self._active_influence, self._active_gain, world.robot.self_collision,
+                self.self_influence, params.repulsive_gain, extra, _MIN_DISTANCE,
+                params.joint_attraction_gain, len(model.link_names))
+            touching = touching or world.sphere_contact(q, elements, columns, self_pairs)
+        else:
+            points = self.attractive_points
+            tau, U, metric = kernels.descent_field(
+                q, self.q_goal, A, T, z, o, moves, revolute, points.links, points.points,
+                points.gains, self.goal_positions, params.switch_distance, *extra,
+                _MIN_DISTANCE, params.joint_attraction_gain)
+            touching = world.in_collision(q, exact=False)
         return tau, U, metric, touching
 
 

@@ -153,9 +153,10 @@ def dof_table(args):
           f'kinematics cached (same q). Free-space plan: the scene\'s start -> goal without '
           f'obstacles (self-collision on), the robot\'s YAML, median of {args.plan_repeats} '
           f'runs.\n')
-    print('| robot | joints | links | cover spheres | iteration [ms] | FK [µs] | tip Jacobian '
-          '[µs] | attractive Jacobians [µs] (points) | free-space plan [s] | status |')
-    print('|---|---|---|---|---|---|---|---|---|---|')
+    print('| robot | joints | links | cover spheres | fitted spheres | iteration [ms] | FK [µs] '
+          '| tip Jacobian [µs] | attractive Jacobians [µs] (points) | free-space plan [s] '
+          '| status |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|')
     for label, model, params, obstacles, start, goal in cases:
         robot = RobotGeometry(model)
         world = CollisionWorld(robot, obstacles)
@@ -180,19 +181,19 @@ def dof_table(args):
                       key=lambda run: run[0])
         elapsed, result = runs[len(runs) // 2][:2]
         print(f'| {label} | {model.dof} | {len(model.link_names)} | {len(robot.cover_radii)} | '
-              f'{iteration * 1e3:.2f} | {fk * 1e6:.0f} | {tip_j * 1e6:.0f} | '
+              f'{len(robot.sphere_radii)} | {iteration * 1e3:.2f} | {fk * 1e6:.0f} | {tip_j * 1e6:.0f} | '
               f'{att_j * 1e6:.0f} ({len(points.links)}) | {elapsed:.3f} | {result.status} |',
               flush=True)
 
 
 def memory_table(args):
     """Print VmRSS after each step of building and using a 1,000-obstacle Panda world."""
-    steps = [('python + numpy + fcl + the package imported', robots.rss_bytes())]
+    steps = [('python + numpy + fcl + numba + the package imported', robots.rss_bytes())]
     model, params = robots.panda_model(), robots.panda_params()
     steps.append(('Panda RobotModel', robots.rss_bytes()))
     robot = RobotGeometry(model)
-    steps.append(('+ RobotGeometry (link meshes, convex hulls, cover spheres)',
-                  robots.rss_bytes()))
+    steps.append(('+ RobotGeometry (link meshes, convex hulls, cover and fitted spheres; '
+                  'the first compiled kernels loaded)', robots.rss_bytes()))
     near = robots.near_boxes()
     world = CollisionWorld(robot, near + robots.far_boxes(args.memory_obstacles - len(near)))
     steps.append((f'+ CollisionWorld of {args.memory_obstacles} obstacles', robots.rss_bytes()))

@@ -1253,8 +1253,8 @@ class CollisionWorld:
         q = np.asarray(q, float)
         cutoff = np.asarray(cutoff, float)
         # Without the cover spheres: at one configuration FCL on the few pairs the exact
-        # obstacle shapes leave within ρ0 costs less than the cover stage (descents on
-        # MotionBenchMaker scenes 13-17 % faster, the same paths).
+        # obstacle shapes leave within ρ0 costs less than the cover stage (measured when
+        # the descent used this: 13-17 % faster on MotionBenchMaker scenes, the same paths).
         within = self._gaps(T_links, float(cutoff.max()), covers=False) < \
             cutoff[self._active][None, :]
         # No joint moves the fixed elements: their force would add no torque. (Their contact

@@ -183,6 +183,19 @@ def _obstacle_surface(kind, R, t, size, point, surface, normal):
 
 
 @numba.njit(cache=True)
+def _proximity_rows(kept):
+    """Result rows for the pairs whose entry in ``kept`` is >= 0: link and other indices,
+    distances, points on the link and on the other, directions (all uninitialized)."""
+    count = 0
+    for row in range(kept.shape[0]):
+        for column in range(kept.shape[1]):
+            if kept[row, column] >= 0:
+                count += 1
+    return (np.empty(count, dtype=np.int64), np.empty(count, dtype=np.int64), np.empty(count),
+            np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3)))
+
+
+@numba.njit(cache=True)
 def sphere_obstacle_proximities(T, element_links, element_centres, element_radii, moving,
                                 sphere_starts, sphere_counts, sphere_links, sphere_local,
                                 sphere_radii, deviation, kinds, rotations, translations,
@@ -233,17 +246,7 @@ def sphere_obstacle_proximities(T, element_links, element_centres, element_radii
             if nearest < cutoff[ob] and nearest < best[link, ob]:
                 best[link, ob] = nearest
                 best_sphere[link, ob] = which
-    count = 0
-    for link in range(link_count):
-        for ob in range(count_obstacles):
-            if best_sphere[link, ob] >= 0:
-                count += 1
-    links = np.empty(count, dtype=np.int64)
-    obstacles = np.empty(count, dtype=np.int64)
-    distances = np.empty(count)
-    p_link = np.empty((count, 3))
-    p_other = np.empty((count, 3))
-    directions = np.empty((count, 3))
+    links, obstacles, distances, p_link, p_other, directions = _proximity_rows(best_sphere)
     k = 0
     for link in range(link_count):
         for ob in range(count_obstacles):
@@ -258,6 +261,19 @@ def sphere_obstacle_proximities(T, element_links, element_centres, element_radii
             k += 1
     return (links, obstacles, distances, p_link, p_other, directions,
             contact_elements[:contacts].copy(), contact_obstacles[:contacts].copy())
+
+
+@numba.njit(cache=True)
+def _spheres_near(world, radii, start, count, centre, radius, reach, out):
+    """Write to ``out`` the spheres start..start+count within ``reach`` of a sphere; how many."""
+    kept = 0
+    for s in range(start, start + count):
+        d = math.sqrt((world[s, 0] - centre[0]) ** 2 + (world[s, 1] - centre[1]) ** 2 +
+                      (world[s, 2] - centre[2]) ** 2) - radii[s] - radius
+        if d < reach:
+            out[kept] = s
+            kept += 1
+    return kept
 
 
 @numba.njit(cache=True)
@@ -297,22 +313,10 @@ def sphere_self_proximities(T, element_links, element_centres, element_radii, pa
         if gap >= cutoff:
             continue
         reach = max(cutoff, deviation[i] + deviation[j])
-        count_a = 0
-        for s in range(sphere_starts[i], sphere_starts[i] + sphere_counts[i]):
-            d = math.sqrt((world[s, 0] - centres[j, 0]) ** 2 + (world[s, 1] - centres[j, 1]) ** 2
-                          + (world[s, 2] - centres[j, 2]) ** 2) - sphere_radii[s] - \
-                element_radii[j]
-            if d < reach:
-                near_a[count_a] = s
-                count_a += 1
-        count_b = 0
-        for s in range(sphere_starts[j], sphere_starts[j] + sphere_counts[j]):
-            d = math.sqrt((world[s, 0] - centres[i, 0]) ** 2 + (world[s, 1] - centres[i, 1]) ** 2
-                          + (world[s, 2] - centres[i, 2]) ** 2) - sphere_radii[s] - \
-                element_radii[i]
-            if d < reach:
-                near_b[count_b] = s
-                count_b += 1
+        count_a = _spheres_near(world, sphere_radii, sphere_starts[i], sphere_counts[i],
+                                centres[j], element_radii[j], reach, near_a)
+        count_b = _spheres_near(world, sphere_radii, sphere_starts[j], sphere_counts[j],
+                                centres[i], element_radii[i], reach, near_b)
         nearest, which_a, which_b = np.inf, -1, -1
         for x in range(count_a):
             a = near_a[x]
@@ -331,17 +335,7 @@ def sphere_self_proximities(T, element_links, element_centres, element_radii, pa
             best[la, lb] = nearest
             best_a[la, lb] = which_a
             best_b[la, lb] = which_b
-    count = 0
-    for la in range(link_count):
-        for lb in range(link_count):
-            if best_a[la, lb] >= 0:
-                count += 1
-    first = np.empty(count, dtype=np.int64)
-    second = np.empty(count, dtype=np.int64)
-    distances = np.empty(count)
-    p_first = np.empty((count, 3))
-    p_second = np.empty((count, 3))
-    directions = np.empty((count, 3))
+    first, second, distances, p_first, p_second, directions = _proximity_rows(best_a)
     k = 0
     for la in range(link_count):
         for lb in range(link_count):

@@ -181,7 +181,8 @@ def dof_table(args):
                       key=lambda run: run[0])
         elapsed, result = runs[len(runs) // 2][:2]
         print(f'| {label} | {model.dof} | {len(model.link_names)} | {len(robot.cover_radii)} | '
-              f'{len(robot.sphere_radii)} | {iteration * 1e3:.2f} | {fk * 1e6:.0f} | {tip_j * 1e6:.0f} | '
+              f'{len(robot.sphere_radii)} | {iteration * 1e3:.2f} | {fk * 1e6:.0f} | '
+              f'{tip_j * 1e6:.0f} | '
               f'{att_j * 1e6:.0f} ({len(points.links)}) | {elapsed:.3f} | {result.status} |',
               flush=True)
 

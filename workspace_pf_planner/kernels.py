@@ -184,8 +184,10 @@ def _obstacle_surface(kind, R, t, size, point, surface, normal):
 
 @numba.njit(cache=True)
 def _proximity_rows(kept):
-    """Result rows for the pairs whose entry in ``kept`` is >= 0: link and other indices,
-    distances, points on the link and on the other, directions (all uninitialized)."""
+    """Result rows, uninitialized, for the pairs whose entry in ``kept`` is >= 0.
+
+    Link and other indices, distances, points on the link and on the other, directions.
+    """
     count = 0
     for row in range(kept.shape[0]):
         for column in range(kept.shape[1]):

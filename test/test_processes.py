@@ -10,10 +10,18 @@ from workspace_pf_planner.processes import stop_process
 
 
 def test_sigint_stops_a_process_that_handles_it():
-    """Show a process that exits on Ctrl-C is stopped by SIGINT, not killed."""
-    process = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'])
+    """Show a process that exits on Ctrl-C is stopped by SIGINT, not killed.
+
+    SIGINT goes out once the child says it runs: sent during the interpreter's start (slow
+    on a fresh venv's first run), it once went unanswered and the child was killed.
+    """
+    process = subprocess.Popen([sys.executable, '-c',
+                                'import time; print("ready", flush=True); time.sleep(30)'],
+                               stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline().strip() == 'ready'
     stop_process(process, timeout=10.0)
     assert process.returncode not in (None, -signal.SIGKILL)
+    process.stdout.close()
 
 
 def test_a_process_ignoring_sigint_is_killed_after_the_timeout():

@@ -11,6 +11,7 @@ REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "${REPO_ROOT}/scripts/ros_env.sh"
 # The planner's numba kernels: compiled here once per checkout (~10-15 s), loaded afterwards
 # (~1 s), so that no node's first plan waits for the compiler.
+echo "${0##*/}: loading the planner's compiled kernels (the first run compiles them)" >&2
 "${REPO_ROOT}/.venv/bin/python" -c \
     'from workspace_pf_planner.planner import load_compiled_kernels; load_compiled_kernels()'
 

@@ -12,16 +12,25 @@ from workspace_pf_planner.processes import stop_process
 def test_sigint_stops_a_process_that_handles_it():
     """Show a process that exits on Ctrl-C is stopped by SIGINT, not killed.
 
-    SIGINT goes out once the child says it runs: sent during the interpreter's start (slow
-    on a fresh venv's first run), it once went unanswered and the child was killed.
+    The child installs Python's Ctrl-C handler and unblocks SIGINT itself, then says it runs:
+    on fresh clones' CI runs a child spawned late in the suite left SIGINT unanswered (an
+    ignored or blocked disposition inherited from the test process is the suspect), and a
+    signal sent during the interpreter's start may come before any handler.
     """
-    process = subprocess.Popen([sys.executable, '-c',
-                                'import time; print("ready", flush=True); time.sleep(30)'],
-                               stdout=subprocess.PIPE, text=True)
+    code = ('import signal, time; signal.signal(signal.SIGINT, signal.default_int_handler); '
+            'signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT}); '
+            'print("ready", flush=True); time.sleep(30)')
+    process = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE, text=True)
     assert process.stdout.readline().strip() == 'ready'
     stop_process(process, timeout=10.0)
-    assert process.returncode not in (None, -signal.SIGKILL)
+    assert process.returncode not in (None, -signal.SIGKILL), _signal_state()
     process.stdout.close()
+
+
+def _signal_state():
+    """This process's blocked and ignored signal masks (/proc), for a failure's message."""
+    with open('/proc/self/status') as status:
+        return [line.strip() for line in status if line.startswith(('SigBlk', 'SigIgn'))]
 
 
 def test_a_process_ignoring_sigint_is_killed_after_the_timeout():

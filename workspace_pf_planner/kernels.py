@@ -25,7 +25,7 @@ JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
 BOX, CYLINDER, SPHERE = 0, 1, 2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def forward_kinematics(Q, A, b, joint_parent, joint_child, joint_variable, joint_kind,
                        joint_origin, rotation_constant, rotation_cosine, rotation_sine,
                        prismatic_direction, axis_links, axis_local, axis_variable,
@@ -197,7 +197,7 @@ def _proximity_rows(kept):
             np.empty((count, 3)), np.empty((count, 3)), np.empty((count, 3)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def sphere_obstacle_proximities(T, element_links, element_centres, element_radii, moving,
                                 sphere_starts, sphere_counts, sphere_links, sphere_local,
                                 sphere_radii, deviation, kinds, rotations, translations,
@@ -278,7 +278,7 @@ def _spheres_near(world, radii, start, count, centre, radius, reach, out):
     return kept
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def sphere_self_proximities(T, element_links, element_centres, element_radii, pair_i, pair_j,
                             sphere_starts, sphere_counts, sphere_links, sphere_local,
                             sphere_radii, deviation, cutoff, link_count):
@@ -377,7 +377,7 @@ def _variable_jacobian(J, z, o, moves, revolute, point):
             J[0, v], J[1, v], J[2, v] = z[v, 0], z[v, 1], z[v, 2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def point_jacobians(z, o, moves, revolute, A, links, points):
     """Jacobians (P, 3, n) of world points on links ``links``: the variable Jacobian @ A."""
     J = np.empty((3, z.shape[0]))
@@ -406,7 +406,7 @@ def _add_point_terms(J, tau, metric, z, o, moves, revolute, point, force, weight
                                           J[2, v] * J[2, w])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attractive_local,
                   attractive_gains, goal_positions, switch_distance, links, points, distances,
                   directions, gains, influences, min_distance, joint_gain):
@@ -456,7 +456,7 @@ def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attr
     return tau, U, metric
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def sphere_descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive, switch_distance,
                          spheres, obstacles, cutoff, obstacle_gain, self_collision,
                          self_cutoff, self_gain, extra, min_distance, joint_gain, link_count):

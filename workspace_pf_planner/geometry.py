@@ -331,6 +331,12 @@ def _element_spheres(kind, size, radius, length, mesh_path, mesh_scale):
     return centres, radii, deviation
 
 
+def _shape_key(element) -> tuple:
+    """A link element's shape as the per-shape caches take it (kind, size, radius, ...)."""
+    return (element.kind, tuple(element.size), element.radius, element.length,
+            element.mesh_path, tuple(element.mesh_scale))
+
+
 def _sharp_edge_points(hull: trimesh.Trimesh, spacing: float) -> np.ndarray:
     """Points ``spacing`` apart along the hull's edges sharper than 20° (box edges...).
 
@@ -727,23 +733,8 @@ class RobotGeometry:
         Sphere distances give tight, vectorized lower bounds of link-obstacle and link-link
         distances: FCL is asked only about pairs whose bound is small.
         """
-        links, local, radii, owners = [], [], [], []
-        for e, element in enumerate(model.collision_elements):
-            T = element.T_link_geometry
-            centres, r = _element_cover(element.kind, tuple(element.size), element.radius,
-                                        element.length, element.mesh_path,
-                                        tuple(element.mesh_scale))
-            local.append(centres @ T[:3, :3].T + T[:3, 3])
-            radii.append(r)
-            links.append(np.full(len(r), self.elements[e].link))
-            owners.append(np.full(len(r), e))
-        self.cover_links = np.concatenate(links) if links else np.zeros(0, dtype=int)
-        self.cover_centres = np.vstack(local) if local else np.zeros((0, 3))
-        self.cover_radii = np.concatenate(radii) if radii else np.zeros(0)
-        self.cover_owner = np.concatenate(owners) if owners else np.zeros(0, dtype=int)
-        # Owners are consecutive: an element's spheres start here and number cover_counts.
-        self.cover_starts = np.searchsorted(self.cover_owner, np.arange(len(self.elements)))
-        self.cover_counts = np.bincount(self.cover_owner, minlength=len(self.elements))
+        (self.cover_links, self.cover_centres, self.cover_radii, self.cover_starts,
+         self.cover_counts) = self._spheres_in_link_frames(model, _element_cover)
 
     def _build_fitted_spheres(self, model: RobotModel) -> None:
         """The descent's spheres of every element, in the link frame (``fitted_spheres``).
@@ -752,30 +743,38 @@ class RobotGeometry:
         its link (``sphere_links``), centre (``sphere_local``) and radius; each element its
         deviation (``sphere_deviation``).
         """
-        links, local, radii, deviation = [], [], [], []
+        (self.sphere_links, self.sphere_local, self.sphere_radii, self.sphere_starts,
+         self.sphere_counts) = self._spheres_in_link_frames(
+            model, lambda *shape: _element_spheres(*shape)[:2])
+        self.sphere_deviation = np.array(
+            [_element_spheres(*_shape_key(element))[2] for element in model.collision_elements],
+            float)
+
+    def _spheres_in_link_frames(self, model: RobotModel, spheres_of):
+        """Every element's spheres in its link's frame, element after element.
+
+        ``spheres_of(*shape)`` gives an element's (centres, radii) in its own frame (a cached
+        function of ``_shape_key``). Returns per sphere its link (S,), centre (S, 3) and radius
+        (S,), and per element where its spheres start (E,) and how many there are (E,).
+        """
+        links, local, radii = [], [], []
         for e, element in enumerate(model.collision_elements):
             T = element.T_link_geometry
-            centres, r, gap = _element_spheres(element.kind, tuple(element.size),
-                                               element.radius, element.length,
-                                               element.mesh_path, tuple(element.mesh_scale))
+            centres, r = spheres_of(*_shape_key(element))
             local.append(centres @ T[:3, :3].T + T[:3, 3])
             radii.append(r)
             links.append(np.full(len(r), self.elements[e].link))
-            deviation.append(gap)
-        self.sphere_links = np.concatenate(links) if links else np.zeros(0, dtype=int)
-        self.sphere_local = np.vstack(local) if local else np.zeros((0, 3))
-        self.sphere_radii = np.concatenate(radii) if radii else np.zeros(0)
-        self.sphere_counts = np.array([len(r) for r in radii], dtype=int)
-        self.sphere_starts = np.cumsum(self.sphere_counts) - self.sphere_counts
-        self.sphere_deviation = np.array(deviation, float)
+        counts = np.array([len(r) for r in radii], dtype=int)
+        return (np.concatenate(links) if links else np.zeros(0, dtype=int),
+                np.vstack(local) if local else np.zeros((0, 3)),
+                np.concatenate(radii) if radii else np.zeros(0),
+                np.cumsum(counts) - counts, counts)
 
     @staticmethod
     def _link_elements(model: RobotModel) -> List[_Element]:
         elements = []
         for element in model.collision_elements:
-            convex, exact, centre, radius = _element_geometry(
-                element.kind, tuple(element.size), element.radius, element.length,
-                element.mesh_path, tuple(element.mesh_scale))
+            convex, exact, centre, radius = _element_geometry(*_shape_key(element))
             T = element.T_link_geometry
             # Objects of its own (they are posed in place), sharing the cached geometry.
             elements.append(_Element(

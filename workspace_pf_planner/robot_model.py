@@ -217,10 +217,6 @@ class RobotModel:
         self._movable = np.nonzero(self._joint_kind != _FIXED)[0]
         self._movable_variable = self._joint_variable[self._movable]
         movable_kind = self._joint_kind[self._movable]
-        self._revolute = self._movable[movable_kind == _REVOLUTE]
-        self._revolute_in = np.nonzero(movable_kind == _REVOLUTE)[0]
-        self._prismatic = self._movable[movable_kind == _PRISMATIC]
-        self._prismatic_in = np.nonzero(movable_kind == _PRISMATIC)[0]
         self._movable_is_prismatic = (movable_kind == _PRISMATIC).astype(float)
         # Variable order equals the order of movable joints in self._joints.
         self._variable_revolute = self._joint_kind[self._joint_variable >= 0] == _REVOLUTE

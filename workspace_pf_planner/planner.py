@@ -215,12 +215,12 @@ class PotentialField:
     def evaluate(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray, bool]:
         """τ, U and M at ``q`` (see ``torque``), and whether the robot touches there.
 
-        The floating repulsive points are measured on the links' fitted spheres
-        (``CollisionWorld.descent_proximities``), and τ, U and M are summed in one compiled
-        call (``kernels.descent_field``). The contact verdict is the descent's check (convex
-        hulls; the exact mesh where a mesh link's hull touches): with floating repulsive
-        points FCL decides the pairs whose spheres come within their deviation; without
-        them it comes from ``CollisionWorld.in_collision``.
+        The floating repulsive points are measured on the links' fitted spheres (the same
+        kernels as ``CollisionWorld.descent_proximities``), and τ, U and M are summed in the
+        same compiled call (``kernels.sphere_descent_field``). The contact verdict is the
+        descent's check (convex hulls; the exact mesh where a mesh link's hull touches): with
+        floating repulsive points FCL decides the pairs whose spheres come within their
+        deviation; without them it comes from ``CollisionWorld.in_collision``.
         """
         model, params, world = self.model, self.params, self.world
         q = np.asarray(q, float)
@@ -251,11 +251,9 @@ class PotentialField:
                 params.joint_attraction_gain, len(model.link_names))
             touching = touching or world.sphere_contact(q, elements, columns, self_pairs)
         else:
-            points = self.attractive_points
             tau, U, metric = kernels.descent_field(
-                q, self.q_goal, A, T, z, o, moves, revolute, points.links, points.points,
-                points.gains, self.goal_positions, params.switch_distance, *extra,
-                _MIN_DISTANCE, params.joint_attraction_gain)
+                q, self.q_goal, A, T, z, o, moves, revolute, *self._attractive,
+                params.switch_distance, *extra, _MIN_DISTANCE, params.joint_attraction_gain)
             touching = world.in_collision(q, exact=False)
         return tau, U, metric, touching
 

@@ -457,22 +457,27 @@ def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attr
 
 
 @numba.njit(cache=True, nogil=True)
-def sphere_descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive, switch_distance,
-                         spheres, obstacles, cutoff, obstacle_gain, self_collision,
-                         self_cutoff, self_gain, extra, min_distance, joint_gain, link_count):
+def sphere_descent_field(q, T, z, o, field, extra):
     """``descent_field`` with the floating repulsive points measured on the fitted spheres.
 
-    One call for a descent step: the sphere distances to the obstacles
-    (``sphere_obstacle_proximities``) and, with ``self_collision``, between checked link
-    pairs (``sphere_self_proximities``, both links pushed apart), then τ, U and M. Tuples:
-    ``attractive`` (links, local points, gains, goal positions); ``spheres`` (element links,
-    centres, radii, moving elements, sphere starts, counts, links, local centres, radii,
-    deviations, checked pairs i, j); ``obstacles`` (kinds, rotations, translations, sizes,
-    bounding centres, bounding radii), with per-obstacle ``cutoff`` (ρ0) and gain (η);
-    ``extra`` rows as ``descent_field`` takes them (mesh obstacles, fixed points).
+    One call per field evaluation: the sphere distances to the obstacles
+    (``sphere_obstacle_proximities``) and, with self-collision on, between checked link pairs
+    (``sphere_self_proximities``, both links pushed apart), then τ, U and M. ``T``, ``z``,
+    ``o``: link poses, world joint axes and origins at q. ``field`` is
+    ``PotentialField.kernel_field``: (q_goal, moves, revolute, A, attractive (links, local
+    points, gains, goal positions), switch distance, spheres (element links, centres, radii,
+    moving elements, sphere starts, counts, links, local centres, radii, deviations, checked
+    pairs i, j), obstacles (kinds, rotations, translations, sizes, bounding centres, bounding
+    radii), ρ0 and η per obstacle, floating (whether the sphere distances repel; without, they
+    only find the pairs that may touch), self-collision, self ρ0, self η, minimum distance,
+    joint gain, link count). ``extra`` rows as ``descent_field`` takes them (mesh obstacles,
+    fixed points).
 
     Returns τ, U, M and the pairs that may touch: (elements, obstacles) and checked pairs.
     """
+    (q_goal, moves, revolute, A, attractive, switch_distance, spheres, obstacles, cutoff,
+     obstacle_gain, floating, self_collision, self_cutoff, self_gain, min_distance,
+     joint_gain, link_count) = field
     (element_links, element_centres, element_radii, moving, sphere_starts, sphere_counts,
      sphere_links, sphere_local, sphere_radii, deviation, pair_i, pair_j) = spheres
     kinds, rotations, translations, sizes, bound_centres, bound_radii = obstacles
@@ -482,20 +487,16 @@ def sphere_descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive, swi
         translations, sizes, bound_centres, bound_radii, cutoff, link_count)
     near_links, near_obstacles, near_distances, near_points, _, near_directions, \
         contact_elements, contact_obstacles = near
-    if self_collision:
-        own = sphere_self_proximities(
-            T, element_links, element_centres, element_radii, pair_i, pair_j, sphere_starts,
-            sphere_counts, sphere_links, sphere_local, sphere_radii, deviation, self_cutoff,
-            link_count)
-    else:
-        own = sphere_self_proximities(
-            T, element_links, element_centres, element_radii, pair_i[:0], pair_j[:0],
-            sphere_starts, sphere_counts, sphere_links, sphere_local, sphere_radii,
-            deviation, self_cutoff, link_count)
+    pairs = pair_i.shape[0] if self_collision else 0
+    own = sphere_self_proximities(
+        T, element_links, element_centres, element_radii, pair_i[:pairs], pair_j[:pairs],
+        sphere_starts, sphere_counts, sphere_links, sphere_local, sphere_radii, deviation,
+        self_cutoff, link_count)
     first, second, own_distances, p_first, p_second, own_directions, self_contacts = own
     extra_links, extra_points, extra_distances, extra_directions, extra_gains, \
         extra_influences = extra
-    a, b, c = near_links.shape[0], first.shape[0], extra_links.shape[0]
+    a, b = (near_links.shape[0], first.shape[0]) if floating else (0, 0)
+    c = extra_links.shape[0]
     count = a + 2 * b + c
     links = np.empty(count, dtype=np.int64)
     points = np.empty((count, 3))
@@ -530,3 +531,115 @@ def sphere_descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive, swi
                                    switch_distance, links, points, distances, directions,
                                    gains, influences, min_distance, joint_gain)
     return tau, U, metric, contact_elements, contact_obstacles, self_contacts
+
+
+# What ``descend`` returns when it stops: it took the steps it was allowed (or filled its
+# path); q is within the goal tolerance; q is within the goal-connect distance (the caller
+# tries the straight motion); a local minimum (no step, four halved steps touching, or a
+# stalled window); the candidate's spheres could not clear some pairs (the caller asks FCL);
+# the candidate needs its rows measured by the caller (mesh obstacles, fixed points).
+STEPPED, AT_GOAL, NEAR_GOAL, STALLED, NEEDS_VERDICT, NEEDS_ROWS = range(6)
+# How ``descend`` resumes: from the field at q (a new step); the candidate is clear (take
+# it); the candidate touches (halve the step); the candidate's rows are given (evaluate it).
+FROM_Q, CANDIDATE_CLEAR, CANDIDATE_TOUCHING, CANDIDATE_ROWS = range(4)
+# Internal: place the candidate q + step.
+_PLACE = -1
+
+
+@numba.njit(cache=True, nogil=True)
+def descend(resume, state, path, counters, goal, settings, kinematics, field, extra):
+    """Normalized descent steps on τ, compiled: runs until an event needs the caller.
+
+    ``state`` (q, τ and M at q, the candidate, τ and M at it, the step) is read and written
+    in place, so a call resumes where the last stopped (``resume``). ``path`` (capacity, n)
+    holds the accepted configurations, ``counters[0]`` of them; ``counters[1]`` counts the
+    halvings of the current step, ``counters[2]`` the steps of this call, up to
+    ``counters[3]``. ``settings``: (lower, upper, step size α, use the metric, its damping,
+    goal tolerance, goal-connect distance, connect only below this distance, stall window,
+    rows from the caller). ``kinematics``: ``RobotModel.kernel_kinematics``; ``field``:
+    ``PotentialField.kernel_field``; ``extra``: the candidate's rows, with CANDIDATE_ROWS.
+
+    A step is the damped Gauss-Newton step (M + λI)⁻¹ τ, cut to length α (or τ scaled to
+    length α without the metric), clipped to the joint limits; a candidate that touches is
+    halved up to three times. The window test: over the last ``window`` steps, little
+    motion (under a tenth of window·α) and little approach to the goal (under a tenth of
+    window·α) is a stall.
+
+    Returns the event and, with NEEDS_VERDICT, the pairs FCL must decide (the contact pairs
+    of ``sphere_descent_field``).
+    """
+    q, tau, metric, candidate, candidate_tau, candidate_metric, step = state
+    (lower, upper, alpha, use_metric, damping, goal_tolerance, connect_distance,
+     connect_below, window, rows_from_caller) = settings
+    n = q.shape[0]
+    no_pairs = np.zeros(0, dtype=np.int64)
+    Q = np.empty((1, n))
+    phase = resume
+    while True:
+        if phase == FROM_Q:
+            error = 0.0
+            for i in range(n):
+                error += (goal[i] - q[i]) ** 2
+            error = math.sqrt(error)
+            if error <= goal_tolerance:
+                return AT_GOAL, no_pairs, no_pairs, no_pairs
+            if error <= connect_distance and error < connect_below:
+                return NEAR_GOAL, no_pairs, no_pairs, no_pairs
+            if counters[2] >= counters[3] or counters[0] >= path.shape[0]:
+                return STEPPED, no_pairs, no_pairs, no_pairs
+            counters[2] += 1
+            if use_metric:
+                damped = metric.copy()
+                for i in range(n):
+                    damped[i, i] += damping
+                step[:] = np.linalg.solve(damped, tau)
+            else:
+                step[:] = tau
+            norm = math.sqrt(np.sum(step * step))
+            if not norm > 1e-12:
+                return STALLED, no_pairs, no_pairs, no_pairs
+            # Normalized step of length α; a shorter Gauss-Newton step is taken whole.
+            if not use_metric or norm > alpha:
+                for i in range(n):
+                    step[i] *= alpha / norm
+            counters[1] = 0
+            phase = _PLACE
+        elif phase == _PLACE:
+            for i in range(n):
+                candidate[i] = min(max(q[i] + step[i], lower[i]), upper[i])
+            if rows_from_caller:
+                return NEEDS_ROWS, no_pairs, no_pairs, no_pairs
+            phase = CANDIDATE_ROWS
+        elif phase == CANDIDATE_ROWS:
+            Q[0] = candidate
+            T, z, o = forward_kinematics(Q, *kinematics)
+            found = sphere_descent_field(candidate, T[0], z[0], o[0], field, extra)
+            candidate_tau[:] = found[0]
+            candidate_metric[:] = found[2]
+            elements, columns, self_pairs = found[3], found[4], found[5]
+            if elements.shape[0] or self_pairs.shape[0]:
+                return NEEDS_VERDICT, elements, columns, self_pairs
+            phase = CANDIDATE_CLEAR
+        elif phase == CANDIDATE_TOUCHING:
+            counters[1] += 1
+            if counters[1] >= 4:
+                return STALLED, no_pairs, no_pairs, no_pairs
+            for i in range(n):
+                step[i] *= 0.5
+            phase = _PLACE
+        else:  # CANDIDATE_CLEAR: take the step
+            q[:] = candidate
+            tau[:] = candidate_tau
+            metric[:] = candidate_metric
+            filled = counters[0]
+            path[filled] = q
+            counters[0] = filled + 1
+            phase = FROM_Q
+            if filled >= window:
+                before = path[filled - window]
+                progress = math.sqrt(np.sum((q - before) ** 2))
+                approach = math.sqrt(np.sum((goal - before) ** 2)) - \
+                    math.sqrt(np.sum((goal - q) ** 2))
+                if progress < 0.1 * window * alpha and approach < 0.1 * window * alpha:
+                    # Stalled or creeping: little motion and little approach over a window.
+                    return STALLED, no_pairs, no_pairs, no_pairs

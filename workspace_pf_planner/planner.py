@@ -48,6 +48,9 @@ _MIN_DISTANCE = 1e-4
 # No extra repulsive rows (see PotentialField.evaluate).
 _NO_ROWS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
             np.zeros(0), np.zeros(0))
+# Steps of one call of the compiled descent (kernels.descend) between the budget's checks:
+# ~2-4 ms.
+_DESCENT_CHUNK = 100
 # Resolution of the motion checks of the search (descent connects, walks, tree edges,
 # shortcuts) [m]: coarse and fast; every returned path is then checked rigorously at
 # collision_resolution. MotionBenchMaker: 2 cm 104/105, median 314 ms; 3 cm 104/105,
@@ -173,7 +176,7 @@ class PotentialField:
         self.world = world
         self.model = world.model
         self.params = params
-        self.q_goal = np.asarray(q_goal, float)
+        self.q_goal = np.ascontiguousarray(q_goal, dtype=float)
         self.attractive_points = attractive_control_points(self.model, params)
         self.repulsive_points = repulsive_control_points(self.model, params)
         self.goal_positions = self.attractive_points.positions(
@@ -199,14 +202,25 @@ class PotentialField:
         self.influence = influence
         self.obstacle_gain = gain
         self.self_influence = params.influence_distance
-        # What the compiled field takes: the attractive points and goals, ρ0 and η per
-        # active obstacle (the kernels' obstacle columns).
+        # What the compiled field takes (``kernels.sphere_descent_field``): the attractive
+        # points and goals, the spheres, ρ0 and η per active obstacle (the kernels' obstacle
+        # columns), the self-proximities' ρ0 and η.
         points = self.attractive_points
-        self._attractive = (points.links.astype(np.int64), np.ascontiguousarray(points.points),
-                            np.ascontiguousarray(points.gains, dtype=float),
-                            np.ascontiguousarray(self.goal_positions))
-        self._active_influence = np.ascontiguousarray(influence[world.active_obstacles])
-        self._active_gain = np.ascontiguousarray(gain[world.active_obstacles])
+        model = self.model
+        attractive = (points.links.astype(np.int64), np.ascontiguousarray(points.points),
+                      np.ascontiguousarray(points.gains, dtype=float),
+                      np.ascontiguousarray(self.goal_positions))
+        self.kernel_field = (
+            self.q_goal, *model.kernel_jacobians, attractive, float(params.switch_distance),
+            world.kernel_spheres, world.kernel_obstacles,
+            np.ascontiguousarray(influence[world.active_obstacles]),
+            np.ascontiguousarray(gain[world.active_obstacles]), bool(params.floating_repulsive),
+            bool(world.robot.self_collision), float(self.self_influence),
+            float(params.repulsive_gain), _MIN_DISTANCE, float(params.joint_attraction_gain),
+            len(model.link_names))
+        # Rows FCL measures per configuration (mesh obstacles, fixed repulsive points).
+        self.has_measured_rows = bool(world.has_mesh_obstacles or (
+            len(self.repulsive_points.links) and len(world.obstacles)))
 
     def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
         """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
@@ -215,25 +229,40 @@ class PotentialField:
     def evaluate(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray, bool]:
         """τ, U and M at ``q`` (see ``torque``), and whether the robot touches there.
 
-        The floating repulsive points are measured on the links' fitted spheres (the same
-        kernels as ``CollisionWorld.descent_proximities``), and τ, U and M are summed in the
-        same compiled call (``kernels.sphere_descent_field``). The contact verdict is the
-        descent's check (convex hulls; the exact mesh where a mesh link's hull touches): with
-        floating repulsive points FCL decides the pairs whose spheres come within their
-        deviation; without them it comes from ``CollisionWorld.in_collision``.
+        The floating repulsive points are measured on the links' fitted spheres, and τ, U and
+        M summed, in one compiled call (``kernels.sphere_descent_field``, which the compiled
+        descent, ``kernels.descend``, calls at each candidate). The contact verdict is the
+        descent's check, ``CollisionWorld.in_collision(exact=False)``'s (convex hulls; the
+        exact mesh where a mesh link's hull touches): FCL decides the pairs whose spheres
+        come within their deviation.
         """
-        model, params, world = self.model, self.params, self.world
         q = np.asarray(q, float)
-        T, z, o, moves, revolute, A = model.jacobian_terms(q)
-        # Repulsive rows FCL measures (mesh obstacles) and fixed repulsive points: links,
-        # points on them, ρ, ∇ρ, η, ρ0. Usually none.
+        T, z, o = self.model.joint_frames(q)
+        extra, touching = self.measured_rows(q)
+        tau, U, metric, elements, columns, self_pairs = kernels.sphere_descent_field(
+            q, T, z, o, self.kernel_field, extra)
+        touching = touching or self.world.sphere_contact(q, elements, columns, self_pairs)
+        return tau, U, metric, touching
+
+    def measured_rows(self, q: np.ndarray):
+        """The repulsive rows FCL measures at ``q``, and whether a mesh obstacle touches.
+
+        Mesh obstacles (the spheres have no analytic distance to a mesh) and fixed repulsive
+        points: links, points on them, ρ, ∇ρ, η, ρ0 (``kernels.descent_field``'s rows).
+        Usually none.
+        """
+        if not self.has_measured_rows:
+            return _NO_ROWS, False
+        world = self.world
+        T = world.robot.pose(q)
         rows = []
         touching = False
-        if params.floating_repulsive and world.has_mesh_obstacles:
-            world.robot.pose(q, T)
+        if world.has_mesh_obstacles:
             meshes, touching = world.mesh_obstacle_proximities(self.influence)
-            rows.append((meshes.link, meshes.p_world_link, meshes.distance, meshes.direction,
-                         self.obstacle_gain[meshes.other], self.influence[meshes.other]))
+            if self.params.floating_repulsive:
+                rows.append((meshes.link, meshes.p_world_link, meshes.distance,
+                             meshes.direction, self.obstacle_gain[meshes.other],
+                             self.influence[meshes.other]))
         if len(self.repulsive_points.links) and len(world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
             for link, point in zip(self.repulsive_points.links, p_fixed):
@@ -241,21 +270,9 @@ class PotentialField:
                     rows.append((np.array([link]), point[None], np.array([distance]),
                                  away(point, p_obstacle, T[link, :3, 3])[None],
                                  self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))
-        extra = tuple(np.concatenate(column) for column in zip(*rows)) if rows else _NO_ROWS
-        if params.floating_repulsive:
-            tau, U, metric, elements, columns, self_pairs = kernels.sphere_descent_field(
-                q, self.q_goal, A, T, z, o, moves, revolute, self._attractive,
-                params.switch_distance, world.kernel_spheres, world.kernel_obstacles,
-                self._active_influence, self._active_gain, world.robot.self_collision,
-                self.self_influence, params.repulsive_gain, extra, _MIN_DISTANCE,
-                params.joint_attraction_gain, len(model.link_names))
-            touching = touching or world.sphere_contact(q, elements, columns, self_pairs)
-        else:
-            tau, U, metric = kernels.descent_field(
-                q, self.q_goal, A, T, z, o, moves, revolute, *self._attractive,
-                params.switch_distance, *extra, _MIN_DISTANCE, params.joint_attraction_gain)
-            touching = world.in_collision(q, exact=False)
-        return tau, U, metric, touching
+        if not rows:
+            return _NO_ROWS, touching
+        return tuple(np.concatenate(column) for column in zip(*rows)), touching
 
 
 # A two-joint arm of boxes: the compiled kernels take any robot's arrays with the same types,
@@ -275,7 +292,7 @@ _KERNEL_LOAD_URDF = """<robot name="kernel_load">
 
 
 def load_compiled_kernels() -> None:
-    """Run every compiled kernel once (``kernels``): a plan near a box with a small arm.
+    """Run every compiled kernel once (``kernels``): a descent near a box with a small arm.
 
     A process's first call of each kernel loads it from numba's cache, or compiles it (about
     10 s, once per install, when the cache is missing or older than the source): the node
@@ -287,7 +304,9 @@ def load_compiled_kernels() -> None:
     tool = model.link_pose_array(q)[-1, :3, 3]
     world = CollisionWorld(robot, [Obstacle('kernel_load', 'box', pose_matrix(tool + 0.05),
                                             size=(0.05, 0.05, 0.05))])
-    PotentialField(world, PlannerParameters(), q).evaluate(q)
+    params = PlannerParameters()
+    Planner(world, params)._descend(PotentialField(world, params, q), np.zeros(2), q,
+                                    _Budget(params), {})
     model.points_jacobians(q, np.array([1]), tool[None])
 
 
@@ -701,66 +720,64 @@ class Planner:
 
         Stops at the goal (``reached``, after a checked straight move once within
         ``goal_connect_distance``), on a stall (``local_minimum``), or when the budget ends.
+        The steps are taken by the compiled loop (``kernels.descend``, up to
+        _DESCENT_CHUNK steps a call); it returns here for what needs Python: FCL's verdict on
+        pairs the spheres could not clear, measured rows, the straight move, the budget.
         """
-        params, model = self.params, self.model
-        lower, upper = model.lower_limits, model.upper_limits
-        alpha = params.step_size
-        path = [q0.copy()]
-        q = q0.copy()
-        window = params.stall_window
-        coarse = self._search_resolution
-        local_iterations = 0
+        params, model, world = self.params, self.model, self.world
+        n = model.dof
+        goal = np.ascontiguousarray(goal, dtype=float)
         limit = max_iterations if max_iterations is not None else params.max_iterations
-        tried_connect_at = np.inf
-        value = None  # the field at q, when the last step already evaluated it
+        allowed = max(min(limit, budget.max_iterations - budget.iterations), 0)
+        path = np.empty((min(allowed, _DESCENT_CHUNK) + 1, n))  # grown as the steps need
+        path[0] = q0
+        counters = np.array([1, 0, 0, 0], dtype=np.int64)  # see kernels.descend
+        q = np.array(q0, dtype=float)
+        tau, _, metric, _ = field_.evaluate(q)
+        state = (q, np.ascontiguousarray(tau), np.ascontiguousarray(metric), np.empty(n),
+                 np.empty(n), np.empty((n, n)), np.empty(n))
+        candidate = state[3]
+
+        def taken():  # the accepted configurations, apart from the buffer
+            return list(path[:counters[0]].copy())
+
+        connect_below = np.inf  # a failed straight move is retried 30 % closer
+        extra = _NO_ROWS
+        resume = kernels.FROM_Q
         while True:
-            error = float(np.linalg.norm(goal - q))
-            if error <= params.goal_tolerance:
-                path.append(goal.copy())
-                return path, REACHED
-            if error <= params.goal_connect_distance and error < 0.7 * tried_connect_at:
-                tried_connect_at = error
-                if self.motion_valid(q, goal, coarse, exact=False):
-                    path.append(goal.copy())
-                    return path, REACHED
-            if budget.spent():
-                return path, PREEMPTED if (budget.should_stop and budget.should_stop()) \
-                    else TIMEOUT
-            if budget.iterations >= budget.max_iterations or local_iterations >= limit:
-                return path, MAX_ITERATIONS
-            budget.iterations += 1
-            local_iterations += 1
-            if value is None:
-                value = field_.evaluate(q)
-            tau, _, metric, _ = value
-            if params.use_metric:
-                step = np.linalg.solve(metric + params.metric_damping * np.eye(model.dof), tau)
-            else:
-                step = tau
-            norm = float(np.linalg.norm(step))
-            if not norm > 1e-12:
-                return path, LOCAL_MINIMUM
-            # Normalized step of length α; a shorter Gauss-Newton step is taken whole.
-            if not params.use_metric or norm > alpha:
-                step = step * (alpha / norm)
-            for _ in range(4):
-                candidate = np.clip(q + step, lower, upper)
-                # The field at the candidate says whether it touches; the next step uses it.
-                value = field_.evaluate(candidate)
-                if not value[3]:
-                    break
-                step = 0.5 * step
-            else:
-                return path, LOCAL_MINIMUM
-            q = candidate
-            path.append(q.copy())
-            if len(path) > window:
-                progress = float(np.linalg.norm(path[-1] - path[-1 - window]))
-                if progress < 0.2 * window * alpha * 0.5 and \
-                        float(np.linalg.norm(goal - path[-1 - window])) - \
-                        float(np.linalg.norm(goal - q)) < 0.1 * window * alpha:
-                    # Stalled or creeping: little motion and little approach over a window.
-                    return path, LOCAL_MINIMUM
+            if resume == kernels.FROM_Q:
+                if budget.spent():
+                    return taken(), PREEMPTED if (
+                        budget.should_stop and budget.should_stop()) else TIMEOUT
+                if counters[2] >= allowed:
+                    return taken(), MAX_ITERATIONS
+                counters[3] = min(counters[2] + _DESCENT_CHUNK, allowed)
+                if counters[0] + _DESCENT_CHUNK > len(path):
+                    path = np.concatenate([path, np.empty((len(path), n))])
+            settings = (model.lower_limits, model.upper_limits, float(params.step_size),
+                        bool(params.use_metric), float(params.metric_damping),
+                        float(params.goal_tolerance), float(params.goal_connect_distance),
+                        connect_below, int(params.stall_window), field_.has_measured_rows)
+            steps = int(counters[2])
+            event, elements, columns, self_pairs = kernels.descend(
+                resume, state, path, counters, goal, settings, model.kernel_kinematics,
+                field_.kernel_field, extra)
+            budget.iterations += int(counters[2]) - steps
+            resume = kernels.FROM_Q
+            if event == kernels.AT_GOAL:
+                return taken() + [goal.copy()], REACHED
+            if event == kernels.NEAR_GOAL:
+                connect_below = 0.7 * float(np.linalg.norm(goal - q))
+                if self.motion_valid(q, goal, self._search_resolution, exact=False):
+                    return taken() + [goal.copy()], REACHED
+            elif event == kernels.STALLED:
+                return taken(), LOCAL_MINIMUM
+            elif event == kernels.NEEDS_ROWS:
+                extra, touching = field_.measured_rows(candidate)
+                resume = kernels.CANDIDATE_TOUCHING if touching else kernels.CANDIDATE_ROWS
+            elif event == kernels.NEEDS_VERDICT:
+                touching = world.sphere_contact(candidate, elements, columns, self_pairs)
+                resume = kernels.CANDIDATE_TOUCHING if touching else kernels.CANDIDATE_CLEAR
 
     # --- escapes -----------------------------------------------------------------------
 

@@ -245,8 +245,8 @@ class RobotModel:
 
     def _kinematics_at(self, Q: np.ndarray):
         """Link poses (K, L, 4, 4), world joint axes and origins (K, V, 3) at Q (K, n)."""
-        return kernels.forward_kinematics(np.ascontiguousarray(Q, dtype=float), self._A,
-                                          self._b, *self._kinematics)
+        return kernels.forward_kinematics(np.ascontiguousarray(Q, dtype=float),
+                                          *self.kernel_kinematics)
 
     def _parse_collisions(self, robot):
         elements = []
@@ -406,15 +406,26 @@ class RobotModel:
         self._cache = (T[0], z[0], o[0])
         return self._cache
 
-    def jacobian_terms(self, q: np.ndarray):
-        """What point Jacobians at ``q`` are made of (see ``points_jacobians``).
+    def joint_frames(self, q: np.ndarray):
+        """T_world_link (L, 4, 4), world joint axes and origins (V, 3) at ``q`` (cached per q).
 
-        Returns T_world_link (L, 4, 4), world joint axes and origins (V, 3) at q, which
-        variables move each link (L, V), which are revolute (V,), and the map from planned
-        joints to variables ``A`` (V, n): a point's Jacobian is its variable Jacobian @ A.
+        With ``kernel_jacobians`` they make the point Jacobians (``points_jacobians``).
         """
-        T, z, o = self._forward(q)
-        return T, z, o, self._variable_moves_link, self._variable_revolute, self._A
+        return self._forward(q)
+
+    @property
+    def kernel_kinematics(self):
+        """The constants the compiled forward kinematics takes after Q: A, b, the joints."""
+        return (self._A, self._b) + self._kinematics
+
+    @property
+    def kernel_jacobians(self):
+        """The constants of point Jacobians: moves (L, V), revolute (V,), A (V, n).
+
+        Which variables move each link, which are revolute, and the map from planned joints
+        to variables: a point's Jacobian is its variable Jacobian @ A.
+        """
+        return self._variable_moves_link, self._variable_revolute, self._A
 
     def link_pose_array(self, q: np.ndarray) -> np.ndarray:
         """``T_world_link`` of every link, in ``link_names`` order: (L, 4, 4)."""
@@ -442,7 +453,7 @@ class RobotModel:
         """
         _, z, o = self._forward(q)
         return kernels.point_jacobians(
-            z, o, self._variable_moves_link, self._variable_revolute, self._A,
+            z, o, *self.kernel_jacobians,
             np.asarray(link_indices, dtype=np.int64).reshape(-1),
             np.ascontiguousarray(p_world_points, dtype=float).reshape(-1, 3))
 

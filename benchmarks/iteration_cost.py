@@ -2,29 +2,33 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Cost of one descent iteration on the Panda against the distance queries it needs.
 
-One iteration is what ``Planner._descend`` does per step: the field at a configuration
-(``PotentialField.evaluate``: forward kinematics, the fitted spheres' distances to the
-obstacles and between links, τ and the metric, and the contact verdict, where FCL decides
-the pairs the spheres cannot clear) and the metric step. Two floors are measured at the same
-configurations (issue 5 asks for both when the design changes):
+An iteration is one step of ``Planner._descend``, measured along real descents (10 by
+default, from random collision-free configurations to others, up to 200 iterations each):
+the compiled loop (``kernels.descend``: the damped step, forward kinematics at the
+candidate, the fitted spheres' distances to the obstacles and between links, τ and the
+metric) with its returns to Python (FCL's verdict on the pairs the spheres cannot clear,
+every 100 steps the budget). The straight move to the goal that ends a descent (a motion
+check, ``Planner.motion_valid``) is timed apart and shown beside. Two floors are measured at
+the descents' configurations (issue 5 asks for both when the design changes):
 
 - the FCL floor: the time inside ``fcl.distance`` / ``fcl.collide`` of the exact nearest-point
   queries the FCL design's iteration needed (``CollisionWorld.obstacle_proximities`` and
   ``RobotGeometry.self_proximities`` on the convex hulls, as the descent called them before
-  the fitted spheres), measured apart from the iteration by wrapping the FCL calls;
-- the sphere floor: the time inside the two compiled sphere kernels that measure what the
-  iteration measures (``kernels.sphere_obstacle_proximities`` and
-  ``kernels.sphere_self_proximities``, called by ``CollisionWorld.descent_proximities`` at
-  the same configuration; the iteration calls them inside its one compiled field call).
+  the fitted spheres), at the descent's configurations in order, so that the distances it
+  remembers between neighbouring configurations spare calls as they did;
+- the sphere floor: the time of the two compiled sphere kernels that measure what the
+  iteration measures, each called from Python (``kernels.sphere_obstacle_proximities`` and
+  ``kernels.sphere_self_proximities``, through ``CollisionWorld.descent_proximities``); the
+  compiled descent calls them inside its loop, without the cost of a call from Python.
 
     python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
+                                        [--descents 10]
 
-Prints, per obstacle count (measured in interleaved rounds), the median iteration time, both
-floors, the ratios and the FCL calls of the iteration itself; obstacles beyond the first 10
-are placed out of reach (only a few are near the arm), which shows what the broad phase
-culls. A last row measures iterations along real descents (10 of them, up to 200 iterations
-each) among the 10 boxes; there the FCL floor profits from the distances remembered between
-neighbouring configurations, as the FCL design's descent did.
+Prints, per obstacle count (measured in interleaved rounds), the median over the descents
+of the time per iteration, both floors, the ratios, the FCL calls per iteration, and the
+time per iteration with the goal connection counted in, with its ratios; obstacles beyond
+the first 10 are placed out of reach (only a few are near the arm), which shows what the
+broad phase culls.
 """
 
 import argparse
@@ -121,50 +125,41 @@ def make_obstacles(count, rng):
     return obstacles
 
 
-def measure(world, params, configurations, goal):
-    """Medians over configurations: iteration, FCL floor, sphere floor [s], FCL calls."""
-    field = PotentialField(world, params, goal)
-    rows = []
-    for q in configurations:
-        q = q + 1e-9 * np.random.default_rng(len(rows)).standard_normal(q.shape)
-        with fcl_timer() as fcl_calls:
-            began = time.perf_counter()
-            tau, _, metric, _ = field.evaluate(q)
-            np.linalg.solve(metric + params.metric_damping * np.eye(len(q)), tau)
-            iteration = time.perf_counter() - began
-        rows.append((iteration, fcl_floor(world, field, q), sphere_floor(world, field, q),
-                     fcl_calls.calls))
-    return tuple(statistics.median(row[i] for row in rows) for i in range(4))
+def measure(world, params, pairs, max_iterations=200):
+    """Per iteration along descents between (start, goal) pairs, medians over the descents.
 
-
-def measure_descents(world, params, configurations, count=10):
-    """Per iteration along real descents: time, FCL floor, sphere floor [s], FCL calls.
-
-    The FCL floor is measured afterwards at the descent's own configurations, in order, so
-    its remembered distances spare calls as they did in the FCL design's descent.
+    Returns the steps' time, the goal connection's (both per iteration), the FCL floor and
+    the sphere floor [s], and the FCL calls per iteration (verdicts and goal connection).
     """
     planner = Planner(world, params)
     rows = []
-    for k in range(count):
-        start, goal = configurations[k], configurations[-1 - k]
+    for start, goal in pairs:
         field = PotentialField(world, params, goal)
         budget = _Budget(params.replace(time_limit=100.0))
-        with fcl_timer() as fcl_calls:
+        with fcl_timer() as fcl_calls, Timer(Planner, ('motion_valid',)) as connection:
             began = time.perf_counter()
-            path, _ = planner._descend(field, start, goal, budget, {}, max_iterations=200)
+            path, _ = planner._descend(field, start, goal, budget, {},
+                                       max_iterations=max_iterations)
             elapsed = time.perf_counter() - began
         iterations = max(len(path) - 1, 1)
         floor = sum(fcl_floor(world, field, q) for q in path[:-1])
         spheres = sum(sphere_floor(world, field, q) for q in path[:-1])
-        rows.append((elapsed / iterations, floor / iterations, spheres / iterations,
-                     fcl_calls.calls / iterations))
-    return tuple(statistics.median(row[i] for row in rows) for i in range(4))
+        rows.append(((elapsed - connection.total) / iterations, connection.total / iterations,
+                     floor / iterations, spheres / iterations, fcl_calls.calls / iterations))
+    return tuple(statistics.median(row[i] for row in rows) for i in range(5))
 
 
-def row(label, iteration, floor, spheres, calls, digits=0):
-    """One table row: times in µs and both ratios."""
+def row(label, iteration, connection, floor, spheres, calls):
+    """One table row: times in µs and the ratios."""
+    whole = iteration + connection
     return (f'| {label} | {iteration * 1e6:.0f} | {floor * 1e6:.0f} | {iteration / floor:.2f} | '
-            f'{spheres * 1e6:.0f} | {iteration / spheres:.1f} | {calls:.{digits}f} |')
+            f'{spheres * 1e6:.0f} | {iteration / spheres:.2f} | {calls:.2f} | '
+            f'{whole * 1e6:.0f} | {whole / floor:.2f} | {whole / spheres:.2f} |')
+
+
+def descent_pairs(configurations, count):
+    """``count`` (start, goal) pairs: the first configurations to the last ones."""
+    return [(configurations[k], configurations[-1 - k]) for k in range(count)]
 
 
 def main(argv=None):
@@ -172,7 +167,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--obstacles', type=int, nargs='+', default=[10, 100, 1000])
     parser.add_argument('--repeats', type=int, default=7, help='runs; the median is shown')
-    parser.add_argument('--configurations', type=int, default=200)
+    parser.add_argument('--descents', type=int, default=10)
     args = parser.parse_args(argv)
     joints = [f'panda_joint{i}' for i in range(1, 8)]
     model = RobotModel.from_urdf_file(PANDA, [SHARE], joints, {'panda_finger_joint1': 0.04})
@@ -184,29 +179,26 @@ def main(argv=None):
     configurations = []
     base = make_obstacles(10, rng)
     probe = CollisionWorld(robot, base)
-    while len(configurations) < args.configurations:
+    while len(configurations) < 2 * args.descents:
         q = rng.uniform(low, high)
         if not probe.in_collision(q):
             configurations.append(q)
-    goal = configurations[-1]
-    print(f'Panda, {args.configurations} collision-free configurations, median of '
-          f'{args.repeats} runs')
+    print(f'Panda, {args.descents} descents between collision-free configurations (up to 200 '
+          f'iterations each), median over the descents, median of {args.repeats} runs')
     print('| obstacles | iteration [µs] | FCL floor [µs] | ratio | sphere floor [µs] | ratio '
-          '| FCL calls of the iteration |')
-    print('|---|---|---|---|---|---|---|')
+          '| FCL calls per iteration | with the goal connection [µs] | ratio to the FCL floor '
+          '| to the sphere floor |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     worlds = [CollisionWorld(robot, make_obstacles(count, np.random.default_rng(1)))
               for count in args.obstacles]
-    measure(worlds[0], params, configurations[:5], goal)  # load the compiled kernels
+    pairs = descent_pairs(configurations, args.descents)
+    measure(worlds[0], params, pairs[:2])  # load the compiled kernels
     # Rounds over all obstacle counts, not all runs of one count then the next: the
     # machine's speed drifts within minutes, and so each count sees the same drift.
-    rounds = [[measure(world, params, configurations, goal) for world in worlds]
-              for _ in range(args.repeats)]
+    rounds = [[measure(world, params, pairs) for world in worlds] for _ in range(args.repeats)]
     for column, count in enumerate(args.obstacles):
         runs = [round_[column] for round_ in rounds]
-        print(row(count, *(statistics.median(r[i] for r in runs) for i in range(4))))
-    world = CollisionWorld(robot, make_obstacles(10, np.random.default_rng(1)))
-    print(row('10, along 10 descents', *measure_descents(world, params, configurations),
-              digits=2))
+        print(row(count, *(statistics.median(r[i] for r in runs) for i in range(5))))
     return 0
 
 

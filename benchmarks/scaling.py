@@ -11,8 +11,8 @@ Three tables, medians of several runs:
 * obstacles: the Panda among the demo scene's 3 obstacles plus 7 small boxes within reach
   (``robots.near_boxes``), and the rest of the count as boxes 3-8 m away (out of reach: what
   broad-phase culling should make free). Per-iteration time as benchmarks/iteration_cost.py
-  measures it (τ(q) and the convex-hull check of the step, on random collision-free
-  configurations), and the full ``Planner.plan`` of config/panda_scene.yaml's start and goal
+  measures it (along 10 descents between random collision-free configurations, the goal
+  connection apart), and the full ``Planner.plan`` of config/panda_scene.yaml's start and goal
   with config/panda.yaml, its time limit raised to ``--plan-time-limit`` so that every count
   finishes, and with the YAML's own 2 s limit (status and time; that limit also time-boxes
   shortcutting to 0.3 s, so the short plans are cheaper than the long ones at 10). The
@@ -42,7 +42,7 @@ sys.path.insert(0, os.path.dirname(BENCHMARKS))
 sys.path.insert(0, BENCHMARKS)
 
 import robots  # noqa: E402
-from iteration_cost import fcl_timer, measure, Timer  # noqa: E402
+from iteration_cost import descent_pairs, fcl_timer, measure, Timer  # noqa: E402
 
 from workspace_pf_planner import geometry  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
@@ -61,9 +61,12 @@ def free_configurations(world, count, rng):
 
 
 def median_iteration(world, params, configurations, repeats):
-    """Median over ``repeats`` runs of the median iteration time [s] (iteration_cost's)."""
-    return statistics.median(measure(world, params, configurations, configurations[-1])[0]
-                             for _ in range(repeats))
+    """Median over ``repeats`` runs of the time per descent iteration [s] (iteration_cost's).
+
+    Along 10 descents between the configurations, the goal connection apart.
+    """
+    pairs = descent_pairs(configurations, 10)
+    return statistics.median(measure(world, params, pairs)[0] for _ in range(repeats))
 
 
 def timed_plan(world, params, start, goal):
@@ -86,9 +89,10 @@ def obstacle_table(args):
     configurations = free_configurations(CollisionWorld(robot, near), args.configurations,
                                          np.random.default_rng(0))
     print(f'\n## Obstacles: Panda, {len(near)} obstacles near the arm, the rest 3-8 m away\n')
-    print(f'Iteration: median of {args.repeats} runs over {args.configurations} collision-free '
-          f'configurations. Plan: config/panda_scene.yaml start -> goal, config/panda.yaml with '
-          f'time_limit {args.plan_time_limit:g} s, median of {args.plan_repeats} runs; '
+    print(f'Iteration: median of {args.repeats} runs, per iteration along 10 descents between '
+          f'collision-free configurations (the goal connection apart). Plan: '
+          f'config/panda_scene.yaml start -> goal, config/panda.yaml with time_limit '
+          f'{args.plan_time_limit:g} s, median of {args.plan_repeats} runs; '
           f'"2 s limit": the same with the YAML\'s own time_limit ({params.time_limit:g} s, '
           f'which also time-boxes shortcutting to 15 % of it), median of {args.plan_repeats}.\n')
     print('| obstacles | iteration [ms] | plan [s] | status | iterations | cover-sphere '
@@ -99,8 +103,9 @@ def obstacle_table(args):
               for count in args.obstacles]
     # Interleaved rounds over the obstacle counts: the machine's speed drifts within
     # minutes, and so each count sees the same drift.
-    iterations = [[measure(world, params, configurations, configurations[-1])[0]
-                   for world in worlds] for _ in range(args.repeats)]
+    pairs = descent_pairs(configurations, 10)
+    iterations = [[measure(world, params, pairs)[0] for world in worlds]
+                  for _ in range(args.repeats)]
     plans = [[(timed_plan(world, long_params, start, goal), timed_plan(world, params, start, goal))
               for world in worlds] for _ in range(args.plan_repeats)]
     for column, count in enumerate(args.obstacles):
@@ -148,11 +153,11 @@ def dof_table(args):
     print('\n## Degrees of freedom\n')
     print(f'Iteration among each robot\'s scene obstacles (two-link: config/two_link_scene.yaml;'
           f' Panda: config/panda_scene.yaml; two Pandas: that scene in front of each arm), '
-          f'median of {args.repeats} runs over {args.configurations} collision-free '
-          f'configurations. FK: link_pose_array on a new q each call. Jacobians: forward '
-          f'kinematics cached (same q). Free-space plan: the scene\'s start -> goal without '
-          f'obstacles (self-collision on), the robot\'s YAML, median of {args.plan_repeats} '
-          f'runs.\n')
+          f'median of {args.repeats} runs, per iteration along 10 descents between '
+          f'collision-free configurations. FK: link_pose_array on a new q each call. '
+          f'Jacobians: forward kinematics cached (same q). Free-space plan: the scene\'s '
+          f'start -> goal without obstacles (self-collision on), the robot\'s YAML, median '
+          f'of {args.plan_repeats} runs.\n')
     print('| robot | joints | links | cover spheres | fitted spheres | iteration [ms] | FK [µs] '
           '| tip Jacobian [µs] | attractive Jacobians [µs] (points) | free-space plan [s] '
           '| status |')

@@ -418,55 +418,71 @@ def _panda_scene_world(panda_geometry):
         _box('shelf', (0.45, 0.0, 0.75), (0.3, 0.3, 0.02))])
 
 
-def test_batched_collision_check_agrees_with_single_checks(panda_model, panda_geometry):
-    """Show first_collision's batched broad phases give in_collision's verdicts."""
+def _fcl_collides(world, q, exact=True):
+    """The verdict of FCL on every element-obstacle pair and every checked pair at q."""
+    robot = world.robot
+    robot.pose(q)
+    request = fcl.CollisionRequest()
+
+    def collide(a, b):
+        return fcl.collide(a, b, request, fcl.CollisionResult())
+
+    return any(collide(robot.shape(e, exact), world._objects[o])
+               for e in range(len(robot.element_links)) for o in world.active_obstacles) or \
+        any(collide(robot.shape(i, exact), robot.shape(j, exact))
+            for i, j in zip(*robot.self_element_pairs))
+
+
+def test_collision_check_agrees_with_fcl_on_every_pair(panda_model, panda_geometry):
+    """Show the sphere-screened check gives FCL's verdict on all pairs, one q or a motion.
+
+    in_collision and first_collision let FCL decide only the pairs the fitted spheres cannot
+    clear; the reference here asks FCL about every pair.
+    """
     world = _panda_scene_world(panda_geometry)
     rng = np.random.default_rng(3)
     Q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (150, 7))
+    reference = np.array([_fcl_collides(world, q) for q in Q])
+    assert 0 < reference.sum() < len(Q)  # both verdicts occur
     single = np.array([world.in_collision(q, exact=True) for q in Q])
-    assert 0 < single.sum() < len(Q)  # both verdicts occur
-    batched = np.array([world.first_collision(Q[k:k + 1]) == 0 for k in range(len(Q))])
-    np.testing.assert_array_equal(batched, single)
-    first = int(np.argmax(single))
+    np.testing.assert_array_equal(single, reference)
+    first = int(np.argmax(reference))
     assert world.first_collision(Q) == first
 
 
-def test_remembered_self_distances_keep_verdicts_along_motions(panda_model, panda_geometry):
-    """Show first_collision along dense motions finds the single checks' first collision.
+def test_spheres_leave_fcl_few_pairs_along_motions(panda_model, panda_geometry, monkeypatch):
+    """Show first_collision along dense motions keeps FCL's verdicts with few FCL calls.
 
-    Along a motion a wrist pair measured at one configuration is cleared at its neighbours by
-    the remembered distance; the verdicts must stay those of checking each configuration.
+    The wrist links' bounding spheres overlap in every configuration; the fitted spheres
+    clear most such pairs, so FCL sees far fewer pairs than the bounding spheres leave.
     """
     world = CollisionWorld(panda_geometry, [])
     rng = np.random.default_rng(5)
     low, high = panda_model.lower_limits, panda_model.upper_limits
-    firsts, measured, open_checks = [], 0, 0
-    original = panda_geometry.pair_distance
+    samples = rng.uniform(low, high, (400, 7))
+    touching = [q for q in samples if _fcl_collides(world, q)]
+    free = [q for q in samples if not _fcl_collides(world, q)]
+    firsts, calls, open_checks = [], 0, 0
+    original = fcl.collide
 
-    def counted(pair):
-        nonlocal measured
-        measured += 1
-        return original(pair)
+    def counted(*args):
+        nonlocal calls
+        calls += 1
+        return original(*args)
 
-    panda_geometry.pair_distance = counted
-    try:
-        samples = rng.uniform(low, high, (400, 7))
-        touching = [q for q in samples if world.in_collision(q)]
-        free = [q for q in samples if not world.in_collision(q)]
-        for q_a, q_b in zip(free[:12], touching[:6] + free[12:18]):
-            Q = q_a + np.linspace(0.0, 1.0, 80)[:, None] * (q_b - q_a)
-            single = [world.in_collision(q) for q in Q]
-            first = single.index(True) if any(single) else -1
-            checked = Q if first < 0 else Q[:first + 1]
-            open_checks += int(np.sum(panda_geometry.element_pair_gaps(
-                panda_model.link_pose_batch(checked)) < 1e-9))
-            assert world.first_collision(Q) == first
-            firsts.append(first)
-    finally:
-        del panda_geometry.pair_distance
+    for q_a, q_b in zip(free[:12], touching[:6] + free[12:18]):
+        Q = q_a + np.linspace(0.0, 1.0, 80)[:, None] * (q_b - q_a)
+        single = [_fcl_collides(world, q) for q in Q]
+        first = single.index(True) if any(single) else -1
+        checked = Q if first < 0 else Q[:first + 1]
+        open_checks += int(np.sum(panda_geometry.element_pair_gaps(
+            panda_model.link_pose_batch(checked)) < 1e-9))
+        monkeypatch.setattr(fcl, 'collide', counted)
+        assert world.first_collision(Q) == first
+        monkeypatch.setattr(fcl, 'collide', original)
+        firsts.append(first)
     assert any(f < 0 for f in firsts) and any(f > 0 for f in firsts)
-    # Without the remembered distances, each overlapping pair costs a call per configuration.
-    assert measured < 0.6 * open_checks, (measured, open_checks)
+    assert calls < 0.2 * open_checks, (calls, open_checks)
 
 
 def test_base_on_a_table_is_bounded_once_and_repels_nothing(panda_model, panda_geometry):

@@ -4,11 +4,12 @@
 
 Three versions of every link shape are kept: its convex hull (``fcl.Convex``), on which the
 search checks contact; the exact triangle mesh (``fcl.BVHModel``), against which every
-published path is validated; and a few dozen spheres fitted to the hull (``fitted_spheres``),
-on which the descent measures its repulsion with compiled loops (``kernels``), asking FCL
-only where the spheres come within their deviation of contact. Obstacles are always exact.
-A staged broad phase keeps the FCL calls of the checks to the pairs that are close: bounding
-spheres for all link-obstacle pairs, then, only where a query needs it (contact, an
+published path is validated; and a few dozen spheres fitted inside the hull
+(``fitted_spheres``), on which the descent measures its repulsion and the collision checks
+screen their pairs with compiled loops (``kernels``), asking FCL only where the spheres come
+within their deviation of contact. Obstacles are always exact. For the distance bounds of
+the certified motion checks, a staged broad phase keeps the FCL calls to the pairs that are
+close: bounding spheres for all link-obstacle pairs, then, only where a query needs it (an
 influence distance), the link's bounding sphere and then small spheres covering the link
 mesh against the exact analytic shape of boxes, cylinders and spheres.
 """
@@ -968,37 +969,6 @@ class RobotGeometry:
                 return True
         return False
 
-    def open_pairs(self, configurations: np.ndarray, poses: np.ndarray) -> np.ndarray:
-        """(K, P) mask of the checked element pairs that may touch at each configuration.
-
-        Open: their bounding spheres overlap and no remembered distance (``DistanceMemo``)
-        clears them. ``poses`` are the configurations' link poses (K, L, 4, 4).
-        """
-        open_pairs = self.element_pair_gaps(poses) < 1e-9
-        columns = np.nonzero(open_pairs.any(axis=0))[0]
-        open_pairs[:, columns] &= self._pair_memo.bounds(configurations, columns) < \
-            MESH_SEARCH_MARGIN
-        return open_pairs
-
-    def measure_open_pairs(self, configurations: np.ndarray, k: int, candidates: np.ndarray,
-                           open_pairs: np.ndarray) -> np.ndarray:
-        """Measure ``candidates`` at configurations[k] (posed); those that may touch there.
-
-        The distances are remembered, and the pairs they clear at the later configurations
-        are closed in ``open_pairs`` (see ``open_pairs``). The wrist links' bounding spheres
-        overlap in every configuration; along a checked motion one FCL distance then clears
-        such a pair for the neighbouring configurations, where a collide call per
-        configuration cleared it for one.
-        """
-        distances = np.array([self.pair_distance(pair) for pair in candidates.tolist()])
-        for pair, distance in zip(candidates.tolist(), distances.tolist()):
-            self._pair_memo.store(configurations[k], pair, distance)
-        later = configurations[k + 1:]
-        if len(later):
-            open_pairs[k + 1:, candidates] &= self._pair_memo.bounds(later, candidates) < \
-                MESH_SEARCH_MARGIN
-        return candidates[distances <= MESH_SEARCH_MARGIN]
-
     def pair_distance(self, pair: int) -> float:
         """Distance of checked element pair ``pair``'s convex hulls at the posed q.
 
@@ -1396,9 +1366,7 @@ class CollisionWorld:
             q: planned configuration.
             exact: check the exact link meshes (True) or their convex hulls.
         """
-        T_links = self.robot.pose(q)
-        obstacle_pairs = self._touching_pairs(self._gaps(T_links, 0.0), 0.0)
-        return self._touching(q, obstacle_pairs, self.robot.self_collision, exact)
+        return self.first_collision(np.asarray(q, float)[None], exact) == 0
 
     def _touching_pairs(self, gaps: np.ndarray, padding: float):
         """(elements, obstacles) index arrays of the pairs whose bound is within padding."""
@@ -1430,45 +1398,32 @@ class CollisionWorld:
         return check_self and self.robot.self_collides(q, exact, self_candidates)
 
     def first_collision(self, configurations: np.ndarray, exact: bool = True,
-                        chunk: int = 64, padding: float = 0.0) -> int:
+                        padding: float = 0.0) -> int:
         """Index of the first configuration (in the given order) in collision, or -1.
 
         With a ``padding`` [m], coming closer than it to an obstacle counts as collision.
 
-        Kinematics and both broad phases (bounding spheres, then cover spheres for near
-        obstacles) run batched, a chunk at a time; FCL then sees only the pairs of each
-        configuration that the bounds could not clear, and a self pair measured at one
-        configuration is not measured again at the chunk's later ones that its remembered
-        distance clears (``RobotGeometry.open_pairs``). Chunks grow from 8 to ``chunk``: a
-        colliding motion (checked in bisection order) is usually caught in the first.
+        The fitted spheres clear most pairs in one compiled pass over the configurations
+        (``kernels.first_sphere_contact``: kinematics and sphere distances, in order; a
+        hull is never farther than its spheres less their deviation). FCL decides the pairs
+        of a configuration that they cannot clear (convex hulls; the exact meshes with
+        ``exact``, or where a mesh link's hull touches), and the pass resumes after it.
         """
-        configurations = np.asarray(configurations, float)
+        Q = np.ascontiguousarray(configurations, dtype=float).reshape(-1, self.model.dof)
         robot = self.robot
-        check_self = robot.self_collision and len(robot.self_element_pairs[0]) > 0
-        begin, size = 0, min(8, chunk)
-        while begin < len(configurations):
-            block = configurations[begin:begin + size]
-            poses = self.model.link_pose_batch(block)
-            gaps = self.batch_gaps(poses, padding)
-            near = (gaps <= padding).any(axis=(1, 2))
-            open_pairs = robot.open_pairs(block, poses) if check_self else \
-                np.zeros((len(block), 0), dtype=bool)
-            elements = None  # the chunk's element poses, computed when FCL is first needed
-            for k in np.nonzero(near | open_pairs.any(axis=1))[0].tolist():
-                candidates = np.nonzero(open_pairs[k])[0]
-                if not near[k] and not len(candidates):
-                    continue  # cleared by a distance measured at an earlier configuration
-                if elements is None:
-                    elements = robot.element_poses(poses)
-                q = block[k]
-                robot.pose(q, poses[k], (elements[0][k], elements[1][k]))
-                if len(candidates):
-                    candidates = robot.measure_open_pairs(block, k, candidates, open_pairs)
-                obstacle_pairs = self._touching_pairs(gaps[k], padding)
-                if self._touching(q, obstacle_pairs, check_self, exact, candidates, padding):
-                    return begin + k
-            begin += size
-            size = min(2 * size, chunk)
+        check_self = bool(robot.self_collision and len(robot.self_element_pairs[0]))
+        start = 0
+        while start < len(Q):
+            k, elements, columns, pairs = kernels.first_sphere_contact(
+                Q, start, self.model.kernel_kinematics, self.kernel_spheres,
+                self.kernel_obstacles, float(padding), check_self)
+            if k < 0:
+                return -1
+            robot.pose(Q[k])
+            if self._touching(Q[k], (elements, self._active[columns]), check_self, exact,
+                              pairs, padding):
+                return k
+            start = k + 1
         return -1
 
     def batch_gaps(self, poses: np.ndarray, refine_below: float, covers: bool = True

@@ -183,6 +183,23 @@ def _obstacle_surface(kind, R, t, size, point, surface, normal):
 
 
 @numba.njit(cache=True)
+def _nearest_to_obstacle(world, radii, start, count, kind, R, t, size, enough):
+    """The smallest signed distance of spheres start..start+count to an obstacle, and which.
+
+    Stops at the first sphere at most ``enough`` away (-inf: never).
+    """
+    nearest, which = np.inf, -1
+    for s in range(start, start + count):
+        d = _obstacle_distance(kind, R, t, size, world[s, 0], world[s, 1], world[s, 2]) - \
+            radii[s]
+        if d < nearest:
+            nearest, which = d, s
+            if d <= enough:
+                break
+    return nearest, which
+
+
+@numba.njit(cache=True)
 def _proximity_rows(kept):
     """Result rows, uninitialized, for the pairs whose entry in ``kept`` is >= 0.
 
@@ -235,12 +252,9 @@ def sphere_obstacle_proximities(T, element_links, element_centres, element_radii
                 bound_radii[ob]
             if kinds[ob] < 0 or gap >= cutoff[ob]:
                 continue  # a mesh obstacle (FCL measures it) or out of reach
-            nearest, which = np.inf, -1
-            for s in range(first, first + sphere_counts[e]):
-                d = _obstacle_distance(kinds[ob], rotations[ob], translations[ob], sizes[ob],
-                                       world[s, 0], world[s, 1], world[s, 2]) - sphere_radii[s]
-                if d < nearest:
-                    nearest, which = d, s
+            nearest, which = _nearest_to_obstacle(
+                world, sphere_radii, first, sphere_counts[e], kinds[ob], rotations[ob],
+                translations[ob], sizes[ob], -np.inf)
             if nearest - deviation[e] <= 0.0:
                 contact_elements[contacts] = e
                 contact_obstacles[contacts] = ob
@@ -276,6 +290,34 @@ def _spheres_near(world, radii, start, count, centre, radius, reach, out):
             out[kept] = s
             kept += 1
     return kept
+
+
+@numba.njit(cache=True)
+def _nearest_between(world, centres, element_radii, sphere_starts, sphere_counts, radii, i, j,
+                     reach, enough, near_a, near_b):
+    """The smallest distance between a sphere of element i and one of element j, and which.
+
+    Only spheres within ``reach`` of the other element's bounding sphere are compared (the
+    spheres lie inside it, so the others are farther than ``reach`` from every sphere of
+    it); stops at the first pair at most ``enough`` apart (-inf: never). ``near_a`` and
+    ``near_b`` are scratch arrays of the sphere count.
+    """
+    count_a = _spheres_near(world, radii, sphere_starts[i], sphere_counts[i], centres[j],
+                            element_radii[j], reach, near_a)
+    count_b = _spheres_near(world, radii, sphere_starts[j], sphere_counts[j], centres[i],
+                            element_radii[i], reach, near_b)
+    nearest, which_a, which_b = np.inf, -1, -1
+    for x in range(count_a):
+        a = near_a[x]
+        for y in range(count_b):
+            b = near_b[y]
+            d = math.sqrt((world[a, 0] - world[b, 0]) ** 2 + (world[a, 1] - world[b, 1]) ** 2
+                          + (world[a, 2] - world[b, 2]) ** 2) - radii[a] - radii[b]
+            if d < nearest:
+                nearest, which_a, which_b = d, a, b
+                if d <= enough:
+                    return nearest, which_a, which_b
+    return nearest, which_a, which_b
 
 
 @numba.njit(cache=True, nogil=True)
@@ -314,21 +356,9 @@ def sphere_self_proximities(T, element_links, element_centres, element_radii, pa
             element_radii[j]
         if gap >= cutoff:
             continue
-        reach = max(cutoff, deviation[i] + deviation[j])
-        count_a = _spheres_near(world, sphere_radii, sphere_starts[i], sphere_counts[i],
-                                centres[j], element_radii[j], reach, near_a)
-        count_b = _spheres_near(world, sphere_radii, sphere_starts[j], sphere_counts[j],
-                                centres[i], element_radii[i], reach, near_b)
-        nearest, which_a, which_b = np.inf, -1, -1
-        for x in range(count_a):
-            a = near_a[x]
-            for y in range(count_b):
-                b = near_b[y]
-                d = math.sqrt((world[a, 0] - world[b, 0]) ** 2 + (world[a, 1] - world[b, 1]) ** 2
-                              + (world[a, 2] - world[b, 2]) ** 2) - sphere_radii[a] - \
-                    sphere_radii[b]
-                if d < nearest:
-                    nearest, which_a, which_b = d, a, b
+        nearest, which_a, which_b = _nearest_between(
+            world, centres, element_radii, sphere_starts, sphere_counts, sphere_radii, i, j,
+            max(cutoff, deviation[i] + deviation[j]), -np.inf, near_a, near_b)
         if nearest - deviation[i] - deviation[j] <= 0.0:
             contacts[contact_count] = k
             contact_count += 1
@@ -356,6 +386,80 @@ def sphere_self_proximities(T, element_links, element_centres, element_radii, pa
             k += 1
     return first, second, distances, p_first, p_second, directions, \
         contacts[:contact_count].copy()
+
+
+@numba.njit(cache=True)
+def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
+    """The pairs at poses ``T`` that the fitted spheres cannot keep ``padding`` apart.
+
+    Element-obstacle pairs (every element, the fixed ones too; bounding spheres within
+    ``padding``) whose nearest sphere less the element's deviation is within ``padding``, or
+    whose obstacle is a mesh (FCL measures it); with ``self_collision``, checked element
+    pairs whose nearest spheres less both deviations touch (self contact has no padding).
+    The others are clear: a hull is never farther than its spheres less the deviation.
+    Returns (elements, obstacles) and the indices of the checked pairs.
+    """
+    (element_links, element_centres, element_radii, moving, sphere_starts, sphere_counts,
+     sphere_links, sphere_local, sphere_radii, deviation, pair_i, pair_j) = spheres
+    kinds, rotations, translations, sizes, bound_centres, bound_radii = obstacles
+    world = _world_points(T, sphere_links, sphere_local)
+    centres = _world_points(T, element_links, element_centres)
+    count_obstacles = kinds.shape[0]
+    elements = np.empty(element_links.shape[0] * count_obstacles, dtype=np.int64)
+    columns = np.empty(element_links.shape[0] * count_obstacles, dtype=np.int64)
+    found = 0
+    for e in range(element_links.shape[0]):
+        for ob in range(count_obstacles):
+            gap = math.sqrt((centres[e, 0] - bound_centres[ob, 0]) ** 2 +
+                            (centres[e, 1] - bound_centres[ob, 1]) ** 2 +
+                            (centres[e, 2] - bound_centres[ob, 2]) ** 2) - \
+                element_radii[e] - bound_radii[ob]
+            if gap > padding:
+                continue
+            if kinds[ob] >= 0:
+                nearest, _ = _nearest_to_obstacle(
+                    world, sphere_radii, sphere_starts[e], sphere_counts[e], kinds[ob],
+                    rotations[ob], translations[ob], sizes[ob], padding + deviation[e])
+                if nearest - deviation[e] > padding:
+                    continue
+            elements[found], columns[found] = e, ob
+            found += 1
+    pairs = np.empty(pair_i.shape[0] if self_collision else 0, dtype=np.int64)
+    touching = 0
+    near_a = np.empty(sphere_links.shape[0], dtype=np.int64)
+    near_b = np.empty(sphere_links.shape[0], dtype=np.int64)
+    for k in range(pairs.shape[0]):
+        i, j = pair_i[k], pair_j[k]
+        gap = math.sqrt((centres[i, 0] - centres[j, 0]) ** 2 +
+                        (centres[i, 1] - centres[j, 1]) ** 2 +
+                        (centres[i, 2] - centres[j, 2]) ** 2) - element_radii[i] - \
+            element_radii[j]
+        if gap > 0.0:
+            continue
+        both = deviation[i] + deviation[j]
+        nearest, _, _ = _nearest_between(world, centres, element_radii, sphere_starts,
+                                         sphere_counts, sphere_radii, i, j, both, both,
+                                         near_a, near_b)
+        if nearest - both <= 0.0:
+            pairs[touching] = k
+            touching += 1
+    return elements[:found].copy(), columns[:found].copy(), pairs[:touching].copy()
+
+
+@numba.njit(cache=True, nogil=True)
+def first_sphere_contact(Q, start, kinematics, spheres, obstacles, padding, self_collision):
+    """The first of configurations Q[start:] with pairs its spheres cannot clear, or -1.
+
+    Returns its index and the pairs (``_sphere_contacts``) for FCL to decide.
+    """
+    for k in range(start, Q.shape[0]):
+        T, _, _ = forward_kinematics(Q[k:k + 1], *kinematics)
+        elements, columns, pairs = _sphere_contacts(T[0], spheres, obstacles, padding,
+                                                    self_collision)
+        if elements.shape[0] or pairs.shape[0]:
+            return k, elements, columns, pairs
+    none = np.zeros(0, dtype=np.int64)
+    return -1, none, none, none
 
 
 @numba.njit(cache=True)

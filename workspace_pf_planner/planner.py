@@ -307,6 +307,7 @@ def load_compiled_kernels() -> None:
     params = PlannerParameters()
     Planner(world, params)._descend(PotentialField(world, params, q), np.zeros(2), q,
                                     _Budget(params), {})
+    world.in_collision(q)
     model.points_jacobians(q, np.array([1]), tool[None])
 
 

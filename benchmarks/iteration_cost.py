@@ -128,8 +128,9 @@ def make_obstacles(count, rng):
 def measure(world, params, pairs, max_iterations=200):
     """Per iteration along descents between (start, goal) pairs, medians over the descents.
 
-    Returns the steps' time, the goal connection's (both per iteration), the FCL floor and
-    the sphere floor [s], and the FCL calls per iteration (verdicts and goal connection).
+    Returns the time per iteration of the steps and of the whole descent (with the goal
+    connection), the FCL floor and the sphere floor [s], and the FCL calls per iteration
+    (verdicts and goal connection).
     """
     planner = Planner(world, params)
     rows = []
@@ -144,14 +145,13 @@ def measure(world, params, pairs, max_iterations=200):
         iterations = max(len(path) - 1, 1)
         floor = sum(fcl_floor(world, field, q) for q in path[:-1])
         spheres = sum(sphere_floor(world, field, q) for q in path[:-1])
-        rows.append(((elapsed - connection.total) / iterations, connection.total / iterations,
+        rows.append(((elapsed - connection.total) / iterations, elapsed / iterations,
                      floor / iterations, spheres / iterations, fcl_calls.calls / iterations))
     return tuple(statistics.median(row[i] for row in rows) for i in range(5))
 
 
-def row(label, iteration, connection, floor, spheres, calls):
+def row(label, iteration, whole, floor, spheres, calls):
     """One table row: times in µs and the ratios."""
-    whole = iteration + connection
     return (f'| {label} | {iteration * 1e6:.0f} | {floor * 1e6:.0f} | {iteration / floor:.2f} | '
             f'{spheres * 1e6:.0f} | {iteration / spheres:.2f} | {calls:.2f} | '
             f'{whole * 1e6:.0f} | {whole / floor:.2f} | {whole / spheres:.2f} |')

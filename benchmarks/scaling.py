@@ -16,9 +16,8 @@ Three tables, medians of several runs:
   with config/panda.yaml, its time limit raised to ``--plan-time-limit`` so that every count
   finishes, and with the YAML's own 2 s limit (status and time; that limit also time-boxes
   shortcutting to 0.3 s, so the short plans are cheaper than the long ones at 10). The
-  plan's time inside the cover-sphere distance function (``signed_distances_to_obstacles``)
-  and inside FCL calls is shown beside it. The last row is the ratio of the largest count to
-  the smallest.
+  plan's time inside FCL calls is shown beside it. The last row is the ratio of the largest
+  count to the smallest.
 * degrees of freedom: the two-link arm, the Panda and two Pandas in one URDF (14 joints):
   iteration time among each robot's scene obstacles, forward kinematics
   (``link_pose_array``, uncached), the 3 x n Jacobian of one point on the last link (forward
@@ -42,9 +41,8 @@ sys.path.insert(0, os.path.dirname(BENCHMARKS))
 sys.path.insert(0, BENCHMARKS)
 
 import robots  # noqa: E402
-from iteration_cost import descent_pairs, fcl_timer, measure, Timer  # noqa: E402
+from iteration_cost import descent_pairs, fcl_timer, measure  # noqa: E402
 
-from workspace_pf_planner import geometry  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
 from workspace_pf_planner.planner import attractive_control_points, Planner  # noqa: E402
 
@@ -70,13 +68,12 @@ def median_iteration(world, params, configurations, repeats):
 
 
 def timed_plan(world, params, start, goal):
-    """One plan: (wall time [s], result, cover-sphere time [s], FCL time [s])."""
-    with Timer(geometry, ('signed_distances_to_obstacles',)) as spheres, \
-            fcl_timer() as fcl_calls:
+    """One plan: (wall time [s], result, FCL time [s])."""
+    with fcl_timer() as fcl_calls:
         began = time.perf_counter()
         result = Planner(world, params).plan(start, goal)
         elapsed = time.perf_counter() - began
-    return elapsed, result, spheres.total, fcl_calls.total
+    return elapsed, result, fcl_calls.total
 
 
 def obstacle_table(args):
@@ -95,9 +92,9 @@ def obstacle_table(args):
           f'{args.plan_time_limit:g} s, median of {args.plan_repeats} runs; '
           f'"2 s limit": the same with the YAML\'s own time_limit ({params.time_limit:g} s, '
           f'which also time-boxes shortcutting to 15 % of it), median of {args.plan_repeats}.\n')
-    print('| obstacles | iteration [ms] | plan [s] | status | iterations | cover-sphere '
-          'distances [s] | FCL [s] | 2 s limit |')
-    print('|---|---|---|---|---|---|---|---|')
+    print('| obstacles | iteration [µs] | plan [ms] | status | iterations | FCL [ms] '
+          '| 2 s limit |')
+    print('|---|---|---|---|---|---|---|')
     rows = []
     worlds = [CollisionWorld(robot, near[:count] + robots.far_boxes(max(0, count - len(near))))
               for count in args.obstacles]
@@ -111,17 +108,17 @@ def obstacle_table(args):
     for column, count in enumerate(args.obstacles):
         iteration = statistics.median(round_[column] for round_ in iterations)
         runs = sorted((round_[column][0] for round_ in plans), key=lambda run: run[0])
-        elapsed, result, spheres, fcl_time = runs[len(runs) // 2]
+        elapsed, result, fcl_time = runs[len(runs) // 2]
         shorts = sorted((round_[column][1] for round_ in plans), key=lambda run: run[0])
         short = shorts[len(shorts) // 2][1]
         rows.append((count, iteration, elapsed))
-        print(f'| {count} | {iteration * 1e3:.2f} | {elapsed:.2f} | {result.status} | '
-              f'{result.iterations} | {spheres:.2f} | {fcl_time:.2f} | {short.status} '
-              f'({short.planning_time:.2f} s) |', flush=True)
+        print(f'| {count} | {iteration * 1e6:.0f} | {elapsed * 1e3:.1f} | {result.status} | '
+              f'{result.iterations} | {fcl_time * 1e3:.1f} | {short.status} '
+              f'({short.planning_time * 1e3:.1f} ms) |', flush=True)
     if len(rows) > 1:
         first, last = rows[0], rows[-1]
         print(f'| ratio {last[0]}/{first[0]} | {last[1] / first[1]:.1f}x | '
-              f'{last[2] / first[2]:.1f}x | | | | | |')
+              f'{last[2] / first[2]:.1f}x | | | | |')
 
 
 def per_call(function, arguments, repeats):
@@ -158,7 +155,7 @@ def dof_table(args):
           f'Jacobians: forward kinematics cached (same q). Free-space plan: the scene\'s '
           f'start -> goal without obstacles (self-collision on), the robot\'s YAML, median '
           f'of {args.plan_repeats} runs.\n')
-    print('| robot | joints | links | cover spheres | fitted spheres | iteration [ms] | FK [µs] '
+    print('| robot | joints | links | cover spheres | fitted spheres | iteration [µs] | FK [µs] '
           '| tip Jacobian [µs] | attractive Jacobians [µs] (points) | free-space plan [s] '
           '| status |')
     print('|---|---|---|---|---|---|---|---|---|---|---|')
@@ -186,7 +183,7 @@ def dof_table(args):
                       key=lambda run: run[0])
         elapsed, result = runs[len(runs) // 2][:2]
         print(f'| {label} | {model.dof} | {len(model.link_names)} | {len(robot.cover_radii)} | '
-              f'{len(robot.sphere_radii)} | {iteration * 1e3:.2f} | {fk * 1e6:.0f} | '
+              f'{len(robot.sphere_radii)} | {iteration * 1e6:.0f} | {fk * 1e6:.0f} | '
               f'{tip_j * 1e6:.0f} | '
               f'{att_j * 1e6:.0f} ({len(points.links)}) | {elapsed:.3f} | {result.status} |',
               flush=True)

@@ -10,8 +10,11 @@ checks every trajectory received against the obstacles with its own CollisionWor
     python benchmarks/load_test.py [--duration 60] [--json out.json]
 
 Prints rates, duration, the node's CPU and peak RSS (from /proc), goal-to-trajectory
-latency median/p95, and whether anything invalid was published. Exit status 0 when the
-node kept up, answered every goal and published only valid trajectories.
+latency median/p95 (goal sent to reached status received here, and goal sent to the
+trajectory's stamp, which the node sets as it publishes: the first also counts how late
+this busy process takes the node's messages), and whether anything invalid was published.
+Exit status 0 when the node kept up, answered every goal and published only valid
+trajectories.
 """
 
 import argparse
@@ -101,6 +104,9 @@ class Load:
         self.running = False
         self.sent = {'joint_states': 0, 'obstacles': 0, 'goals': 0}
         self.goal_time, self.final, self.accepted = {}, {}, {}
+        # Wall-clock time each goal was sent and its trajectory's stamp (the node's clock,
+        # the same machine's wall clock): the node's own share of the latency.
+        self.goal_wall, self.published = {}, {}
         # What had been sent when each goal went out: the node's counts come with its
         # answer to a goal, so the last goal's counts compare with these, not the totals.
         self.sent_at_goal = {}
@@ -147,6 +153,7 @@ class Load:
         seq = self.sent['goals']
         with self.lock:
             self.goal_time[seq] = time.monotonic()
+            self.goal_wall[seq] = time.time()
             self.sent_at_goal[seq] = dict(self.sent)
         self.goal_pub.publish(JointState(name=JOINTS, position=GOALS[seq % len(GOALS)]))
 
@@ -158,6 +165,8 @@ class Load:
                 self.accepted[seq] = values
             if values['state'] in FINAL and seq not in self.final:
                 self.final[seq] = (values['state'], values['status'], time.monotonic())
+                if 'trajectory_stamp' in values:
+                    self.published[seq] = float(values['trajectory_stamp'])
 
     def _trajectory(self, msg):
         now = time.monotonic()
@@ -167,6 +176,14 @@ class Load:
             self.trajectories.append(msg)
             self.traj_time.append(now)
             self.follow = (now, times, q)
+
+
+def _median_p95_ms(seconds):
+    """{'median', 'p95'} of durations [s], in ms (None when there are none)."""
+    if not seconds:
+        return {'median': None, 'p95': None}
+    return {'median': round(1e3 * float(np.median(seconds)), 1),
+            'p95': round(1e3 * float(np.percentile(seconds, 95)), 1)}
 
 
 def verify(msg, model, world, step=0.005):
@@ -238,10 +255,14 @@ def run(duration=60.0, obstacles=500, log_path=None):
             accepted = dict(load.accepted)
             trajectories = list(load.trajectories)
             goal_time = dict(load.goal_time)
+            published = dict(load.published)
+            goal_wall = dict(load.goal_wall)
         invalid = [reason for reason in (verify(t, model, world) for t in trajectories)
                    if reason]
         latencies = sorted(finals[s][2] - goal_time[s] for s in finals
                            if finals[s][0] == 'reached' and s in goal_time)
+        node_latencies = sorted(published[s] - goal_wall[s] for s in published
+                                if s in goal_wall)
         last = accepted[max(accepted)] if accepted else {}
         rss = [r for _, r in rss_samples]
         half = [r for t, r in rss_samples if t >= elapsed / 2]
@@ -266,10 +287,10 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'joint_state_max_gap_s': round(load.max_state_gap, 3),
             'trajectories': len(trajectories),
             'invalid_trajectories': len(invalid),
-            'latency_ms': {
-                'median': round(1e3 * float(np.median(latencies)), 1) if latencies else None,
-                'p95': round(1e3 * float(np.percentile(latencies, 95)), 1)
-                if latencies else None},
+            'latency_ms': _median_p95_ms(latencies),
+            # Goal sent -> trajectory stamped by the node: without the time this process
+            # takes to receive the node's messages (it is the busier of the two).
+            'node_latency_ms': _median_p95_ms(node_latencies),
             'node_cpu_percent': round(100 * (cpu1 - cpu0) / elapsed, 1),
             'rss_mb': {'start': round(rss0 / 2**20, 1), 'peak': round(max(rss) / 2**20, 1),
                        'second_half_growth': round((half[-1] - half[0]) / 2**20, 1)

@@ -100,8 +100,10 @@ def main():
             figures['final_states'].items()))),
         ('trajectories published / invalid', f'{figures["trajectories"]} / '
          f'{figures["invalid_trajectories"]}'),
-        ('goal-to-trajectory latency median / p95', f'{figures["latency_ms"]["median"]} ms / '
-         f'{figures["latency_ms"]["p95"]} ms'),
+        ('goal-to-trajectory latency median / p95 (goal sent -> reached status received)',
+         f'{figures["latency_ms"]["median"]} ms / {figures["latency_ms"]["p95"]} ms'),
+        ('goal sent -> trajectory stamped by the node, median / p95',
+         f'{figures["node_latency_ms"]["median"]} ms / {figures["node_latency_ms"]["p95"]} ms'),
         ('node CPU (of one core)', f'{figures["node_cpu_percent"]} %'),
         ('node RSS start / peak / growth in the 2nd half', f'{figures["rss_mb"]["start"]} / '
          f'{figures["rss_mb"]["peak"]} / {figures["rss_mb"]["second_half_growth"]} MB'),

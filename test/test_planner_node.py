@@ -368,6 +368,8 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
     client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
     duration = _check_trajectory(client.trajectories[-1], model, scene_, params)
     assert duration == pytest.approx(float(values['duration']), abs=1e-6)
+    stamp = client.trajectories[-1].header.stamp
+    assert values['trajectory_stamp'] == f'{stamp.sec}.{stamp.nanosec:09d}' and stamp.sec > 0
     _alive(node_process)
 
 

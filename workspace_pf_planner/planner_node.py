@@ -831,8 +831,11 @@ class PlannerNode(Node):
             message = result.message
             if goal.replan:
                 message = f'replanned around the changed obstacles: {message}'
-            self._publish_status('reached', seq, result.status, message, result,
-                                 extra={'replanned': 'true'} if goal.replan else None)
+            stamp = trajectory.header.stamp
+            extra = {'trajectory_stamp': f'{stamp.sec}.{stamp.nanosec:09d}'}
+            if goal.replan:
+                extra['replanned'] = 'true'
+            self._publish_status('reached', seq, result.status, message, result, extra=extra)
             self.get_logger().info(
                 f'goal {seq}: reached{" (replanned)" if goal.replan else ""}; planning '
                 f'{result.planning_time * 1e3:.1f} ms, '

@@ -100,6 +100,13 @@ def _world_points(T, links, local):
 
 
 @numba.njit(cache=True)
+def _gap(a, radius_a, b, radius_b):
+    """Distance between spheres centred at a and b (3,): negative where they overlap."""
+    return math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2) - \
+        radius_a - radius_b
+
+
+@numba.njit(cache=True)
 def _obstacle_distance(kind, R, t, size, x, y, z):
     """Signed distance of point (x, y, z) to an analytic obstacle (pose R, t).
 
@@ -238,18 +245,12 @@ def sphere_obstacle_proximities(T, element_links, element_centres, element_radii
     contact_obstacles = np.empty(moving.shape[0] * count_obstacles, dtype=np.int64)
     contacts = 0
     world = _world_points(T, sphere_links, sphere_local)  # every sphere: a microsecond
+    centres = _world_points(T, element_links, element_centres)
     for e in moving:
-        F = T[element_links[e]]
-        c = element_centres[e]
-        cx = F[0, 0] * c[0] + F[0, 1] * c[1] + F[0, 2] * c[2] + F[0, 3]
-        cy = F[1, 0] * c[0] + F[1, 1] * c[1] + F[1, 2] * c[2] + F[1, 3]
-        cz = F[2, 0] * c[0] + F[2, 1] * c[1] + F[2, 2] * c[2] + F[2, 3]
         link = element_links[e]
         first = sphere_starts[e]
         for ob in range(count_obstacles):
-            gap = math.sqrt((cx - bound_centres[ob, 0]) ** 2 + (cy - bound_centres[ob, 1]) ** 2
-                            + (cz - bound_centres[ob, 2]) ** 2) - element_radii[e] - \
-                bound_radii[ob]
+            gap = _gap(centres[e], element_radii[e], bound_centres[ob], bound_radii[ob])
             if kinds[ob] < 0 or gap >= cutoff[ob]:
                 continue  # a mesh obstacle (FCL measures it) or out of reach
             nearest, which = _nearest_to_obstacle(
@@ -350,10 +351,7 @@ def sphere_self_proximities(T, element_links, element_centres, element_radii, pa
     near_b = np.empty(S, dtype=np.int64)
     for k in range(pair_i.shape[0]):
         i, j = pair_i[k], pair_j[k]
-        gap = math.sqrt((centres[i, 0] - centres[j, 0]) ** 2 +
-                        (centres[i, 1] - centres[j, 1]) ** 2 +
-                        (centres[i, 2] - centres[j, 2]) ** 2) - element_radii[i] - \
-            element_radii[j]
+        gap = _gap(centres[i], element_radii[i], centres[j], element_radii[j])
         if gap >= cutoff:
             continue
         nearest, which_a, which_b = _nearest_between(
@@ -410,10 +408,7 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
     found = 0
     for e in range(element_links.shape[0]):
         for ob in range(count_obstacles):
-            gap = math.sqrt((centres[e, 0] - bound_centres[ob, 0]) ** 2 +
-                            (centres[e, 1] - bound_centres[ob, 1]) ** 2 +
-                            (centres[e, 2] - bound_centres[ob, 2]) ** 2) - \
-                element_radii[e] - bound_radii[ob]
+            gap = _gap(centres[e], element_radii[e], bound_centres[ob], bound_radii[ob])
             if gap > padding:
                 continue
             if kinds[ob] >= 0:
@@ -430,10 +425,7 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
     near_b = np.empty(sphere_links.shape[0], dtype=np.int64)
     for k in range(pairs.shape[0]):
         i, j = pair_i[k], pair_j[k]
-        gap = math.sqrt((centres[i, 0] - centres[j, 0]) ** 2 +
-                        (centres[i, 1] - centres[j, 1]) ** 2 +
-                        (centres[i, 2] - centres[j, 2]) ** 2) - element_radii[i] - \
-            element_radii[j]
+        gap = _gap(centres[i], element_radii[i], centres[j], element_radii[j])
         if gap > 0.0:
             continue
         both = deviation[i] + deviation[j]

@@ -2,13 +2,16 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Tests of planner: τ = -∇U, plans of the seed scenes verified independently, early failures."""
 
+import json
 import os
+import subprocess
+import sys
 
 import fcl
 import numpy as np
 import pytest
 
-from conftest import config_path, PANDA_READY
+from conftest import config_path, PANDA_READY, REPO_ROOT
 from workspace_pf_planner import planner as planner_module
 from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
@@ -523,3 +526,27 @@ def test_shortcut_clearance_is_kept_by_the_shortened_path():
         assert result.status == 'reached', result.message
         # The demo's descent passes more than 3 cm from the post: all of the path keeps it.
         assert result.min_clearance >= clearance
+
+
+def test_kernel_loading_runs_every_kernel_when_it_must_compile(tmp_path):
+    """Show load_compiled_kernels compiles every kernel even from an empty numba cache.
+
+    The node and the scripts call it so that no plan compiles a kernel; compiling the field
+    inside the descent's first evaluation outlasts a plan's time budget, and a descent that
+    stopped there left the compiled loop uncompiled (a fresh clone's node then compiled it
+    during its first goals). A process with its own empty cache directory compiles all.
+    """
+    script = (
+        'import json, numba\n'
+        'from workspace_pf_planner import kernels, planner\n'
+        'planner.load_compiled_kernels()\n'
+        'print(json.dumps({name: len(f.signatures) for name, f in vars(kernels).items()\n'
+        '                  if isinstance(f, numba.core.registry.CPUDispatcher)}))\n')
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    done = subprocess.run([sys.executable, '-c', script], env=env, capture_output=True,
+                          text=True, timeout=600, cwd=REPO_ROOT)
+    assert done.returncode == 0, done.stderr
+    signatures = json.loads(done.stdout.strip().splitlines()[-1])
+    assert {'descend', 'first_sphere_contact', 'sphere_descent_field', 'forward_kinematics',
+            'point_jacobians'} <= set(signatures)
+    assert all(count >= 1 for count in signatures.values()), signatures

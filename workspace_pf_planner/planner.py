@@ -304,7 +304,9 @@ def load_compiled_kernels() -> None:
     tool = model.link_pose_array(q)[-1, :3, 3]
     world = CollisionWorld(robot, [Obstacle('kernel_load', 'box', pose_matrix(tool + 0.05),
                                             size=(0.05, 0.05, 0.05))])
-    params = PlannerParameters()
+    # No time limit: compiling the field's kernels inside the descent's first evaluation
+    # takes longer than a plan's budget, and the descent's loop must still run.
+    params = PlannerParameters().replace(time_limit=3600.0)
     Planner(world, params)._descend(PotentialField(world, params, q), np.zeros(2), q,
                                     _Budget(params), {})
     world.in_collision(q)

@@ -9,7 +9,7 @@ REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "${REPO_ROOT}/scripts/setup_venv.sh"
 # shellcheck source=ros_env.sh
 source "${REPO_ROOT}/scripts/ros_env.sh"
-# The planner's numba kernels: compiled here once per checkout (~10-15 s), loaded afterwards
+# The planner's numba kernels: compiled here once per checkout (~22 s), loaded afterwards
 # (~1 s), so that no node's first plan waits for the compiler.
 echo "${0##*/}: loading the planner's compiled kernels (the first run compiles them)" >&2
 "${REPO_ROOT}/.venv/bin/python" -c \

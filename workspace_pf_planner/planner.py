@@ -295,7 +295,7 @@ def load_compiled_kernels() -> None:
     """Run every compiled kernel once (``kernels``): a descent near a box with a small arm.
 
     A process's first call of each kernel loads it from numba's cache, or compiles it (about
-    14 s, once per install, when the cache is missing or older than the source): the node
+    22 s, once per install, when the cache is missing or older than the source): the node
     does this at start, before its first goal.
     """
     model = RobotModel.from_urdf_string(_KERNEL_LOAD_URDF)

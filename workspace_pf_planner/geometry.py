@@ -1368,19 +1368,13 @@ class CollisionWorld:
         """
         return self.first_collision(np.asarray(q, float)[None], exact) == 0
 
-    def _touching_pairs(self, gaps: np.ndarray, padding: float):
-        """(elements, obstacles) index arrays of the pairs whose bound is within padding."""
-        elements, columns = np.nonzero(gaps <= padding)
-        return elements, self._active[columns]
-
     def _touching(self, q, obstacle_pairs, check_self: bool, exact: bool,
-                  self_candidates=None, padding: float = 0.0) -> bool:
-        """Ask FCL about the pairs the bounds could not clear, at the posed ``q``.
+                  self_candidates: np.ndarray, padding: float = 0.0) -> bool:
+        """Ask FCL about the pairs the fitted spheres could not clear, at the posed ``q``.
 
         ``obstacle_pairs`` are (elements, obstacles) index arrays; ``self_candidates`` the
-        checked element pairs to test (None: those whose bounding spheres touch). With a
-        ``padding``, an obstacle pair closer than it counts as touching (measured on the
-        convex hulls, which contain the exact meshes).
+        checked element pairs to test. With a ``padding``, an obstacle pair closer than it
+        counts as touching (measured on the convex hulls, which contain the exact meshes).
         """
         request = fcl.CollisionRequest()
         if len(obstacle_pairs[0]):

@@ -369,9 +369,10 @@ class Planner:
         ``padding`` (search checks only): closer than this to an obstacle counts as contact.
 
         For the search: configurations at most ``resolution`` of robot-point motion apart
-        (bounded through the lever arms) are checked, in bisection order, with batched
-        kinematics; when the distances at q_a already outlast the whole motion
-        (see ``_safe_fraction``), that one query certifies the segment.
+        (bounded through the lever arms) are checked, in bisection order, in one compiled
+        pass screened on the fitted spheres (``CollisionWorld.first_collision``). (Trying
+        first to certify the whole segment from the distances at q_a, as the rigorous check
+        does, cost more than the pass: MotionBenchMaker plans median 105 -> 67 ms without.)
 
         ``rigorous`` (how returned paths are verified): conservative advancement, so that no
         contact can hide between two checks. At a checked configuration every distance
@@ -391,8 +392,6 @@ class Planner:
         total = float(np.abs(delta) @ self.lever_arms)  # bound of any point's travel [m]
         if rigorous:
             return self._verified_motion(q_a, delta, total, resolution)
-        if padding == 0.0 and self._safe_fraction(q_a, delta, 1.0) >= 1.0:
-            return True
         steps = max(1, int(math.ceil(total / resolution)))
         configurations = q_a + np.outer(np.array(_bisection_order(steps)) / steps, delta)
         return self.world.first_collision(configurations, exact=exact, padding=padding) < 0

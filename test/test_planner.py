@@ -16,6 +16,7 @@ from workspace_pf_planner import planner as planner_module
 from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planner import Planner, PotentialField
+from workspace_pf_planner.potentials import repulsive
 from workspace_pf_planner.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene, resolve_problem
 
@@ -129,6 +130,50 @@ def test_repulsion_pushes_arm_away_from_obstacle(two_link_model):
     assert tau[0] < 0.0 and tau[1] < 0.0
     # A small step along τ lowers U.
     assert field.torque(1e-3 * tau / np.linalg.norm(tau))[1] < U
+
+
+@pytest.mark.parametrize('kind', ['box', 'cylinder', 'sphere'])
+def test_fixed_repulsive_points_follow_fcl_point_distances(two_link_model, kind):
+    """Show the compiled field's fixed-point repulsion is Jᵀ F on FCL's point distances.
+
+    Without attraction and floating points, τ and U are the fixed points' repulsion alone;
+    the reference measures each point with FCL (``point_proximities``) and maps the force
+    with the point's Jacobian.
+    """
+    params = PlannerParameters.from_yaml(config_path('two_link.yaml')).replace(
+        attractive_gain=0.0, floating_repulsive=False, goal_influence_scaling=False,
+        joint_attraction_gain=0.0, influence_distance=0.4, self_collision=False)
+    shapes = {'box': dict(size=(0.3, 0.2, 0.4)), 'cylinder': dict(radius=0.12, length=0.5),
+              'sphere': dict(radius=0.15)}
+    obstacle = Obstacle('it', kind, pose_matrix((1.2, 0.45, 0.0), (0.2, 0.1, 0.3, 0.93)),
+                        **shapes[kind])
+    world = CollisionWorld(RobotGeometry(two_link_model, self_collision=False), [obstacle])
+    field = PotentialField(world, params, np.zeros(2))
+    points = field.repulsive_points
+    rng = np.random.default_rng(4)
+    checked = 0
+    for q in rng.uniform(two_link_model.lower_limits, two_link_model.upper_limits, (2000, 2)):
+        if world.in_collision(q, exact=True):
+            continue
+        p_world = points.positions(two_link_model.link_pose_array(q))
+        rows = [(link, point, found) for link, point in zip(points.links, p_world)
+                for found in world.point_proximities(point, field.influence)]
+        # FCL's point distances to boxes and cylinders (a 1e-6 m probe sphere) are 1 µm
+        # off; near ρ0 the force is too small for a relative comparison: skip those.
+        if any(distance > 0.6 * field.influence[k] for _, _, (distance, _, k) in rows):
+            continue
+        tau_ref, U_ref = np.zeros(2), 0.0
+        for link, point, (distance, p_obstacle, k) in rows:
+            U, F = repulsive(np.array([distance]), (point - p_obstacle)[None] / distance,
+                             field.obstacle_gain[k], field.influence[k])
+            J = two_link_model.points_jacobians(q, np.array([link]), point[None])[0]
+            tau_ref += J.T @ F[0]
+            U_ref += float(U[0])
+            checked += 1
+        tau, U, _ = field.torque(q)
+        np.testing.assert_allclose(tau, tau_ref, rtol=3e-4, atol=1e-12)
+        assert U == pytest.approx(U_ref, rel=3e-4, abs=1e-12)
+    assert checked > 20
 
 
 def test_default_attractive_points_are_moving_link_origins(two_link_model):

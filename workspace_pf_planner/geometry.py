@@ -1338,16 +1338,23 @@ class CollisionWorld:
         return self._touching(q, (elements, self._active[columns]), bool(len(self_pairs)),
                               False, self_pairs)
 
-    def point_proximities(self, p_world: np.ndarray, cutoff: np.ndarray):
-        """Obstacles within ``cutoff`` (O,) of a point: (distance, nearest point, index) each."""
+    def point_proximities(self, p_world: np.ndarray, cutoff: np.ndarray,
+                          meshes_only: bool = False):
+        """Obstacles within ``cutoff`` (O,) of a point: (distance, nearest point, index) each.
+
+        ``meshes_only``: only the mesh obstacles (the compiled field measures the others).
+        """
         if not len(self._active):
             return []
         cutoff = np.asarray(cutoff, float)
         gap = _norms(self._active_centres - p_world) - self._active_radii
+        near = gap < cutoff[self._active]
+        if meshes_only:
+            near &= self._active_mesh
         probe = self._point_probe
         probe.setTranslation(np.asarray(p_world, float))
         out = []
-        for o in self._active[np.nonzero(gap < cutoff[self._active])[0]].tolist():
+        for o in self._active[np.nonzero(near)[0]].tolist():
             item = self.obstacles[o]
             if item.kind == 'sphere':
                 distance, _, p_other, _ = _sphere_sphere(

@@ -552,6 +552,41 @@ def descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links, attr
     return tau, U, metric
 
 
+@numba.njit(cache=True)
+def _point_proximities(T, links, local, kinds, rotations, translations, sizes, bound_centres,
+                       bound_radii, cutoff):
+    """Points fixed on links against the analytic obstacles within each obstacle's cutoff.
+
+    Returns, per (point, obstacle) pair closer than the cutoff: the point's index, the
+    obstacle's, the signed distance, the point, the nearest surface point and ∇ρ (unit,
+    from the surface toward the point; the outward normal of the nearest face inside).
+    """
+    world = _world_points(T, links, local)
+    kept = np.full((links.shape[0], kinds.shape[0]), -1)
+    distance = np.empty((links.shape[0], kinds.shape[0]))
+    for p in range(links.shape[0]):
+        for ob in range(kinds.shape[0]):
+            if kinds[ob] < 0 or _gap(world[p], 0.0, bound_centres[ob], bound_radii[ob]) >= \
+                    cutoff[ob]:
+                continue  # a mesh obstacle (FCL measures it) or out of reach
+            d = _obstacle_distance(kinds[ob], rotations[ob], translations[ob], sizes[ob],
+                                   world[p, 0], world[p, 1], world[p, 2])
+            if d < cutoff[ob]:
+                kept[p, ob], distance[p, ob] = ob, d
+    rows, obstacles, distances, points, surfaces, directions = _proximity_rows(kept)
+    k = 0
+    for p in range(links.shape[0]):
+        for ob in range(kinds.shape[0]):
+            if kept[p, ob] < 0:
+                continue
+            _obstacle_surface(kinds[ob], rotations[ob], translations[ob], sizes[ob], world[p],
+                              surfaces[k], directions[k])
+            rows[k], obstacles[k], distances[k] = p, ob, distance[p, ob]
+            points[k] = world[p]
+            k += 1
+    return rows, obstacles, distances, points, surfaces, directions
+
+
 @numba.njit(cache=True, nogil=True)
 def sphere_descent_field(q, T, z, o, field, extra):
     """``descent_field`` with the floating repulsive points measured on the fitted spheres.
@@ -566,14 +601,15 @@ def sphere_descent_field(q, T, z, o, field, extra):
     pairs i, j), obstacles (kinds, rotations, translations, sizes, bounding centres, bounding
     radii), ρ0 and η per obstacle, floating (whether the sphere distances repel; without, they
     only find the pairs that may touch), self-collision, self ρ0, self η, minimum distance,
-    joint gain, link count). ``extra`` rows as ``descent_field`` takes them (mesh obstacles,
-    fixed points).
+    joint gain, link count, the fixed repulsive points' links and local positions, measured
+    against the analytic obstacles here). ``extra`` rows as ``descent_field`` takes them
+    (mesh obstacles).
 
     Returns τ, U, M and the pairs that may touch: (elements, obstacles) and checked pairs.
     """
     (q_goal, moves, revolute, A, attractive, switch_distance, spheres, obstacles, cutoff,
      obstacle_gain, floating, self_collision, self_cutoff, self_gain, min_distance,
-     joint_gain, link_count) = field
+     joint_gain, link_count, fixed_links, fixed_local) = field
     (element_links, element_centres, element_radii, moving, sphere_starts, sphere_counts,
      sphere_links, sphere_local, sphere_radii, deviation, pair_i, pair_j) = spheres
     kinds, rotations, translations, sizes, bound_centres, bound_radii = obstacles
@@ -589,11 +625,15 @@ def sphere_descent_field(q, T, z, o, field, extra):
         sphere_starts, sphere_counts, sphere_links, sphere_local, sphere_radii, deviation,
         self_cutoff, link_count)
     first, second, own_distances, p_first, p_second, own_directions, self_contacts = own
+    fixed_rows, fixed_obstacles, fixed_distances, p_fixed, _, fixed_directions = \
+        _point_proximities(T, fixed_links, fixed_local, kinds, rotations, translations, sizes,
+                           bound_centres, bound_radii, cutoff)
     extra_links, extra_points, extra_distances, extra_directions, extra_gains, \
         extra_influences = extra
     a, b = (near_links.shape[0], first.shape[0]) if floating else (0, 0)
     c = extra_links.shape[0]
-    count = a + 2 * b + c
+    f = fixed_rows.shape[0]
+    count = a + 2 * b + c + f
     links = np.empty(count, dtype=np.int64)
     points = np.empty((count, 3))
     distances = np.empty(count)
@@ -621,6 +661,13 @@ def sphere_descent_field(q, T, z, o, field, extra):
         gains[row], influences[row] = extra_gains[k], extra_influences[k]
         for i in range(3):
             points[row, i], directions[row, i] = extra_points[k, i], extra_directions[k, i]
+    for k in range(f):
+        row = a + 2 * b + c + k
+        ob = fixed_obstacles[k]
+        links[row], distances[row] = fixed_links[fixed_rows[k]], fixed_distances[k]
+        gains[row], influences[row] = obstacle_gain[ob], cutoff[ob]
+        for i in range(3):
+            points[row, i], directions[row, i] = p_fixed[k, i], fixed_directions[k, i]
     attractive_links, attractive_local, attractive_gains, goal_positions = attractive
     tau, U, metric = descent_field(q, q_goal, A, T, z, o, moves, revolute, attractive_links,
                                    attractive_local, attractive_gains, goal_positions,

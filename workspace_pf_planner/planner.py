@@ -217,10 +217,11 @@ class PotentialField:
             np.ascontiguousarray(gain[world.active_obstacles]), bool(params.floating_repulsive),
             bool(world.robot.self_collision), float(self.self_influence),
             float(params.repulsive_gain), _MIN_DISTANCE, float(params.joint_attraction_gain),
-            len(model.link_names))
-        # Rows FCL measures per configuration (mesh obstacles, fixed repulsive points).
-        self.has_measured_rows = bool(world.has_mesh_obstacles or (
-            len(self.repulsive_points.links) and len(world.obstacles)))
+            len(model.link_names), self.repulsive_points.links.astype(np.int64),
+            np.ascontiguousarray(self.repulsive_points.points, dtype=float))
+        # Rows FCL measures per configuration: the mesh obstacles' (the spheres and points
+        # have no analytic distance to a mesh).
+        self.has_measured_rows = world.has_mesh_obstacles
 
     def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
         """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
@@ -247,9 +248,9 @@ class PotentialField:
     def measured_rows(self, q: np.ndarray):
         """The repulsive rows FCL measures at ``q``, and whether a mesh obstacle touches.
 
-        Mesh obstacles (the spheres have no analytic distance to a mesh) and fixed repulsive
-        points: links, points on them, ρ, ∇ρ, η, ρ0 (``kernels.descent_field``'s rows).
-        Usually none.
+        The mesh obstacles' rows (the spheres and points have no analytic distance to a
+        mesh), for the floating and the fixed repulsive points: links, points on them, ρ, ∇ρ,
+        η, ρ0 (``kernels.descent_field``'s rows). Usually none.
         """
         if not self.has_measured_rows:
             return _NO_ROWS, False
@@ -266,7 +267,8 @@ class PotentialField:
         if len(self.repulsive_points.links) and len(world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
             for link, point in zip(self.repulsive_points.links, p_fixed):
-                for distance, p_obstacle, k in world.point_proximities(point, self.influence):
+                for distance, p_obstacle, k in world.point_proximities(point, self.influence,
+                                                                       meshes_only=True):
                     rows.append((np.array([link]), point[None], np.array([distance]),
                                  away(point, p_obstacle, T[link, :3, 3])[None],
                                  self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))

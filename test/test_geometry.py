@@ -315,8 +315,8 @@ def test_descent_sphere_distances_follow_the_hull_distances(panda_model, panda_g
 def test_fitted_spheres_follow_a_box_within_the_tolerance():
     """Show the fitted spheres of a box lie inside it and reach within the tolerance of it.
 
-    No sphere reaches out of the box; every surface point lies within the reported deviation
-    of a sphere, and that deviation is about the tolerance.
+    No sphere reaches out of the box; every surface point of a dense sample lies within the
+    reported deviation of a sphere, and that deviation is about the tolerance.
     """
     box = trimesh.creation.box(extents=(0.1, 0.06, 0.3))
     tolerance = 0.01
@@ -326,10 +326,13 @@ def test_fitted_spheres_follow_a_box_within_the_tolerance():
     # A sphere's farthest reach out of the box along each face normal.
     reach = np.abs(centres) + radii[:, None] - half
     assert reach.max() <= 1e-9
-    surface, _ = trimesh.sample.sample_surface(box, 5000, seed=7)
-    outside = (np.linalg.norm(surface[:, None] - centres[None], axis=2) - radii).min(axis=1)
-    assert outside.max() <= deviation + 1e-3
-    assert deviation <= 1.5 * tolerance
+    # Denser than the fitting's own check: the margin it adds covers what lies between.
+    surface, _ = trimesh.sample.sample_surface(box, 50000, seed=7)
+    outside = np.concatenate([
+        (np.linalg.norm(chunk[:, None] - centres[None], axis=2) - radii).min(axis=1)
+        for chunk in np.array_split(surface, 10)])
+    assert outside.max() <= deviation
+    assert deviation <= 1.5 * tolerance + geometry_module.DEVIATION_MARGIN
     assert 3 <= len(radii) <= 100
 
 
@@ -419,39 +422,49 @@ def _panda_scene_world(panda_geometry):
 
 
 def _fcl_collides(world, q, exact=True):
-    """The verdict of FCL on every element-obstacle pair and every checked pair at q."""
+    """The verdict of FCL on every element-obstacle pair and every checked pair at q.
+
+    Exact meshes, or (``exact`` False, the search's check) convex hulls, where a mesh
+    link's touching hull counts only if its mesh comes within MESH_SEARCH_MARGIN.
+    """
     robot = world.robot
     robot.pose(q)
     request = fcl.CollisionRequest()
 
-    def collide(a, b):
-        return fcl.collide(a, b, request, fcl.CollisionResult())
+    def collide(a, b, mesh):
+        if not fcl.collide(robot.shape(a, exact), b(exact), request, fcl.CollisionResult()):
+            return False
+        return exact or not mesh or fcl.distance(
+            robot.shape(a, True), b(True), fcl.DistanceRequest(), fcl.DistanceResult()) <= \
+            geometry_module.MESH_SEARCH_MARGIN
 
-    return any(collide(robot.shape(e, exact), world._objects[o])
+    return any(collide(e, lambda _, o=o: world._objects[o], robot.is_mesh[e])
                for e in range(len(robot.element_links)) for o in world.active_obstacles) or \
-        any(collide(robot.shape(i, exact), robot.shape(j, exact))
+        any(collide(i, lambda x, j=j: robot.shape(j, x), robot.is_mesh[i] or robot.is_mesh[j])
             for i, j in zip(*robot.self_element_pairs))
 
 
 def test_collision_check_agrees_with_fcl_on_every_pair(panda_model, panda_geometry):
-    """Show the sphere-screened check gives FCL's verdict on all pairs, one q or a motion.
+    """Show both checks give FCL's verdict on all pairs, one q or a motion.
 
-    in_collision and first_collision let FCL decide only the pairs the fitted spheres cannot
-    clear; the reference here asks FCL about every pair.
+    The exact check screens its pairs with rigorous bounds (cover spheres), the search's
+    (hulls) on the fitted spheres; FCL decides what they leave. The reference here asks FCL
+    about every pair.
     """
     world = _panda_scene_world(panda_geometry)
     rng = np.random.default_rng(3)
     Q = rng.uniform(panda_model.lower_limits, panda_model.upper_limits, (150, 7))
-    reference = np.array([_fcl_collides(world, q) for q in Q])
-    assert 0 < reference.sum() < len(Q)  # both verdicts occur
-    single = np.array([world.in_collision(q, exact=True) for q in Q])
-    np.testing.assert_array_equal(single, reference)
-    first = int(np.argmax(reference))
-    assert world.first_collision(Q) == first
+    for exact in (True, False):
+        reference = np.array([_fcl_collides(world, q, exact) for q in Q])
+        assert 0 < reference.sum() < len(Q)  # both verdicts occur
+        single = np.array([world.in_collision(q, exact=exact) for q in Q])
+        np.testing.assert_array_equal(single, reference)
+        first = int(np.argmax(reference))
+        assert world.first_collision(Q, exact=exact) == first
 
 
 def test_spheres_leave_fcl_few_pairs_along_motions(panda_model, panda_geometry, monkeypatch):
-    """Show first_collision along dense motions keeps FCL's verdicts with few FCL calls.
+    """Show the search's check along dense motions keeps FCL's verdicts with few FCL calls.
 
     The wrist links' bounding spheres overlap in every configuration; the fitted spheres
     clear most such pairs, so FCL sees far fewer pairs than the bounding spheres leave.
@@ -460,8 +473,8 @@ def test_spheres_leave_fcl_few_pairs_along_motions(panda_model, panda_geometry, 
     rng = np.random.default_rng(5)
     low, high = panda_model.lower_limits, panda_model.upper_limits
     samples = rng.uniform(low, high, (400, 7))
-    touching = [q for q in samples if _fcl_collides(world, q)]
-    free = [q for q in samples if not _fcl_collides(world, q)]
+    touching = [q for q in samples if _fcl_collides(world, q, exact=False)]
+    free = [q for q in samples if not _fcl_collides(world, q, exact=False)]
     firsts, calls, open_checks = [], 0, 0
     original = fcl.collide
 
@@ -472,13 +485,13 @@ def test_spheres_leave_fcl_few_pairs_along_motions(panda_model, panda_geometry, 
 
     for q_a, q_b in zip(free[:12], touching[:6] + free[12:18]):
         Q = q_a + np.linspace(0.0, 1.0, 80)[:, None] * (q_b - q_a)
-        single = [_fcl_collides(world, q) for q in Q]
+        single = [_fcl_collides(world, q, exact=False) for q in Q]
         first = single.index(True) if any(single) else -1
         checked = Q if first < 0 else Q[:first + 1]
         open_checks += int(np.sum(panda_geometry.element_pair_gaps(
             panda_model.link_pose_batch(checked)) < 1e-9))
         monkeypatch.setattr(fcl, 'collide', counted)
-        assert world.first_collision(Q) == first
+        assert world.first_collision(Q, exact=False) == first
         monkeypatch.setattr(fcl, 'collide', original)
         firsts.append(first)
     assert any(f < 0 for f in firsts) and any(f > 0 for f in firsts)
@@ -515,9 +528,13 @@ def test_padding_counts_near_configurations_as_collisions(two_link_model, two_li
     q = np.zeros(2)
     clearance = world.clearance(q)
     assert 0.0 < clearance < 0.005
-    assert world.first_collision([q], padding=0.005) == 0
-    assert world.first_collision([q], padding=0.5 * clearance) == -1
+    # Padding is the search's (hull) check's; the exact check refuses one.
+    assert world.first_collision([q], exact=False, padding=0.005) == 0
+    assert world.first_collision([q], exact=False, padding=0.5 * clearance) == -1
+    assert world.first_collision([q], exact=False) == -1
     assert world.first_collision([q]) == -1
+    with pytest.raises(ValueError, match='padding'):
+        world.first_collision([q], padding=0.005)
 
 
 def test_clearance_over_many_configurations_is_the_smallest_single_one(panda_model,

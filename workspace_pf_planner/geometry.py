@@ -353,6 +353,10 @@ def _sharp_edge_points(hull: trimesh.Trimesh, spacing: float) -> np.ndarray:
     return starts + fractions[:, None] * np.repeat(ends[:, 1] - ends[:, 0], steps + 1, axis=0)
 
 
+# Added to the deviation measured on samples (see fitted_spheres) [m].
+DEVIATION_MARGIN = 0.003
+
+
 def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
                    samples: int = 1000, seed: int = 0) -> Tuple[np.ndarray, np.ndarray, float]:
     """Few spheres inside a convex shape whose union reaches within ``tolerance`` of its surface.
@@ -411,7 +415,9 @@ def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
     check, _ = trimesh.sample.sample_surface(hull, 4 * samples, seed=seed + 2)
     check = np.vstack([check, hull.vertices, _sharp_edge_points(hull, 0.25 * tolerance)])
     outside = (_norms(check[:, None, :] - centres[None]) - radii[None]).min(axis=1)
-    return centres, radii, max(float(outside.max()), 0.0)
+    # Between the check samples the surface can lie farther out: 100,000 samples of the
+    # Panda's hulls found up to 1.5 mm more than these 4,000.
+    return centres, radii, max(float(outside.max()), 0.0) + DEVIATION_MARGIN
 
 
 def _norms(vectors: np.ndarray) -> np.ndarray:
@@ -1371,17 +1377,29 @@ class CollisionWorld:
 
         Args:
             q: planned configuration.
-            exact: check the exact link meshes (True) or their convex hulls.
+            exact: check the exact link meshes (True) or their convex hulls (the search's
+                check, screened on the fitted spheres: ``first_collision``).
+
+        The exact check is the verification's and the endpoints': its pairs are screened by
+        bounds that hold rigorously (bounding spheres, then the cover spheres, whose union
+        contains every triangle of the link), not by the fitted spheres, whose deviation is
+        measured on samples of the surface.
         """
-        return self.first_collision(np.asarray(q, float)[None], exact) == 0
+        if not exact:
+            return self.first_collision(np.asarray(q, float)[None], False) == 0
+        T_links = self.robot.pose(q)
+        elements, columns = np.nonzero(self._gaps(T_links, 0.0) <= 0.0)
+        return self._touching(q, (elements, self._active[columns]), self.robot.self_collision,
+                              True, None)
 
     def _touching(self, q, obstacle_pairs, check_self: bool, exact: bool,
-                  self_candidates: np.ndarray, padding: float = 0.0) -> bool:
-        """Ask FCL about the pairs the fitted spheres could not clear, at the posed ``q``.
+                  self_candidates: Optional[np.ndarray], padding: float = 0.0) -> bool:
+        """Ask FCL about the pairs the bounds could not clear, at the posed ``q``.
 
         ``obstacle_pairs`` are (elements, obstacles) index arrays; ``self_candidates`` the
-        checked element pairs to test. With a ``padding``, an obstacle pair closer than it
-        counts as touching (measured on the convex hulls, which contain the exact meshes).
+        checked element pairs to test (None: those whose bounding spheres touch). With a
+        ``padding``, an obstacle pair closer than it counts as touching (measured on the
+        convex hulls, which contain the exact meshes).
         """
         request = fcl.CollisionRequest()
         if len(obstacle_pairs[0]):
@@ -1404,13 +1422,18 @@ class CollisionWorld:
 
         With a ``padding`` [m], coming closer than it to an obstacle counts as collision.
 
-        The fitted spheres clear most pairs in one compiled pass over the configurations
-        (``kernels.first_sphere_contact``: kinematics and sphere distances, in order; a
-        hull is never farther than its spheres less their deviation). FCL decides the pairs
-        of a configuration that they cannot clear (convex hulls; the exact meshes with
-        ``exact``, or where a mesh link's hull touches), and the pass resumes after it.
+        The search's check (convex hulls, ``exact`` False): the fitted spheres clear most
+        pairs in one compiled pass over the configurations (``kernels.first_sphere_contact``:
+        kinematics and sphere distances, in order; a hull is not farther than its spheres
+        less their deviation). FCL decides the pairs of a configuration that they cannot
+        clear (the exact mesh where a mesh link's hull touches), and the pass resumes after
+        it. With ``exact``, each configuration gets ``in_collision``'s rigorous check.
         """
         Q = np.ascontiguousarray(configurations, dtype=float).reshape(-1, self.model.dof)
+        if exact:
+            if padding:
+                raise ValueError('a padding applies to the search\'s check (exact=False)')
+            return next((k for k, q in enumerate(Q) if self.in_collision(q, True)), -1)
         robot = self.robot
         check_self = bool(robot.self_collision and len(robot.self_element_pairs[0]))
         start = 0

@@ -326,13 +326,14 @@ def test_fitted_spheres_follow_a_box_within_the_tolerance():
     # A sphere's farthest reach out of the box along each face normal.
     reach = np.abs(centres) + radii[:, None] - half
     assert reach.max() <= 1e-9
-    # Denser than the fitting's own check: the margin it adds covers what lies between.
+    # Denser than the fitting's own check: between its samples the surface may lie a little
+    # farther out (the exact check does not rely on the deviation).
     surface, _ = trimesh.sample.sample_surface(box, 50000, seed=7)
     outside = np.concatenate([
         (np.linalg.norm(chunk[:, None] - centres[None], axis=2) - radii).min(axis=1)
         for chunk in np.array_split(surface, 10)])
-    assert outside.max() <= deviation
-    assert deviation <= 1.5 * tolerance + geometry_module.DEVIATION_MARGIN
+    assert outside.max() <= deviation + 2e-3
+    assert deviation <= 1.5 * tolerance
     assert 3 <= len(radii) <= 100
 
 

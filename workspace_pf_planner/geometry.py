@@ -353,10 +353,6 @@ def _sharp_edge_points(hull: trimesh.Trimesh, spacing: float) -> np.ndarray:
     return starts + fractions[:, None] * np.repeat(ends[:, 1] - ends[:, 0], steps + 1, axis=0)
 
 
-# Added to the deviation measured on samples (see fitted_spheres) [m].
-DEVIATION_MARGIN = 0.003
-
-
 def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
                    samples: int = 1000, seed: int = 0) -> Tuple[np.ndarray, np.ndarray, float]:
     """Few spheres inside a convex shape whose union reaches within ``tolerance`` of its surface.
@@ -365,14 +361,14 @@ def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
     largest that stays inside, and a half and a quarter of it, for edges); a greedy set cover
     picks candidates until every sample (and every vertex and sharp edge) is within the
     tolerance of a chosen sphere. The union lies inside the shape, so a distance measured on
-    the spheres is never less than the shape's, and at most the deviation more (CHOMP's and
-    cuRobo's robot model, fitted here at load time).
+    the spheres is never less than the shape's, and at most about the deviation more
+    (CHOMP's and cuRobo's robot model, fitted here at load time).
 
     Returns:
         centres (S, 3), radii (S,), and the deviation [m]: how far a point of the surface
         lies outside the union, at most, over a second, denser sample set (about the
         tolerance). A distance measured on the spheres minus the deviation is a lower bound
-        of the shape's.
+        of the shape's at those samples (between them it may be up to ~1.5 mm less).
     """
     hull = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, dtype=np.int64),
                            process=True).convex_hull
@@ -415,9 +411,12 @@ def fitted_spheres(vertices: np.ndarray, faces: np.ndarray, tolerance: float,
     check, _ = trimesh.sample.sample_surface(hull, 4 * samples, seed=seed + 2)
     check = np.vstack([check, hull.vertices, _sharp_edge_points(hull, 0.25 * tolerance)])
     outside = (_norms(check[:, None, :] - centres[None]) - radii[None]).min(axis=1)
-    # Between the check samples the surface can lie farther out: 100,000 samples of the
-    # Panda's hulls found up to 1.5 mm more than these 4,000.
-    return centres, radii, max(float(outside.max()), 0.0) + DEVIATION_MARGIN
+    # Measured on samples: between them the surface can lie farther out (100,000 samples of
+    # the Panda's hulls found up to 1.5 mm more than these 4,000). The search's checks and
+    # the descent may err by that much (every returned path is verified); the exact check
+    # does not use the fitted spheres (CollisionWorld.in_collision). A 3 mm margin here cost
+    # the descent a third more per iteration (FCL verdicts 0 -> 0.14 per step).
+    return centres, radii, max(float(outside.max()), 0.0)
 
 
 def _norms(vectors: np.ndarray) -> np.ndarray:
@@ -1425,9 +1424,10 @@ class CollisionWorld:
         The search's check (convex hulls, ``exact`` False): the fitted spheres clear most
         pairs in one compiled pass over the configurations (``kernels.first_sphere_contact``:
         kinematics and sphere distances, in order; a hull is not farther than its spheres
-        less their deviation). FCL decides the pairs of a configuration that they cannot
-        clear (the exact mesh where a mesh link's hull touches), and the pass resumes after
-        it. With ``exact``, each configuration gets ``in_collision``'s rigorous check.
+        less their deviation, measured on samples). FCL decides the pairs of a configuration
+        that they cannot clear (the exact mesh where a mesh link's hull touches), and the
+        pass resumes after it. With ``exact``, each configuration gets ``in_collision``'s
+        rigorous check.
         """
         Q = np.ascontiguousarray(configurations, dtype=float).reshape(-1, self.model.dof)
         if exact:

@@ -394,7 +394,8 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
     ``padding``) whose nearest sphere less the element's deviation is within ``padding``, or
     whose obstacle is a mesh (FCL measures it); with ``self_collision``, checked element
     pairs whose nearest spheres less both deviations touch (self contact has no padding).
-    The others are clear: a hull is never farther than its spheres less the deviation.
+    The others are clear: a hull is not farther than its spheres less the deviation (as
+    measured on samples of the hull; the exact check does not rely on it).
     Returns (elements, obstacles) and the indices of the checked pairs.
     """
     (element_links, element_centres, element_radii, moving, sphere_starts, sphere_counts,

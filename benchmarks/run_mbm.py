@@ -37,6 +37,7 @@ sys.path.insert(0, HERE)
 from check_mbm_scenes import build_obstacles, PandaChecker  # noqa: E402
 from workspace_pf_planner import cli  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.planner import load_compiled_kernels  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 
@@ -203,6 +204,9 @@ def main(argv=None):
                         help='joint-space step of the independent check [rad]')
     parser.add_argument('--json', help='write every result here')
     args = parser.parse_args(argv)
+    # As the node and the scripts do: no problem's time includes compiling the kernels
+    # (after a change of kernels.py the first plan would otherwise pay ~20 s).
+    load_compiled_kernels()
     index_path = os.path.join(args.scenes, 'index.json')
     if not os.path.exists(index_path):
         import mbm_to_scenes

@@ -1305,7 +1305,7 @@ class CollisionWorld:
         The fitted spheres have no analytic distance to a mesh: per (link, mesh obstacle)
         within the obstacle's ``cutoff`` (O,), FCL's nearest points; and whether one touches.
         """
-        if not self._active_mesh.any():
+        if not self.has_mesh_obstacles:
             return NO_PROXIMITIES, False
         robot = self.robot
         centres = robot.element_sphere_centres(robot._T_links)

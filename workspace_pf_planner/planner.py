@@ -219,9 +219,6 @@ class PotentialField:
             float(params.repulsive_gain), _MIN_DISTANCE, float(params.joint_attraction_gain),
             len(model.link_names), self.repulsive_points.links.astype(np.int64),
             np.ascontiguousarray(self.repulsive_points.points, dtype=float))
-        # Rows FCL measures per configuration: the mesh obstacles' (the spheres and points
-        # have no analytic distance to a mesh).
-        self.has_measured_rows = world.has_mesh_obstacles
 
     def torque(self, q: np.ndarray) -> Tuple[np.ndarray, float, np.ndarray]:
         """τ (n,), the potential U, and the metric M (n, n) at ``q``."""
@@ -252,18 +249,15 @@ class PotentialField:
         mesh), for the floating and the fixed repulsive points: links, points on them, ρ, ∇ρ,
         η, ρ0 (``kernels.descent_field``'s rows). Usually none.
         """
-        if not self.has_measured_rows:
-            return _NO_ROWS, False
         world = self.world
+        if not world.has_mesh_obstacles:
+            return _NO_ROWS, False
         T = world.robot.pose(q)
         rows = []
-        touching = False
-        if world.has_mesh_obstacles:
-            meshes, touching = world.mesh_obstacle_proximities(self.influence)
-            if self.params.floating_repulsive:
-                rows.append((meshes.link, meshes.p_world_link, meshes.distance,
-                             meshes.direction, self.obstacle_gain[meshes.other],
-                             self.influence[meshes.other]))
+        meshes, touching = world.mesh_obstacle_proximities(self.influence)
+        if self.params.floating_repulsive:
+            rows.append((meshes.link, meshes.p_world_link, meshes.distance, meshes.direction,
+                         self.obstacle_gain[meshes.other], self.influence[meshes.other]))
         if len(self.repulsive_points.links) and len(world.obstacles):
             p_fixed = self.repulsive_points.positions(T)
             for link, point in zip(self.repulsive_points.links, p_fixed):
@@ -311,7 +305,7 @@ def load_compiled_kernels() -> None:
     params = PlannerParameters().replace(time_limit=3600.0)
     Planner(world, params)._descend(PotentialField(world, params, q), np.zeros(2), q,
                                     _Budget(params), {})
-    world.in_collision(q)
+    world.in_collision(q, exact=False)  # the search's check (kernels.first_sphere_contact)
     model.points_jacobians(q, np.array([1]), tool[None])
 
 
@@ -745,7 +739,14 @@ class Planner:
         def taken():  # the accepted configurations, apart from the buffer
             return list(path[:counters[0]].copy())
 
-        connect_below = np.inf  # a failed straight move is retried 30 % closer
+        def settings(connect_below):
+            """kernels.descend's settings; a failed straight move is retried 30 % closer."""
+            return (model.lower_limits, model.upper_limits, float(params.step_size),
+                    bool(params.use_metric), float(params.metric_damping),
+                    float(params.goal_tolerance), float(params.goal_connect_distance),
+                    connect_below, int(params.stall_window), world.has_mesh_obstacles)
+
+        current = settings(np.inf)
         extra = _NO_ROWS
         resume = kernels.FROM_Q
         while True:
@@ -758,20 +759,16 @@ class Planner:
                 counters[3] = min(counters[2] + _DESCENT_CHUNK, allowed)
                 if counters[0] + _DESCENT_CHUNK > len(path):
                     path = np.concatenate([path, np.empty((len(path), n))])
-            settings = (model.lower_limits, model.upper_limits, float(params.step_size),
-                        bool(params.use_metric), float(params.metric_damping),
-                        float(params.goal_tolerance), float(params.goal_connect_distance),
-                        connect_below, int(params.stall_window), field_.has_measured_rows)
             steps = int(counters[2])
             event, elements, columns, self_pairs = kernels.descend(
-                resume, state, path, counters, goal, settings, model.kernel_kinematics,
+                resume, state, path, counters, goal, current, model.kernel_kinematics,
                 field_.kernel_field, extra)
             budget.iterations += int(counters[2]) - steps
             resume = kernels.FROM_Q
             if event == kernels.AT_GOAL:
                 return taken() + [goal.copy()], REACHED
             if event == kernels.NEAR_GOAL:
-                connect_below = 0.7 * float(np.linalg.norm(goal - q))
+                current = settings(0.7 * float(np.linalg.norm(goal - q)))
                 if self.motion_valid(q, goal, self._search_resolution, exact=False):
                     return taken() + [goal.copy()], REACHED
             elif event == kernels.STALLED:

@@ -14,6 +14,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
@@ -24,13 +25,17 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
-  <!-- python-fcl, yourdfpy, trimesh, scipy, toppra and example-robot-data have no rosdep
-       keys for every platform: they come from pip (see requirements.txt). -->
+  <!-- pip-only: python-fcl, yourdfpy, trimesh, toppra (with scipy) and example-robot-data have
+       no rosdep key on every platform. They are pinned in requirements.txt (test tools and OMPL
+       in requirements-test.txt) and installed by scripts/setup_venv.sh; the README's
+       "Dependencies" section lists them. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

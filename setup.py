@@ -31,7 +31,7 @@ setup(
         'console_scripts': [
             'workspace-pf-plan = workspace_pf_planner.cli:main',
             'planner_node = workspace_pf_planner.planner_node:main',
-            'demo = workspace_pf_planner.demo:main',
+            'pf_planner_demo = workspace_pf_planner.demo:main',
         ],
     },
 )

@@ -8,7 +8,7 @@ and the finger boxes), places the robot at each scene's start and goal (fingers 
 type the smallest start and goal clearance and the number of configurations in collision, and
 lists every start or goal outside the URDF joint limits.
 
-Expected, from ``shared/benchmarks/README.md``: no start or goal in collision, the smallest
+Expected, from ``benchmarks/data/mbm/README.md``: no start or goal in collision, the smallest
 clearance about 2.7 mm, and exactly four goals above ``panda_joint4``'s upper limit
 (``table_pick`` 31 and 49, ``table_under_pick`` 3 and 97).
 

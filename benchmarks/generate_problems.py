@@ -2,7 +2,7 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Generate random, non-trivial planning problems for other example-robot-data arms.
 
-Each problem (a scene file in ``shared/SCENE_FORMAT.md``) has a table just below the robot's
+Each problem (a scene file in ``docs/SCENE_FORMAT.md``) has a table just below the robot's
 base and 4-8 random boxes and cylinders within 0.3-0.8 m of the base axis, clear of the base
 link. Start and goal are sampled within the URDF limits (±2π ranges clipped to ±π), both free
 of collision and self-collision with at least 1 cm obstacle clearance, at least 1.5 rad apart,

@@ -4,7 +4,7 @@
 
 Reads ``problems/<type>_panda/sceneNNNN.yaml`` (a MoveIt ``PlanningScene``) and
 ``requestNNNN.yaml`` (a MoveIt ``MotionPlanRequest``) straight from the archive and writes
-``<out>/<type>/NNNN.yaml`` in the format of ``SCENE_FORMAT.md``, plus ``<out>/index.json``
+``<out>/<type>/NNNN.yaml`` in the format of ``docs/SCENE_FORMAT.md``, plus ``<out>/index.json``
 mapping each scene type to its scene files (paths relative to ``<out>``).
 
 The robot is example-robot-data's ``panda.urdf`` from the running interpreter's site-packages.
@@ -16,8 +16,8 @@ Usage::
     python benchmarks/mbm_to_scenes.py [--archive PATH] [--out DIR] [--per-type N]
                                        [--types t1,t2]
 
-The archive is ``--archive``, else ``$MBM_ARCHIVE``, else
-``<repo>/../shared/benchmarks/mbm/panda_problems.tar.bz2``.
+The archive is ``--archive``, else ``$MBM_ARCHIVE``, else the copy in the repository,
+``benchmarks/data/mbm/panda_problems.tar.bz2`` (its README credits the authors).
 """
 
 import argparse
@@ -33,7 +33,7 @@ from pathlib import Path
 import yaml
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_ARCHIVE = REPO_ROOT.parent / 'shared' / 'benchmarks' / 'mbm' / 'panda_problems.tar.bz2'
+DEFAULT_ARCHIVE = REPO_ROOT / 'benchmarks' / 'data' / 'mbm' / 'panda_problems.tar.bz2'
 DEFAULT_OUT = REPO_ROOT / 'benchmarks' / 'out' / 'mbm_scenes'
 ARCHIVE_ENV = 'MBM_ARCHIVE'
 URDF_REL = Path('example-robot-data', 'robots', 'panda_description', 'urdf', 'panda.urdf')

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
 #
-# Franka Emika Panda (example-robot-data's panda.urdf), format: shared/SCENE_FORMAT.md.
+# Franka Emika Panda (example-robot-data's panda.urdf), format: docs/SCENE_FORMAT.md.
 # No robot.urdf here: its site-packages location differs per install; the demo and the offline
 # command are given it (workspace-pf-plan config/panda_scene.yaml --urdf .../panda.urdf
 # --package-path .../cmeel.prefix/share --params config/panda.yaml).

@@ -2,7 +2,7 @@
 # Copyright 2025 The workspace_pf_planner authors
 #
 # Planar polygonal robot (Example 5.3), q = (x [m], y [m], theta [rad]),
-# format: shared/SCENE_FORMAT.md. Three obstacles alternate sides of the straight line from
+# format: docs/SCENE_FORMAT.md. Three obstacles alternate sides of the straight line from
 # start to goal, their surfaces 0.35-0.45 m off it, so repulsion deflects the body rather than
 # trapping it. Clearances (body box, FCL): start 0.68 m, goal 0.65 m, straight-line motion
 # 0.19-0.35 m.

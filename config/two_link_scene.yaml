@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2025 The workspace_pf_planner authors
 #
-# Two-link planar arm (Examples 5.4 / 5.5), format: shared/SCENE_FORMAT.md.
+# Two-link planar arm (Examples 5.4 / 5.5), format: docs/SCENE_FORMAT.md.
 # Start: arm stretched along +x; goal: elbow up and left. Obstacles span z in [-0.5, 0.5],
 # so they are in the plane of motion. Clearances (link boxes, FCL):
 #   start 0.16 m (link2 to block), goal 1.16 m (link2 to ball); the straight joint-space

@@ -2,8 +2,8 @@
 # Copyright 2026 The workspace_pf_planner authors
 """The offline planning command: ``workspace-pf-plan SCENE.yaml [options]``.
 
-Reads a scene file, plans, prints a one-line summary and writes the plan result JSON of
-SCENE_FORMAT.md. Exit codes: 0 reached, 1 planned but not reached, 2 input error.
+Reads a scene file, plans, prints a one-line summary and writes the plan result JSON, both as
+docs/SCENE_FORMAT.md defines them. Exit codes: 0 reached, 1 planned but not reached, 2 input error.
 """
 
 import argparse
@@ -22,11 +22,11 @@ EXIT_REACHED, EXIT_NOT_REACHED, EXIT_INPUT_ERROR = 0, 1, 2
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command's argument parser."""
+    """Return the command's argument parser."""
     parser = argparse.ArgumentParser(
         prog='workspace-pf-plan',
         description='Plan a scene file with the workspace potential-field planner.')
-    parser.add_argument('scene', help='scene file (YAML, shared/SCENE_FORMAT.md)')
+    parser.add_argument('scene', help='scene file (YAML, docs/SCENE_FORMAT.md)')
     parser.add_argument('--urdf', help='robot URDF (overrides the scene\'s robot.urdf)')
     parser.add_argument('--params', help='parameter YAML (ROS 2 ros__parameters form)')
     parser.add_argument('--package-path', action='append', default=[], metavar='DIR',
@@ -38,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(argv: Optional[List[str]] = None) -> int:
-    """Run the command; returns the exit code."""
+    """Run the command and return its exit code."""
     args = build_parser().parse_args(argv)
     try:
         params = PlannerParameters.from_yaml(args.params) if args.params else \
@@ -82,7 +82,7 @@ def _write(path: str, document) -> None:
 
 
 def main(argv: Optional[List[str]] = None) -> None:
-    """Console-script entry point."""
+    """Run the command as the console script and exit with its code."""
     sys.exit(run(argv))
 
 

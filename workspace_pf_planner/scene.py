@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Scene files and plan results, exactly as ``shared/SCENE_FORMAT.md`` defines them."""
+"""Read scene files and write plan results, exactly as ``docs/SCENE_FORMAT.md`` defines them."""
 
 from dataclasses import dataclass
 import math
@@ -18,7 +18,7 @@ from .robot_model import RobotModel
 _SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles'}
 _OBSTACLE_KEYS = {'name', 'type', 'size', 'radius', 'length', 'file', 'scale', 'position',
                   'orientation'}
-# Tolerance for a mimic joint's value in ``fixed`` to agree with its master's (SCENE_FORMAT).
+# Tolerance for a mimic joint's value in ``fixed`` to agree with its master's (SCENE_FORMAT.md).
 _MIMIC_TOLERANCE = 1e-9
 
 
@@ -227,7 +227,7 @@ def resolve_problem(scene: Scene, model: RobotModel,
 
 
 def result_to_dict(result: PlanResult) -> Dict[str, Any]:
-    """The plan result document of SCENE_FORMAT.md (plus compatible extra keys)."""
+    """Return the plan result document of docs/SCENE_FORMAT.md (plus its optional keys)."""
     document = {
         'status': result.status,
         'message': result.message,
@@ -249,11 +249,11 @@ def result_to_dict(result: PlanResult) -> Dict[str, Any]:
 
 
 def input_error_result(error: PlannerError, joint_names: Sequence[str] = ()) -> Dict[str, Any]:
-    """A plan result document for input that could not be planned at all."""
+    """Return the plan result document for input that could not be planned at all."""
     return {'status': 'invalid_input', 'message': str(error), 'joint_names': list(joint_names),
             'path': [], 'iterations': 0, 'planning_time': 0.0, 'min_clearance': None}
 
 
 def _json_number(value: float) -> Optional[float]:
-    """JSON has no inf or NaN: no obstacle gives a null clearance."""
+    """Return a JSON number, or None for inf and NaN (no obstacle gives a null clearance)."""
     return float(value) if math.isfinite(value) else None

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # MotionBenchMaker cage_panda scene0001 (converted by benchmarks/mbm_to_scenes.py), format:
-# shared/SCENE_FORMAT.md. The goal holds the hand level inside a cage, past its lower front
+# docs/SCENE_FORMAT.md. The goal holds the hand level inside a cage, past its lower front
 # bar; the wrist housing sits 1 cm behind that bar. No robot.urdf: the tests give the
 # Panda of example-robot-data.
 version: 1

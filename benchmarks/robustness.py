@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Run the robustness tests and the load test; print the tables of ROBUSTNESS.md.
+"""Run the robustness tests and the load test; print the robustness tables of BENCHMARKS.md.
 
     scripts/run_tests.sh --version >/dev/null   # once: sets up the venv
     source scripts/ros_env.sh && .venv/bin/python benchmarks/robustness.py [--duration 60]

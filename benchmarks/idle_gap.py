@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""The Panda demo plan right after another, after 0.15 s of sleep, and after 0.15 s of spinning.
+"""Time the Panda demo plan right after another, after 0.15 s of sleep and of spinning.
 
     python benchmarks/idle_gap.py [--rounds 12]
 
 The node's goals arrive after idle time (node_latency.py waits 0.15 s after each trajectory,
-a robot much longer); this shows what an idle CPU costs the next plan on this machine. One
+a robot much longer); this shows what an idle CPU costs the next plan where it runs. One
 process, one planner, rounds over the three modes, both directions of the demo scene each.
 """
 

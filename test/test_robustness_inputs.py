@@ -593,7 +593,8 @@ def test_held_joint_jitter_rebuilds_the_geometry_but_keeps_the_sampled_pairs(con
             deadline = time.monotonic() + 10.0
             while time.monotonic() < deadline:
                 with node.node._lock:
-                    geometry, sampled = node.node._geometry, node.node._sampled_pairs
+                    cache = node.node._geometry_cache
+                    geometry, sampled = cache.geometry, cache.sampled_pairs
                 if geometry is not None and \
                         geometry.model.held_positions.get('joint2') == joint2:
                     return geometry, sampled

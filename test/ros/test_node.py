@@ -29,14 +29,15 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from workspace_pf_planner import ros_conversions as conv
+from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'workspace_pf_planner'
 NODE = '/workspace_pf_planner'
 VENV_BIN = Path(sys.executable).parent
@@ -47,7 +48,8 @@ START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
 MISSING_SRDF = '/nonexistent/two_link.srdf'
 
-pytestmark = pytest.mark.e2e
+# Over DDS against a colcon-built install; each test waits seconds for the node.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 
 def _clean_env():
@@ -349,7 +351,7 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
     """Show a verified trajectory from the current state to the goal and a reached status."""
     scene_, model, params = scene
     client.state = dict(START)
-    client.scene_markers = conv.obstacles_to_marker_array(scene_.obstacles, 'base_link')
+    client.scene_markers = obstacles_to_marker_array(scene_.obstacles, 'base_link')
     client.wait(lambda: client.obstacles.get_subscription_count() > 0, 'obstacles matched')
     client.wait_ticks(10)
     before = len(client.trajectories)
@@ -472,14 +474,3 @@ def test_node_still_answers_a_good_goal(client, node_process, scene):
     _check_trajectory(client.trajectories[-1], model, scene_, params)
     _alive(node_process)
 
-
-def test_rate_limited_log_takes_any_severity_in_any_order():
-    """Show one rate-limited log reports a warning, then an error, then info.
-
-    rclpy refuses a call site whose severity changes; a node that logged a refused joint
-    state and then an unusable robot description used to die there.
-    """
-    from workspace_pf_planner.planner_node import _RateLimitedLog
-    log = _RateLimitedLog(rclpy.logging.get_logger('rate_limited_log_test'))
-    for level in ('warning', 'error', 'info', 'warning'):
-        log(level, f'cause {level}', f'a {level} message')

@@ -1,0 +1,347 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""The planner as an rclpy node: wiring between topics, parameters and the planner core.
+
+Callbacks only convert messages, take a snapshot under one lock and hand work to one
+planning thread, which parses robot descriptions, plans and publishes. So joint states and
+obstacles keep flowing while a plan runs, a new goal pre-empts the running plan, and every
+plan sees one consistent snapshot of robot, state, obstacles and parameters. What to say
+and when to replan or stop is decided in ``workspace_pf_planner.supervisor``.
+docs/NODE.md describes the interface.
+"""
+
+import math
+import threading
+import time
+from typing import Dict, Optional, Tuple
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..exceptions import InputError, PlannerError
+from ..supervisor import descriptions, goals
+from ..supervisor.geometry_cache import GeometryCache
+from ..supervisor.goals import Goal, Refusal
+from ..supervisor.rate_limited_log import log_cause, RateLimitedLog
+from ..supervisor.recheck import Published, RemainderCheck
+from . import conversions as conv
+from .goal_running import GoalRunning
+from .message_taker import MessageTaker
+from .obstacle_store import frame_resolver, FrameResolver, ObstacleStore
+from .parameters import declare_parameters, read_planner_parameters, read_settings, validate
+
+NODE_NAME = 'workspace_pf_planner'
+NO_MODEL = ('no robot description received yet (robot_description topic, robot_description '
+            'or urdf_path parameter)')
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                      history=HistoryPolicy.KEEP_LAST)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+# Best effort receives from reliable and best-effort joint state publishers alike. Depth 100:
+# while a plan runs they are taken 10 times a second (MessageTaker), and a 1 kHz publisher
+# then still loses none.
+SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
+                    history=HistoryPolicy.KEEP_LAST)
+
+
+class PlannerNode(GoalRunning, Node):
+    """Plans a joint trajectory to each goal, from the latest joint state, around obstacles."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, create topics and start the planning thread.
+
+        Raises:
+            ParameterError: the parameters given at start-up do not form a valid set.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._log = RateLimitedLog(self.get_logger())
+        self._lock = threading.Condition()
+        self._closing = False
+        declare_parameters(self)
+        self._params = read_planner_parameters(self)
+        self._settings = read_settings(self)
+        self.add_on_set_parameters_callback(lambda p: validate(self._current_params(), p))
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._model, self._model_version, self._model_error = None, 0, NO_MODEL
+        self._positions: Dict[str, float] = {}
+        self._state_time = -math.inf  # time.monotonic() of the newest joint state [s]
+        self._store = ObstacleStore(self._settings.package_paths,
+                                    limits=self._settings.mesh_limits)
+        self._goal_seq = self._latest_accepted = 0
+        self._pending: Optional[Goal] = None
+        self._working = False  # the planning thread handles a description or a goal
+        self._geometry_cache = GeometryCache()
+        self._disabled_pairs = frozenset()  # an SRDF's disable_collisions: never checked
+        self._description_version = self._obstacle_version = 0
+        self._published: Optional[Published] = None
+        # Received and refused messages, reported in each 'accepted' status [count].
+        self._counts = dict.fromkeys(('joint_states_received', 'joint_states_refused',
+                                      'obstacle_messages_received', 'markers_refused'), 0)
+        # Raw: a byte-identical repeat of the last array (a scene republished as it is) is
+        # recognised without deserializing it, the costly part of a large scene.
+        self._last_raw: Dict[str, Tuple[bytes, Tuple]] = {}
+        self._trajectory_pub = self.create_publisher(JointTrajectory, 'joint_trajectory',
+                                                     RELIABLE)
+        self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', RELIABLE)
+        self._markers_pub = self.create_publisher(MarkerArray, '~/markers', LATCHED)
+        self.create_subscription(String, 'robot_description', self._on_description, LATCHED)
+        # MoveIt's move_group publishes the SRDF so, beside the URDF.
+        self.create_subscription(String, 'robot_description_semantic', lambda msg: self.
+                                 _take_semantic(msg.data, 'the robot_description_semantic '
+                                                'topic'), LATCHED)
+        # Joint states (50 Hz and more) are taken in a thread of their own (MessageTaker), not
+        # by the executor. The topic is resolved by this node, so its remappings apply.
+        self._state_node = Node(f'{NODE_NAME}_joint_states', namespace=self.get_namespace(),
+                                context=self.context, start_parameter_services=False,
+                                use_global_arguments=False)
+        self._state_taker = MessageTaker(self._state_node, JointState,
+                                         self.resolve_topic_name('joint_states'), SENSOR,
+                                         self._on_joint_state, self.get_logger(),
+                                         busy=lambda: self._working)
+        self.create_subscription(MarkerArray, 'obstacles', self._on_raw_markers, RELIABLE,
+                                 raw=True)
+        self.create_subscription(Marker, 'obstacle', self._on_marker, RELIABLE)
+        self.create_subscription(JointState, '~/goal', self._on_goal, RELIABLE)
+        self._semantic_from_parameters()
+        self._description = descriptions.initial_description(
+            self.get_parameter('robot_description').value, self._params.urdf_path,
+            self._settings.package_paths)
+        # The re-check has its own thread and robot geometry (RobotGeometry is not
+        # thread-safe), so it never waits for a plan nor shares the planner's shapes.
+        self._remainder = RemainderCheck()
+        threads = [threading.Thread(target=target, name=name, daemon=True) for target, name in
+                   ((self._load_kernels, 'kernels'), (self._work, 'planner'),
+                    (self._watch, 'recheck'))]
+        self._worker, self._monitor = threads[1:]
+        for thread in threads:
+            thread.start()
+        self._state_taker.start()
+        self.get_logger().info(
+            f'ready: goals on {self.resolve_topic_name("~/goal")}, trajectories on '
+            f'{self.resolve_topic_name("joint_trajectory")}')
+
+    # --- parameters ---------------------------------------------------------------------
+
+    def _current_params(self):
+        with self._lock:
+            return self._params
+
+    def _apply_parameters(self, parameters) -> None:
+        """Take validated changes; the next goal plans with them."""
+        params, settings = read_planner_parameters(self), read_settings(self)
+        with self._lock:
+            self._params, self._settings = params, settings
+            self._store.package_paths = settings.package_paths
+            self._store.limits = settings.mesh_limits
+        self.get_logger().info('parameters changed: ' + ', '.join(
+            f'{p.name}={p.value!r}' for p in parameters))
+
+    # --- robot descriptions -------------------------------------------------------------
+
+    def _on_description(self, msg: String) -> None:
+        with self._lock:
+            self._description = descriptions.Description('topic', msg.data,
+                                                         self._settings.package_paths)
+            self._description_version += 1  # Abandons the plan in flight.
+            self._lock.notify_all()
+
+    def _semantic_from_parameters(self) -> None:
+        """Take the robot_description_semantic parameter's SRDF, else srdf_path's file."""
+        text = self.get_parameter('robot_description_semantic').value
+        path = self.get_parameter('srdf_path').value
+        if text:
+            self._take_semantic(text, 'the robot_description_semantic parameter')
+        elif path:
+            text, error = descriptions.read_srdf_file(path)
+            if error is not None:
+                self._log('error', 'srdf_path', f'cannot read srdf_path {path!r}: {error}; '
+                          'every link pair is sampled for self-collision checks instead')
+                return
+            self._take_semantic(text, f'srdf_path {path!r}')
+
+    def _take_semantic(self, text: str, source: str) -> None:
+        """Take an SRDF's disabled link pairs; the next planning geometry leaves them out."""
+        pairs, error = descriptions.parse_semantic(text)
+        if error is not None:
+            self._log('error', log_cause('robot_description_semantic', str(error)),
+                      f'the SRDF from {source} cannot be used: {error}; self-collision pairs '
+                      'are chosen by sampling alone until a valid one arrives')
+        with self._lock:
+            self._disabled_pairs = pairs
+        self.get_logger().info(f'SRDF from {source}: {len(pairs)} link pairs are never '
+                               'checked for self-collision')
+
+    # --- joint states and obstacles -----------------------------------------------------
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        try:
+            positions = conv.joint_state_positions(msg)
+        except InputError as error:
+            with self._lock:
+                self._counts['joint_states_refused'] += 1
+            self._log('warning', log_cause('joint_states', str(error)),
+                      f'joint_states refused: {error}')
+            return
+        with self._lock:
+            model = self._model
+            if model is not None:  # Other robots' joints are not kept.
+                positions = {n: p for n, p in positions.items() if n in model.variable_names}
+            elif len(self._positions) + len(positions) > conv.MAX_JOINTS:
+                self._positions.clear()  # Before a model, names are bounded, not guessed.
+            self._positions.update(positions)
+            self._state_time = time.monotonic()
+            self._counts['joint_states_received'] += 1
+
+    def _on_raw_markers(self, data: bytes) -> None:
+        with self._lock:
+            last, keys = self._last_raw.get('obstacles', (None, ()))
+            if data == last and keys is not None and self._store.refresh(keys,
+                                                                         time.monotonic()):
+                self._counts['obstacle_messages_received'] += 1
+                return
+        try:
+            msg = deserialize_message(data, MarkerArray)
+        except Exception as error:  # A malformed CDR buffer: say so, keep going.
+            self._log('warning', 'obstacles:deserialize', f'obstacles: unreadable message: '
+                      f'{type(error).__name__}: {error}')
+            return
+        self._on_markers(msg, data)
+
+    def _on_markers(self, msg: MarkerArray, data: Optional[bytes] = None) -> None:
+        self._apply_markers(msg.markers, 'obstacles')
+        if data is not None:
+            with self._lock:  # Repeats can be skipped when every marker was a plain ADD.
+                self._last_raw['obstacles'] = (data, self._store.repeatable(msg.markers))
+
+    def _on_marker(self, msg: Marker) -> None:
+        self._apply_markers([msg], 'obstacle')
+
+    def _apply_markers(self, markers, topic: str) -> None:
+        with self._lock:
+            resolve = self._resolver()
+            errors = [self._store.apply(m, time.monotonic(), resolve) for m in markers]
+            self._counts['obstacle_messages_received'] += 1
+            self._counts['markers_refused'] += sum(e is not None for e in errors)
+            self._obstacle_version += 1
+            self._lock.notify_all()
+        for error in errors:
+            if error is not None:
+                self._log('warning', f'{topic}:{error.cause}:{log_cause("", error.message)}',
+                          f'{topic}: {error.message}')
+
+    def _resolver(self) -> FrameResolver:
+        """Return the frames at the current state (call under the lock)."""
+        model = self._model
+        return frame_resolver(model, model.root_link if model else '',
+                              dict(self._positions) if self._positions else None)
+
+    # --- goals --------------------------------------------------------------------------
+
+    def _on_goal(self, msg: JointState) -> None:
+        with self._lock:
+            self._goal_seq += 1
+            seq = self._goal_seq
+        try:
+            positions = conv.joint_state_positions(msg, 'goal')
+        except InputError as error:
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        with self._lock:
+            refusal = self._refusal()
+            if refusal is None:
+                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
+                replaced, self._pending = self._pending, self._snapshot(seq, positions,
+                                                                        obstacles)
+                goal, self._latest_accepted = self._pending, seq
+                counts = {k: str(v) for k, v in self._counts.items()}
+                counts['obstacle_entries'] = str(len(self._store))
+                counts['joint_state_age'] = f'{time.monotonic() - self._state_time:.6f}'
+                self._lock.notify_all()
+        if refusal is not None:
+            self._reject(seq, *refusal)
+            return
+        for error in errors:
+            self._log('warning', f'obstacles:{error.cause}', error.message)
+        superseded = goals.superseded(replaced, seq)
+        if superseded is not None:
+            self._say(replaced.seq, superseded)
+        self._say(seq, goals.accepted(goal), extra=counts)
+
+    def _snapshot(self, seq: int, positions, obstacles) -> Goal:
+        """Return a goal of the current robot, state and parameters (call under the lock)."""
+        return Goal(seq, positions, dict(self._positions), tuple(obstacles), self._params,
+                    self._model, self._model_version, self._description_version,
+                    disabled_pairs=self._disabled_pairs)
+
+    def _refusal(self) -> Optional[Refusal]:
+        """Return why a goal cannot be planned now (call under the lock), or None."""
+        return goals.refusal(self._model, self._model_error, self._positions,
+                             time.monotonic() - self._state_time, self._settings.state_timeout,
+                             self.resolve_topic_name('joint_states'))
+
+    # --- output -------------------------------------------------------------------------
+
+    def _reject(self, seq: int, status: str, message: str) -> None:
+        self._log('warning', log_cause('goal', message), f'goal {seq} refused: {message}')
+        self._publish_status(goals.GoalState.REJECTED, seq, status, message)
+
+    def _say(self, seq: int, announcement: goals.Announcement, result=None,
+             extra=None) -> None:
+        self._publish_status(announcement.state, seq, announcement.status,
+                             announcement.message, result, extra)
+
+    def _publish_status(self, state: str, seq: int, status: str, message: str,
+                        result=None, extra=None) -> None:
+        model = self._model
+        msg = conv.status_to_msg(state, seq, name=self.get_fully_qualified_name(),
+                                 hardware_id=model.name if model is not None else '',
+                                 status=status, message=message, result=result, extra=extra)
+        try:
+            self._status_pub.publish(msg)
+        except Exception as error:  # The context may be shutting down.
+            self.get_logger().debug(f'status not published: {error}')
+
+    def destroy_node(self) -> None:
+        """Stop the planning thread (pre-empting its plan), then destroy the node."""
+        with self._lock:
+            self._closing = True
+            self._lock.notify_all()
+        self._worker.join(timeout=5.0)
+        self._monitor.join(timeout=5.0)
+        self._state_taker.close()
+        self._state_node.destroy_node()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    """Run the node until shut down (the console-script entry)."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = PlannerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except PlannerError as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'cannot start: {error}')
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if code:
+        raise SystemExit(code)
+
+
+if __name__ == '__main__':
+    main()

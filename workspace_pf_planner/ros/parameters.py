@@ -1,0 +1,144 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""The node's ROS parameters: declared with descriptors, validated as a set, read as settings.
+
+The core's parameters (``params.PARAMETERS``) and the node's own (``NODE_PARAMETERS``) are
+declared alike; a change is refused unless the whole set stays valid (the on-set callback
+only validates, the post-set callback applies).
+"""
+
+from typing import Any, Dict, List, NamedTuple, Tuple
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterType, SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from ..exceptions import PlannerError
+from ..params import PARAMETERS, ParameterSpec, PlannerParameters
+from .mesh_policy import MAX_MESH_FILE_SIZE, MAX_TRIANGLES, MeshLimits
+
+# Parameters of the node itself, declared beside the core ones in the same form.
+NODE_PARAMETERS: Dict[str, ParameterSpec] = {
+    'robot_description': ParameterSpec(
+        str, '', 'URDF XML used when nothing is published on the robot_description topic '
+        '(before urdf_path)', read_only=True),
+    'robot_description_semantic': ParameterSpec(
+        str, '', 'SRDF XML used when nothing is published on the robot_description_semantic '
+        'topic (before srdf_path): its disable_collisions link pairs are never checked',
+        read_only=True),
+    'srdf_path': ParameterSpec(
+        str, '', 'SRDF file used when no robot_description_semantic is published or set',
+        read_only=True),
+    'package_paths': ParameterSpec(
+        tuple, (), 'directories searched for package:// URIs of robot and marker meshes '
+        '(after the ament index); applies to the next robot description and marker',
+        element=str),
+    'joint_state_timeout': ParameterSpec(
+        float, 1.0, 'a goal is refused when the newest joint state is older than this; '
+        '0 disables the check [s]', 0.0, 3600.0),
+    'publish_markers': ParameterSpec(bool, True, 'publish ~/markers after every plan'),
+    'mesh_max_file_size': ParameterSpec(
+        int, MAX_MESH_FILE_SIZE, 'largest MESH_RESOURCE file a marker may name [bytes]',
+        1, 2 ** 31 - 1),
+    'mesh_max_triangles': ParameterSpec(
+        int, MAX_TRIANGLES, 'most triangles of a MESH_RESOURCE or TRIANGLE_LIST marker',
+        1, 10_000_000),
+    'mesh_allowed_directories': ParameterSpec(
+        tuple, (), 'directories MESH_RESOURCE files must lie below (symbolic links resolved); '
+        'empty: file:// meshes are refused and package:// ones come only from the ament '
+        'index and package_paths', element=str),
+    'recheck_interval': ParameterSpec(
+        float, 0.05, 'shortest time between two re-checks of the executing trajectory '
+        'against changed obstacles; 0 disables the re-check [s]', 0.0, 60.0),
+}
+
+_TYPES = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
+          bool: ParameterType.PARAMETER_BOOL, str: ParameterType.PARAMETER_STRING}
+_ARRAY_TYPES = {float: Parameter.Type.DOUBLE_ARRAY, str: Parameter.Type.STRING_ARRAY}
+# Parameters that name directories: every entry must be a non-empty string.
+_DIRECTORY_LISTS = ('package_paths', 'mesh_allowed_directories')
+
+
+def parameter_descriptor(name: str, spec: ParameterSpec) -> ParameterDescriptor:
+    """Return the ROS descriptor of one parameter: type, description, range, read-only."""
+    descriptor = ParameterDescriptor(name=name, description=spec.description,
+                                     read_only=spec.read_only)
+    if spec.kind is tuple:
+        descriptor.type = _ARRAY_TYPES[spec.element].value
+        return descriptor
+    descriptor.type = _TYPES[spec.kind]
+    if spec.kind is float and spec.minimum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+    elif spec.kind is int and spec.minimum is not None:
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+def parameter_value(parameter: Parameter) -> Any:
+    """Return a parameter's value in the form PlannerParameters takes (lists as tuples)."""
+    value = parameter.value
+    if isinstance(value, (list, tuple)) or hasattr(value, 'tolist'):
+        return tuple(value)
+    return value
+
+
+def declare_parameters(node: Node) -> None:
+    """Declare the core's and the node's parameters on ``node``, with their descriptors."""
+    for name, spec in list(PARAMETERS.items()) + list(NODE_PARAMETERS.items()):
+        descriptor = parameter_descriptor(name, spec)
+        if spec.kind is tuple:
+            array_type = _ARRAY_TYPES[spec.element]
+            # ROS cannot infer an empty list's type: declare typed, then give the default.
+            declared = node.declare_parameter(name, array_type, descriptor)
+            if declared.type_ == Parameter.Type.NOT_SET:
+                node.set_parameters([Parameter(name, array_type, list(spec.default))])
+        else:
+            node.declare_parameter(name, spec.default, descriptor)
+
+
+def read_planner_parameters(node: Node) -> PlannerParameters:
+    """Return the core's parameters as ``node`` holds them now."""
+    return PlannerParameters.from_mapping(
+        {name: parameter_value(node.get_parameter(name)) for name in PARAMETERS})
+
+
+class NodeSettings(NamedTuple):
+    """The node's own parameters that may change while it runs."""
+
+    package_paths: Tuple[str, ...]
+    state_timeout: float  # [s]; 0: any joint state is fresh
+    publish_markers: bool
+    recheck_interval: float  # [s]; 0: no re-check
+    mesh_limits: MeshLimits
+
+
+def read_settings(node: Node) -> NodeSettings:
+    """Return the node's own settings as ``node`` holds them now."""
+    def value(name):
+        return node.get_parameter(name).value
+    return NodeSettings(
+        tuple(value('package_paths')), float(value('joint_state_timeout')),
+        bool(value('publish_markers')), float(value('recheck_interval')),
+        MeshLimits(int(value('mesh_max_file_size')), int(value('mesh_max_triangles')),
+                   tuple(value('mesh_allowed_directories'))))
+
+
+def validate(current: PlannerParameters, parameters: List[Parameter]) -> SetParametersResult:
+    """Refuse a change that does not form a valid parameter set with ``current``."""
+    values: Dict[str, Any] = current.to_dict()
+    for parameter in parameters:
+        if parameter.name in PARAMETERS:
+            values[parameter.name] = parameter_value(parameter)
+        elif parameter.name in _DIRECTORY_LISTS:
+            paths = parameter_value(parameter)
+            if not all(isinstance(p, str) and p for p in paths):
+                return SetParametersResult(
+                    successful=False, reason=f'{parameter.name} must be directories')
+    try:
+        PlannerParameters.from_mapping(values)
+    except PlannerError as error:
+        return SetParametersResult(successful=False, reason=str(error))
+    return SetParametersResult(successful=True)

@@ -473,4 +473,3 @@ def test_node_still_answers_a_good_goal(client, node_process, scene):
     client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
     _check_trajectory(client.trajectories[-1], model, scene_, params)
     _alive(node_process)
-

@@ -35,12 +35,12 @@ _WARN_STATES = (GoalState.FAILED, GoalState.PREEMPTED, GoalState.BLOCKED,
 # --- time -------------------------------------------------------------------------------
 
 def duration_to_seconds(duration: DurationMsg) -> float:
-    """Seconds of a builtin_interfaces Duration."""
+    """Return the seconds of a builtin_interfaces Duration."""
     return float(duration.sec) + 1e-9 * float(duration.nanosec)
 
 
 def seconds_to_duration(seconds: float) -> DurationMsg:
-    """A builtin_interfaces Duration of ``seconds`` (>= 0), rounded to the nanosecond."""
+    """Return a builtin_interfaces Duration of ``seconds`` (>= 0), to the nanosecond."""
     total = int(round(float(seconds) * 1e9))
     if total < 0:
         raise InputError(f'a duration must not be negative, got {seconds} s')
@@ -73,7 +73,7 @@ def joint_state_positions(msg, what: str = 'joint state') -> Dict[str, float]:
 
 
 def merge_joint_state(current: Mapping[str, float], msg) -> Dict[str, float]:
-    """The current named positions updated by a (possibly partial) JointState message.
+    """Return the current named positions updated by a (possibly partial) JointState message.
 
     The whole message is refused when any part of it is invalid; ``current`` is not changed.
     """
@@ -84,7 +84,7 @@ def merge_joint_state(current: Mapping[str, float], msg) -> Dict[str, float]:
 
 def goal_configuration(positions: Mapping[str, float], joint_names: Sequence[str],
                        movable_names: Sequence[str] = ()) -> np.ndarray:
-    """The planned-joint vector of a goal given as named positions.
+    """Return the planned-joint vector of a goal given as named positions.
 
     Args:
         positions: goal positions by name (from ``joint_state_positions``).
@@ -109,7 +109,7 @@ def goal_configuration(positions: Mapping[str, float], joint_names: Sequence[str
 # --- poses -------------------------------------------------------------------------------
 
 def pose_to_matrix(pose: Pose) -> np.ndarray:
-    """T (4, 4) of a geometry_msgs/Pose; an all-zero quaternion counts as identity.
+    """Return T (4, 4) of a geometry_msgs/Pose; an all-zero quaternion counts as identity.
 
     RViz treats the zero quaternion (the message default) as identity, and so do we.
 
@@ -125,7 +125,7 @@ def pose_to_matrix(pose: Pose) -> np.ndarray:
 
 
 def matrix_to_pose(T: np.ndarray) -> Pose:
-    """The geometry_msgs/Pose of T (4, 4) (the inverse of ``pose_to_matrix``)."""
+    """Return the geometry_msgs/Pose of T (4, 4) (the inverse of ``pose_to_matrix``)."""
     pose = Pose()
     pose.position.x, pose.position.y, pose.position.z = (float(v) for v in T[:3, 3])
     R = T[:3, :3]
@@ -154,7 +154,7 @@ def matrix_to_pose(T: np.ndarray) -> Pose:
 
 def trajectory_to_msg(result, stamp: Optional[TimeMsg] = None, frame_id: str = ''
                       ) -> JointTrajectory:
-    """A trajectory_msgs/JointTrajectory of a reached PlanResult.
+    """Return a trajectory_msgs/JointTrajectory of a reached PlanResult.
 
     Raises:
         InputError: the result did not reach its goal, has no trajectory, or its times are
@@ -181,7 +181,7 @@ def trajectory_to_msg(result, stamp: Optional[TimeMsg] = None, frame_id: str = '
 
 def hold_trajectory_msg(joint_names: Sequence[str], positions: np.ndarray,
                         stamp: Optional[TimeMsg] = None, frame_id: str = '') -> JointTrajectory:
-    """A one-point JointTrajectory that holds ``positions`` (n,) at rest: a stop."""
+    """Return a one-point JointTrajectory that holds ``positions`` (n,) at rest: a stop."""
     msg = JointTrajectory()
     msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
     msg.joint_names = list(joint_names)
@@ -193,7 +193,7 @@ def hold_trajectory_msg(joint_names: Sequence[str], positions: np.ndarray,
 
 def stop_trajectory_msg(joint_names: Sequence[str], stamp: Optional[TimeMsg] = None,
                         frame_id: str = '') -> JointTrajectory:
-    """An empty JointTrajectory: controllers cancel what they execute and hold position."""
+    """Return an empty JointTrajectory: controllers cancel what they run and hold position."""
     msg = JointTrajectory()
     msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
     msg.joint_names = list(joint_names)
@@ -203,7 +203,7 @@ def stop_trajectory_msg(joint_names: Sequence[str], stamp: Optional[TimeMsg] = N
 def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,
                   status: str = '', message: str = '', result=None,
                   extra: Optional[Mapping[str, str]] = None) -> DiagnosticStatus:
-    """The ``~/status`` message of one step of one goal.
+    """Return the ``~/status`` message of one step of one goal.
 
     Args:
         state: ``accepted``, ``planning``, ``reached``, ``failed``, ``rejected`` or
@@ -238,5 +238,5 @@ def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,
 
 
 def status_values(msg: DiagnosticStatus) -> Dict[str, str]:
-    """The key-value pairs of a DiagnosticStatus as a dict."""
+    """Return the key-value pairs of a DiagnosticStatus as a dict."""
     return {kv.key: kv.value for kv in msg.values}

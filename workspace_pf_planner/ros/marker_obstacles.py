@@ -72,7 +72,7 @@ def _points(marker: Marker, name: str) -> np.ndarray:
 
 
 def marker_name(marker: Marker) -> str:
-    """The obstacle name of a marker: ``ns/id``."""
+    """Return the obstacle name of a marker: ``ns/id``."""
     return f'{marker.ns}/{marker.id}'
 
 
@@ -109,7 +109,7 @@ def write_triangle_stl(vertices: np.ndarray, cache_dir: str) -> str:
 def marker_to_obstacles(marker: Marker, package_paths: Sequence[str] = (),
                         cache_dir: Optional[str] = None,
                         limits: MeshLimits = MeshLimits()) -> List[Obstacle]:
-    """The obstacles a marker describes, posed in the marker's header frame.
+    """Return the obstacles a marker describes, posed in the marker's header frame.
 
     Args:
         marker: an ADD/MODIFY marker of one of ``OBSTACLE_MARKER_TYPES``.
@@ -183,14 +183,14 @@ def marker_to_obstacles(marker: Marker, package_paths: Sequence[str] = (),
 
 
 def place_obstacle(obstacle: Obstacle, T_world_frame: np.ndarray) -> Obstacle:
-    """The obstacle moved from its marker frame into the planning frame."""
+    """Return the obstacle moved from its marker frame into the planning frame."""
     return Obstacle(obstacle.name, obstacle.kind, T_world_frame @ obstacle.T_world_obstacle,
                     obstacle.size, obstacle.radius, obstacle.length, obstacle.mesh_path,
                     obstacle.mesh_scale)
 
 
 def marker_content(marker: Marker) -> tuple:
-    """The fields of a marker that make its obstacles (not its stamp, colour or lifetime)."""
+    """Return the fields of a marker that make its obstacles (not stamp, colour, lifetime)."""
     p, o, s = marker.pose.position, marker.pose.orientation, marker.scale
     return (marker.type, marker.header.frame_id, p.x, p.y, p.z, o.x, o.y, o.z, o.w, s.x, s.y,
             s.z, marker.mesh_resource, tuple((q.x, q.y, q.z) for q in marker.points))

@@ -37,7 +37,7 @@ def _below(path: str, directory: str) -> bool:
 
 def resolve_marker_mesh(uri: str, name: str, package_paths: Sequence[str] = (),
                         limits: MeshLimits = MeshLimits()) -> str:
-    """The checked file of a marker's ``mesh_resource``.
+    """Return the checked file of a marker's ``mesh_resource``.
 
     Raises:
         InputError: another scheme than ``package://`` / ``file://``, a ``..`` segment, a

@@ -61,7 +61,7 @@ class ObstacleStore:
         self._root: Optional[str] = None  # the planning frame, as the last resolver told
 
     def __len__(self) -> int:
-        """Number of marker entries (a list marker is one entry)."""
+        """Return the number of marker entries (a list marker is one entry)."""
         return len(self._entries)
 
     def apply(self, marker: Marker, now: float, resolve: FrameResolver) -> Optional[MarkerError]:
@@ -197,7 +197,7 @@ class ObstacleStore:
 
 def frame_resolver(model, root_link: str, positions: Optional[Mapping[str, float]]
                    ) -> FrameResolver:
-    """A FrameResolver for a robot model at named joint positions.
+    """Return a FrameResolver for a robot model at named joint positions.
 
     Args:
         model: a RobotModel, or None before the robot is known.

@@ -28,7 +28,7 @@ _COLORS = {
 
 def obstacle_to_marker(obstacle: Obstacle, marker_id: int, frame_id: str,
                        ns: str = 'obstacles', stamp: Optional[TimeMsg] = None) -> Marker:
-    """A Marker drawing an obstacle (the inverse of ``marker_to_obstacles`` for one shape)."""
+    """Return a Marker drawing an obstacle (``marker_to_obstacles`` inverted, for one shape)."""
     marker = Marker(ns=ns, id=int(marker_id), action=Marker.ADD)
     marker.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
     marker.pose = matrix_to_pose(obstacle.T_world_obstacle)
@@ -56,7 +56,7 @@ def obstacle_to_marker(obstacle: Obstacle, marker_id: int, frame_id: str,
 
 def obstacles_to_marker_array(obstacles: Sequence[Obstacle], frame_id: str, ns: str = '',
                               stamp: Optional[TimeMsg] = None) -> MarkerArray:
-    """A MarkerArray of obstacles (ids 0..N-1 in one namespace)."""
+    """Return a MarkerArray of obstacles (ids 0..N-1 in one namespace)."""
     return MarkerArray(markers=[obstacle_to_marker(o, i, frame_id, ns or 'obstacles', stamp)
                                 for i, o in enumerate(obstacles)])
 
@@ -66,7 +66,7 @@ def plan_markers(frame_id: str, obstacles: Sequence[Obstacle],
                  control_points: Optional[np.ndarray] = None,
                  forces: Sequence[Tuple[np.ndarray, np.ndarray, str]] = (),
                  force_scale: float = 0.1, stamp: Optional[TimeMsg] = None) -> MarkerArray:
-    """The ``~/markers`` array: obstacles, end-point path, control points, force arrows.
+    """Return the ``~/markers`` array: obstacles, end-point path, control points, forces.
 
     Args:
         frame_id: the planning frame.

@@ -114,7 +114,7 @@ def plan_markers(frame_id: str, obstacles: Sequence[Obstacle],
 
 def start_forces(world, params, start: np.ndarray, goal: np.ndarray
                  ) -> Tuple[np.ndarray, List[Tuple[np.ndarray, np.ndarray, str]]]:
-    """Control points and their workspace forces at the start, for drawing.
+    """Return the control points and their workspace forces at the start, for drawing.
 
     The field's own control points, goals, ρ0 and η, pushed through the core's force laws
     (``potentials``): the attractive points' forces and each link's floating repulsive force.

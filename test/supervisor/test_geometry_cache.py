@@ -2,6 +2,8 @@
 # Copyright 2026 The workspace_pf_planner authors
 """The planning geometry's cache: its key, its reuse, and the sampled pairs' reuse rule."""
 
+import pytest
+
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.supervisor.geometry_cache import (geometry_key, GeometryCache,
                                                             HELD_TOLERANCE,
@@ -26,6 +28,7 @@ def test_key_holds_the_unplanned_joints_at_their_state(two_link_model):
     assert tuple(every.planned) == ('joint1', 'joint2') and every.held == {}
 
 
+@pytest.mark.slow  # three builds, two of them sampling the self-collision pairs
 def test_cache_reuses_the_geometry_and_nearby_sampled_pairs(two_link_model):
     """Show the same key returns the same geometry; a jitter keeps the pairs; a move samples."""
     cache = GeometryCache()

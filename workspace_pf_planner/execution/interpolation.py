@@ -64,28 +64,84 @@ class PointTrajectory:
     def sample_many(self, ts: np.ndarray, start: KinematicState
                     ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return positions, velocities and accelerations (K, n) at the times ``ts`` (K,)."""
-        ts = np.asarray(ts, dtype=float)
         n = self.positions.shape[1]
+        m = len(self.times)
         zeros = np.zeros_like(self.positions)
         vel = self.velocities if self.velocities is not None else zeros
         acc = self.accelerations if self.accelerations is not None else zeros
         # Knot 0 is the start state at time 0; knots 1..M are the message's points.
-        knot_t = np.concatenate(([0.0], self.times))
-        knot_q = np.vstack((start.positions.reshape(1, n), self.positions))
-        knot_v = np.vstack((start.velocities.reshape(1, n), vel))
-        knot_a = np.vstack((start.accelerations.reshape(1, n), acc))
-        segment = np.clip(np.searchsorted(knot_t, ts, side='right') - 1, 0, len(knot_t) - 2)
-        t_a, t_b = knot_t[segment], knot_t[segment + 1]
-        duration = t_b - t_a
-        held = (ts >= self.times[-1]) | (duration <= 0.0)
-        duration = np.where(duration > 0.0, duration, 1.0)[:, None]
-        tau = np.clip(ts - t_a, 0.0, None)[:, None]
-        q, v, a = segment_state(knot_q[segment], knot_v[segment], knot_a[segment],
-                                knot_q[segment + 1], knot_v[segment + 1], knot_a[segment + 1],
-                                duration, tau, self.degree)
-        last = len(knot_t) - 1
-        q[held], v[held], a[held] = knot_q[last], knot_v[last], knot_a[last]
-        return q, v, a
+        knots = Knots(times=np.concatenate(([0.0], self.times)),
+                      positions=np.vstack((start.positions.reshape(1, n), self.positions)),
+                      velocities=np.vstack((start.velocities.reshape(1, n), vel)),
+                      accelerations=np.vstack((start.accelerations.reshape(1, n), acc)),
+                      has_velocities=np.full(m + 1, self.velocities is not None),
+                      has_accelerations=np.full(m + 1, self.accelerations is not None))
+        return sample_knots(knots, ts)
+
+
+@dataclass(frozen=True)
+class Knots:
+    """The controller's state before a trajectory (knot 0) and the trajectory's points.
+
+    Each point may or may not carry velocities and accelerations (the controller accepts a
+    message whose points differ in that); a missing field is stored as zeros and flagged.
+    """
+
+    times: np.ndarray  # (M + 1,) absolute [s]; times[1:] strictly increasing
+    positions: np.ndarray  # (M + 1, n)
+    velocities: np.ndarray  # (M + 1, n), zeros where not given
+    accelerations: np.ndarray  # (M + 1, n), zeros where not given
+    has_velocities: np.ndarray  # (M + 1,) bool
+    has_accelerations: np.ndarray  # (M + 1,) bool
+
+
+def sample_knots(knots: Knots, ts: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return positions, velocities, accelerations (K, n) at the times ``ts`` (K,).
+
+    This is the controller's ``Trajectory::sample``: before the first point, the segment
+    from knot 0 (the state at first sample, at its time) to the first point; between points
+    the polynomial both ends' fields allow (linear, cubic with velocities at both ends, quintic
+    with accelerations too); at and after the last point, that point. A point whose time is not
+    after knot 0 (a stamp in the past) is never the end of a first segment: sampling starts
+    inside the message's own segments. A segment where both ends carry accelerations but not
+    both velocities has no polynomial in the controller, which then commands zeros.
+
+    Args:
+        knots: knot 0 and the points, in absolute time.
+        ts: sample times, none before ``knots.times[0]`` [s].
+    """
+    ts = np.atleast_1d(np.asarray(ts, dtype=float))
+    point_times = knots.times[1:]
+    m = len(point_times)
+    # Knot index of each sample's segment start: 0 before the first point, m when held.
+    a = np.searchsorted(point_times, ts, side='right')
+    held = a >= m
+    a = np.minimum(a, m - 1)
+    b = a + 1
+    t_a, t_b = knots.times[a], knots.times[b]
+    duration = (t_b - t_a)[:, None]
+    elapsed = (ts - t_a)[:, None]
+    # Outside [0, duration] the controller clamps the time and falls back to linear.
+    clamped = (elapsed < 0.0) | (elapsed > duration)
+    elapsed = np.clip(elapsed, 0.0, np.maximum(duration, 0.0))
+    safe = np.where(duration > 0.0, duration, 1.0)
+    has_v = knots.has_velocities[a] & knots.has_velocities[b] & ~clamped[:, 0]
+    has_a = knots.has_accelerations[a] & knots.has_accelerations[b] & ~clamped[:, 0]
+    p0, v0, a0 = knots.positions[a], knots.velocities[a], knots.accelerations[a]
+    p1, v1, a1 = knots.positions[b], knots.velocities[b], knots.accelerations[b]
+    q = np.zeros_like(p0)
+    v = np.zeros_like(p0)
+    acc = np.zeros_like(p0)
+    for degree, rows in ((1, ~has_v & ~has_a), (3, has_v & ~has_a), (5, has_v & has_a)):
+        if not rows.any():
+            continue
+        q[rows], v[rows], acc[rows] = segment_state(
+            p0[rows], v0[rows], a0[rows], p1[rows], v1[rows], a1[rows], safe[rows],
+            elapsed[rows], degree)
+    q[held] = knots.positions[m]
+    v[held] = knots.velocities[m]
+    acc[held] = knots.accelerations[m]
+    return q, v, acc
 
 
 def segment_state(p0, v0, a0, p1, v1, a1, T, t, degree: int

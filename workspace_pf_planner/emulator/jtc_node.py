@@ -1,0 +1,126 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""A ROS 2 node that stands in for a Jazzy joint_trajectory_controller and its arm.
+
+It subscribes ``joint_trajectory``, refuses what the controller refuses (logged as the
+controller logs it and published on ``~/refusals``), executes what it accepts as the
+controller interpolates it, and publishes the arm's ``joint_states`` (positions and
+velocities) at ``state_rate``. Every refusal and every command step is kept in
+``node.controller`` for a test or the demo that runs the node in its own process.
+"""
+
+import threading
+from typing import Optional, Sequence
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+
+from .jtc_rules import EmulatedController, Trajectory, TrajectoryPoint
+
+
+def _seconds(sec: int, nanosec: int) -> float:
+    return sec + nanosec * 1e-9
+
+
+def trajectory_from_msg(msg: JointTrajectory) -> Trajectory:
+    """Return the message as the plain data the controller's rules take."""
+    points = tuple(TrajectoryPoint(
+        time_from_start=_seconds(p.time_from_start.sec, p.time_from_start.nanosec),
+        positions=tuple(p.positions), velocities=tuple(p.velocities),
+        accelerations=tuple(p.accelerations), effort=tuple(p.effort)) for p in msg.points)
+    return Trajectory(tuple(msg.joint_names), points,
+                      _seconds(msg.header.stamp.sec, msg.header.stamp.nanosec))
+
+
+class ControllerEmulator(Node):
+    """The controller and an arm that follows its command exactly."""
+
+    def __init__(self, joints: Optional[Sequence[str]] = None,
+                 initial_positions: Optional[Sequence[float]] = None, *,
+                 context: Optional[Context] = None, node_name: str = 'jtc_emulator',
+                 **kwargs):
+        """Declare the parameters, create the subscription, publishers and state timer.
+
+        Args:
+            joints: default of the ``joints`` parameter.
+            initial_positions: default of ``initial_positions`` (zeros when empty).
+            context: the rclpy context to live in.
+            node_name: the node's name.
+            kwargs: passed on to ``Node`` (e.g. ``parameter_overrides``).
+        """
+        super().__init__(node_name, context=context, **kwargs)
+        fixed = ParameterDescriptor(read_only=True)
+        joints = self.declare_parameter(
+            'joints', list(joints or ['']),
+            ParameterDescriptor(description="The controller's joints.", read_only=True)).value
+        initial = self.declare_parameter(
+            'initial_positions', [float(x) for x in (initial_positions or [0.0] * len(joints))],
+            ParameterDescriptor(description='Positions at start, one per joint [rad or m].',
+                                read_only=True)).value
+        rate = self.declare_parameter('state_rate', 250.0, ParameterDescriptor(
+            description='Control cycles and joint_states per second [Hz].', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=100.0, to_value=500.0)])).value
+        partial = self.declare_parameter('allow_partial_joints_goal', False, fixed).value
+        nonzero = self.declare_parameter('allow_nonzero_velocity_at_trajectory_end', False,
+                                         fixed).value
+        if not joints or '' in joints:
+            raise ValueError('jtc_emulator: the joints parameter must name the joints')
+        if len(initial) != len(joints):
+            raise ValueError(f'jtc_emulator: {len(initial)} initial_positions for '
+                             f'{len(joints)} joints')
+        self.controller = EmulatedController(
+            tuple(joints), [float(x) for x in initial], update_period=1.0 / rate,
+            allow_partial_joints_goal=partial,
+            allow_nonzero_velocity_at_trajectory_end=nonzero)
+        self.lock = threading.Lock()
+        self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._refusal_pub = self.create_publisher(String, '~/refusals', 10)
+        self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory, 10)
+        self.create_timer(1.0 / rate, self._on_cycle)
+
+    def now_seconds(self) -> float:
+        """Return the node's clock in seconds."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        trajectory = trajectory_from_msg(msg)
+        with self.lock:
+            reason = self.controller.receive(trajectory, self.now_seconds())
+        if reason is not None:
+            self.get_logger().error(reason)
+            self._refusal_pub.publish(String(data=reason))
+
+    def _on_cycle(self) -> None:
+        now = self.get_clock().now()
+        with self.lock:
+            command = self.controller.update(now.nanoseconds * 1e-9)
+        msg = JointState(name=list(self.controller.joints),
+                         position=command.positions.tolist(),
+                         velocity=command.velocities.tolist())
+        msg.header.stamp = now.to_msg()
+        self._state_pub.publish(msg)
+
+
+def main(args=None) -> None:
+    """Run the emulator (console script ``jtc_emulator``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ControllerEmulator()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

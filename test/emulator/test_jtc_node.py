@@ -1,0 +1,203 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""The controller emulator node as its own process over real DDS: states, motion, refusals."""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from workspace_pf_planner import ros_conversions as conv
+from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
+from workspace_pf_planner.execution.interpolation import segment_state
+from workspace_pf_planner.processes import stop_process
+
+pytestmark = pytest.mark.e2e
+
+REPO_ROOT = Path(__file__).resolve().parent.parent.parent
+JOINTS = ['shoulder', 'elbow']
+START = [0.1, -0.2]
+RATE = 200.0  # [Hz]
+WAIT = 20.0  # longest wait for discovery or a message [s]
+
+
+@pytest.fixture(scope='module')
+def domain():
+    """Use an isolated DDS domain on loopback for this module."""
+    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
+    os.environ['ROS_DOMAIN_ID'] = str(120 + os.getpid() % 80)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    yield
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+
+
+class Client:
+    """The test's side of the graph: publishes trajectories, records states and refusals."""
+
+    def __init__(self, context):
+        """Create the node, its publisher and subscriptions, and spin it in a thread."""
+        self.node = rclpy.create_node('jtc_client', context=context)
+        self.trajectory = self.node.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+        self.cond = threading.Condition()
+        self.states = []  # (receipt time [s], JointState)
+        self.refusals = []
+        self.node.create_subscription(JointState, 'joint_states', self._on_state, 100)
+        self.node.create_subscription(String, 'jtc_emulator/refusals', self._on_refusal, 10)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _on_state(self, msg):
+        with self.cond:
+            self.states.append((time.monotonic(), msg))
+            self.cond.notify_all()
+
+    def _on_refusal(self, msg):
+        with self.cond:
+            self.refusals.append(msg.data)
+            self.cond.notify_all()
+
+    def wait(self, predicate, timeout=WAIT):
+        """Wait until ``predicate()`` holds; return whether it did."""
+        with self.cond:
+            return self.cond.wait_for(predicate, timeout)
+
+
+@pytest.fixture(scope='module')
+def client(domain):
+    """Start the emulator as its own process and a client in this one."""
+    env = dict(os.environ)
+    env['PYTHONPATH'] = str(REPO_ROOT) + os.pathsep + env.get('PYTHONPATH', '')
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'workspace_pf_planner.emulator.jtc_node', '--ros-args',
+         '-p', f'joints:={JOINTS}', '-p', f'initial_positions:={START}',
+         '-p', f'state_rate:={RATE}'], env=env, start_new_session=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    client = Client(context)
+    try:
+        assert client.wait(lambda: len(client.states) > 10), 'no joint_states from the emulator'
+        assert client.wait(lambda: client.trajectory.get_subscription_count() > 0 and
+                           client.node.count_publishers('jtc_emulator/refusals') > 0)
+        yield client
+    finally:
+        client.executor.shutdown()
+        client.node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        stop_process(proc, timeout=5.0)
+
+
+def test_states_at_rest_at_the_rate(client):
+    """Publish stamped positions and velocities of the controller's joints at state_rate."""
+    with client.cond:
+        mark = len(client.states)
+    time.sleep(1.0)
+    with client.cond:
+        recent = [m for _, m in client.states[mark:]]
+    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in recent])
+    assert 0.5 * RATE < len(recent) <= 1.2 * RATE
+    assert np.median(np.diff(stamps)) == pytest.approx(1.0 / RATE, rel=0.2)
+    assert recent[-1].name == JOINTS
+    np.testing.assert_allclose(recent[-1].position, START)
+    np.testing.assert_allclose(recent[-1].velocity, [0.0, 0.0])
+
+
+def _cubic(goal, duration):
+    """Return a one-point rest-to-rest message (a cubic in the controller)."""
+    msg = JointTrajectory(joint_names=list(JOINTS))
+    msg.points = [JointTrajectoryPoint(positions=list(goal), velocities=[0.0, 0.0],
+                                       time_from_start=conv.seconds_to_duration(duration))]
+    return msg
+
+
+def test_follows_a_trajectory_as_the_controller_interpolates_it(client):
+    """Follow the cubic from the start to the goal: every state lies on it, then holds."""
+    goal, duration = np.array([0.9, 0.4]), 1.5
+    with client.cond:
+        mark = len(client.states)
+    client.trajectory.publish(_cubic(goal, duration))
+    assert client.wait(lambda: any(np.allclose(m.position, goal) for _, m in
+                                   client.states[mark:]), duration + WAIT)
+    time.sleep(0.2)
+    with client.cond:
+        moved = [m for _, m in client.states[mark:]]
+    q = np.array([m.position for m in moved])
+    v = np.array([m.velocity for m in moved])
+    assert len({tuple(p) for p in q}) > 0.5 * RATE * duration  # many distinct states
+    # Each state is the cubic at some time s: find s from joint 0, check joint 1 and velocity.
+    s = np.linspace(0.0, duration, 20001)
+    curve, speed, _ = segment_state(np.array(START), np.zeros(2), np.zeros(2), goal,
+                                    np.zeros(2), np.zeros(2), duration, s[:, None], 3)
+    for position, velocity in zip(q, v):
+        k = int(np.argmin(np.abs(curve[:, 0] - position[0])))
+        np.testing.assert_allclose(position, curve[k], atol=2e-4)
+        np.testing.assert_allclose(velocity, speed[k], atol=5e-3)
+    np.testing.assert_allclose(q[-1], goal)
+    np.testing.assert_allclose(v[-1], [0.0, 0.0])
+
+
+def test_todays_stops_show_on_refusals_and_the_arm_drives_on(client):
+    """Refuse planner_node's empty stop and hold stamped now; the motion continues."""
+    goal = np.array(START)
+    client.trajectory.publish(_cubic(goal, 2.0))
+    time.sleep(0.5)
+    with client.cond:
+        before = client.states[-1][1].position
+        mark = len(client.refusals)
+    now = client.node.get_clock().now().to_msg()
+    client.trajectory.publish(conv.stop_trajectory_msg(JOINTS, now, 'base'))
+    client.trajectory.publish(conv.hold_trajectory_msg(JOINTS, np.array(before), now, 'base'))
+    assert client.wait(lambda: len(client.refusals) >= mark + 2)
+    stamp = now.sec + now.nanosec * 1e-9
+    assert client.refusals[mark:] == [
+        'Empty trajectory received.',
+        f'Received trajectory with non-zero start time ({stamp:f}) that ends in the past '
+        f'({stamp:f})']
+    assert client.wait(lambda: np.allclose(client.states[-1][1].position, goal), WAIT)
+
+
+def test_in_process_node_records_its_history(domain):
+    """Run the node in a test's own context and read what it commanded and refused."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        emulator = ControllerEmulator(['j'], [0.0], context=context, node_name='jtc_local',
+                                      parameter_overrides=[])
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(emulator)
+        publisher = emulator.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+        executor.spin_once(timeout_sec=0.1)
+        msg = JointTrajectory(joint_names=['j'], points=[JointTrajectoryPoint(
+            positions=[0.5], time_from_start=conv.seconds_to_duration(0.2))])
+        publisher.publish(msg)
+        publisher.publish(JointTrajectory(joint_names=['j']))
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline and not (
+                emulator.controller.refusals and emulator.controller.steps
+                and emulator.controller.command.positions[0] == 0.5):
+            executor.spin_once(timeout_sec=0.05)
+        assert [r.reason for r in emulator.controller.refusals] == \
+            ['Empty trajectory received.']
+        assert len(emulator.controller.accepted) == 1
+        positions = [s.positions[0] for s in emulator.controller.steps]
+        assert positions[-1] == 0.5
+        assert 0.0 < np.median([p for p in positions if 0.0 < p < 0.5]) < 0.5
+        executor.shutdown()
+        emulator.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

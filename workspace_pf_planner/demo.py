@@ -1,14 +1,17 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""The demo: the planner node over real DDS, a simulated robot, obstacles and one goal.
+"""The demo: the planner node over real DDS, an emulated controller, obstacles and one goal.
 
 ``python -m workspace_pf_planner.demo [--robot two_link|planar_polygon|panda]`` starts the
-planner node as its own process, then plays the rest of the graph in this process: a
-simulated robot that publishes ``robot_description`` (and, for the Panda, its SRDF on
-``robot_description_semantic``) and ``joint_states`` and follows the
-published ``joint_trajectory`` in time, an obstacle publisher (the scene's obstacles as a
-MarkerArray) and a goal sender. It prints what happens, draws the motion into a PNG and ends by
-itself; the exit code is 0 only when the robot reached the goal.
+planner node as its own process, then plays the rest of the graph in this process: the robot's
+description (``robot_description`` and, for the Panda, its SRDF on
+``robot_description_semantic``), the robot itself as an emulated Jazzy
+joint_trajectory_controller (``emulator.jtc_node``: it refuses what that controller refuses,
+executes the published ``joint_trajectory`` as it interpolates it and publishes
+``joint_states``), an obstacle publisher (the scene's obstacles as a MarkerArray) and a goal
+sender. It prints what happens and any refusal, draws the motion into a PNG and the joint
+positions and velocities the controller commanded into a second one, and ends by itself; the
+exit code is 0 only when the robot reached the goal.
 """
 
 import argparse
@@ -25,6 +28,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -32,6 +36,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from . import ros_conversions as conv
+from .emulator.jtc_node import ControllerEmulator
 from .processes import stop_process
 from .robot_model import RobotModel
 from .scene import load_scene, resolve_problem
@@ -39,13 +44,14 @@ from .scene import load_scene, resolve_problem
 NODE = '/workspace_pf_planner'
 ROBOTS = {
     # robot: (URDF in config/ or None for the Panda, parameters, scene, planar)
-    'two_link': ('two_link.urdf', 'two_link.yaml', 'two_link_scene.yaml', True),
+    'two_link': ('two_link.urdf', 'two_link.yaml', 'demo_scene.yaml', True),
     'planar_polygon': ('planar_polygon.urdf', 'planar_polygon.yaml',
                        'planar_polygon_scene.yaml', True),
     'panda': (None, 'panda.yaml', 'panda_scene.yaml', False),
 }
 PANDA_URDF = Path('example-robot-data', 'robots', 'panda_description', 'urdf', 'panda.urdf')
-STATE_RATE = 50.0  # joint states [Hz]
+STATE_RATE = 250.0  # the emulated controller's update rate and its joint states [Hz]
+OTHER_STATE_RATE = 10.0  # joint states of the joints no controller moves (fingers) [Hz]
 
 
 def config_dir() -> Path:
@@ -69,55 +75,36 @@ def find_panda() -> (Path, Path):
                      'example-robot-data, see requirements.txt)')
 
 
-class SimRobot:
-    """Joint positions that follow a JointTrajectory in time (linear between points)."""
+class Recording:
+    """What the emulated controller commanded, from the first trajectory it took on."""
 
-    def __init__(self, names: List[str], positions: Dict[str, float]):
-        """Start at rest at ``positions``."""
-        self.names = list(names)
-        self.positions = dict(positions)
-        self._lock = threading.Lock()
-        self._trajectory = None  # (t0, joint names, times (M,), positions (M, n))
-        self.samples: List[tuple] = []  # (t, planned positions) while following
-
-    def follow(self, msg: JointTrajectory) -> None:
-        """Start executing a trajectory now."""
-        times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-        q = np.array([p.positions for p in msg.points])
-        with self._lock:
-            self._trajectory = (time.monotonic(), list(msg.joint_names), times, q)
-
-    def state(self) -> Dict[str, float]:
-        """The current positions (advanced along the trajectory being followed)."""
-        with self._lock:
-            if self._trajectory is not None:
-                t0, names, times, q = self._trajectory
-                t = min(time.monotonic() - t0, times[-1])
-                now = [float(np.interp(t, times, q[:, j])) for j in range(len(names))]
-                self.positions.update(zip(names, now))
-                self.samples.append((t, now))
-            return dict(self.positions)
-
-    def done(self) -> bool:
-        """True once the trajectory's last point has been reached."""
-        with self._lock:
-            if self._trajectory is None:
-                return False
-            t0, _, times, _ = self._trajectory
-            return time.monotonic() - t0 >= times[-1]
+    def __init__(self, emulator: ControllerEmulator):
+        """Read the history of ``emulator``."""
+        with emulator.lock:
+            controller = emulator.controller
+            accepted = [t for t, _ in controller.accepted]
+            steps = [s for s in controller.steps if accepted and s.time >= accepted[0] - 0.2]
+            self.refusals = list(controller.refusals)
+        self.names = list(controller.joints)
+        self.t0 = accepted[0] if accepted else 0.0
+        self.times = np.array([s.time - self.t0 for s in steps])
+        self.positions = np.array([s.positions for s in steps]).reshape(len(steps), -1)
+        self.velocities = np.array([s.velocities for s in steps]).reshape(len(steps), -1)
+        self.accepted = [t - self.t0 for t in accepted]
 
 
 class DemoGraph:
     """This process's side of the graph: robot, obstacles, goal sender, listeners."""
 
-    def __init__(self, context, urdf_text: str, sim: SimRobot, obstacles: MarkerArray,
-                 srdf_text: str = ''):
+    def __init__(self, context, urdf_text: str, emulator: ControllerEmulator,
+                 other_joints: Dict[str, float], obstacles: MarkerArray, srdf_text: str = ''):
         """Create publishers, subscriptions and timers."""
         self.node = rclpy.create_node('demo', context=context)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         n = self.node
-        self.sim = sim
+        self.emulator = emulator
+        self.other_joints = dict(other_joints)
         self.obstacles = obstacles
         self.description = n.create_publisher(String, 'robot_description', latched)
         self.description.publish(String(data=urdf_text))
@@ -134,18 +121,23 @@ class DemoGraph:
         self.trajectories: List[JointTrajectory] = []
         n.create_subscription(DiagnosticStatus, f'{NODE}/status', self._on_status, 10)
         n.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory, 10)
-        n.create_timer(1.0 / STATE_RATE, self._publish_state)
+        n.create_subscription(String, f'{emulator.get_name()}/refusals', self._on_refusal, 10)
+        if self.other_joints:
+            n.create_timer(1.0 / OTHER_STATE_RATE, self._publish_other_state)
         n.create_timer(0.5, lambda: self.obstacle_pub.publish(self.obstacles))
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(n)
+        self.executor.add_node(emulator)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
 
-    def _publish_state(self) -> None:
-        state = self.sim.state()
-        msg = JointState(name=list(state), position=list(state.values()))
+    def _publish_other_state(self) -> None:
+        msg = JointState(name=list(self.other_joints), position=list(self.other_joints.values()))
         msg.header.stamp = self.node.get_clock().now().to_msg()
         self.joint_states.publish(msg)
+
+    def _on_refusal(self, msg: String) -> None:
+        print(f'[demo] the controller refused a trajectory: {msg.data}', flush=True)
 
     def _on_status(self, msg: DiagnosticStatus) -> None:
         values = conv.status_values(msg)
@@ -158,10 +150,10 @@ class DemoGraph:
             self.cond.notify_all()
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        print(f'[demo] trajectory: {len(msg.points)} points over '
-              f'{conv.duration_to_seconds(msg.points[-1].time_from_start):.2f} s; the robot '
-              f'follows it', flush=True)
-        self.sim.follow(msg)
+        if msg.points:
+            print(f'[demo] trajectory: {len(msg.points)} points over '
+                  f'{conv.duration_to_seconds(msg.points[-1].time_from_start):.2f} s, sent to '
+                  f'the controller', flush=True)
         with self.cond:
             self.trajectories.append(msg)
             self.cond.notify_all()
@@ -170,6 +162,13 @@ class DemoGraph:
         """Wait until ``predicate()`` or the deadline (time.monotonic())."""
         with self.cond:
             return self.cond.wait_for(predicate, max(0.0, deadline - time.monotonic()))
+
+    def executed(self) -> bool:
+        """Return True once the controller took a trajectory and finished it."""
+        with self.emulator.lock:
+            controller = self.emulator.controller
+            return bool(controller.accepted) and controller.finished(
+                self.emulator.now_seconds())
 
 
 def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
@@ -241,15 +240,15 @@ def _footprint(kind, T, size=(), radius=0.0):
     return np.c_[T[0, 3] + radius * np.cos(angles), T[1, 3] + radius * np.sin(angles)]
 
 
-def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles, sim: SimRobot,
-         goal: np.ndarray) -> None:
+def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles,
+         recording: Recording, goal: np.ndarray) -> None:
     """Write the motion picture: the arm over time (planar) or joint positions over time."""
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
-    samples = sim.samples
-    times = np.array([s[0] for s in samples]) if samples else np.zeros(1)
-    q = np.array([s[1] for s in samples]) if samples else goal[None]
+    moving = len(recording.times) > 0
+    times = recording.times if moving else np.zeros(1)
+    q = recording.positions if moving else goal[None]
     fig, ax = plt.subplots(figsize=(7, 6))
     if planar:
         for obstacle in obstacles:
@@ -277,7 +276,7 @@ def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles, sim:
         ax.set_aspect('equal')
         ax.set_xlabel('x [m]')
         ax.set_ylabel('y [m]')
-        ax.set_title(f'{robot}: the simulated robot following the planned trajectory\n'
+        ax.set_title(f'{robot}: the arm as the emulated controller moved it\n'
                      f'(dark to light over time; dashed: goal; red: obstacles)')
     else:
         for j, name in enumerate(model.joint_names):
@@ -286,7 +285,37 @@ def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles, sim:
         ax.set_xlabel('time [s]')
         ax.set_ylabel('joint position [rad]')
         ax.legend(fontsize=8)
-        ax.set_title(f'{robot}: joint positions of the simulated robot (dotted: goal)')
+        ax.set_title(f'{robot}: joint positions commanded by the emulated controller '
+                     f'(dotted: goal)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def draw_joints(path: str, robot: str, model: RobotModel, recording: Recording,
+                goal: np.ndarray) -> None:
+    """Write the joint positions and velocities over time as the controller executed them."""
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    for j, name in enumerate(recording.names):
+        line, = top.plot(recording.times, recording.positions[:, j], label=name)
+        top.axhline(goal[j], color=line.get_color(), ls=':', lw=0.8)
+        bottom.plot(recording.times, recording.velocities[:, j], color=line.get_color())
+        limit = model.velocity_limits[j]
+        bottom.axhline(limit, color=line.get_color(), ls='--', lw=0.6)
+        bottom.axhline(-limit, color=line.get_color(), ls='--', lw=0.6)
+    for t in recording.accepted:
+        for ax in (top, bottom):
+            ax.axvline(t, color='0.5', lw=0.8)
+    top.set_ylabel('position [rad]')
+    bottom.set_ylabel('velocity [rad/s]')
+    bottom.set_xlabel('time since the first accepted trajectory [s]')
+    top.legend(fontsize=8, ncol=2)
+    top.set_title(f'{robot}: joint states of the emulated joint_trajectory_controller\n'
+                  f'(grey: a trajectory accepted; dotted: goal; dashed: URDF velocity limits; '
+                  f'{len(recording.refusals)} refused)')
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -296,12 +325,14 @@ def run(argv=None) -> int:
     """Run the demo; returns the exit code (0: the robot reached the goal)."""
     parser = argparse.ArgumentParser(prog='demo', description=__doc__.splitlines()[0])
     parser.add_argument('--robot', choices=sorted(ROBOTS), default='two_link')
-    parser.add_argument('--output', help='PNG of the motion (default: demo_<robot>.png)')
+    parser.add_argument('--output', help='PNG of the motion (default: demo_<robot>.png); the '
+                        'joint states go beside it, to <output>_joints.png')
     parser.add_argument('--timeout', type=float, default=30.0, help='give up after [s]')
     args = parser.parse_args(argv)
     started = time.monotonic()
     deadline = started + args.timeout
     output = args.output or f'demo_{args.robot}.png'
+    joints_output = str(Path(output).with_name(Path(output).stem + '_joints.png'))
     urdf_name, params_name, scene_name, planar = ROBOTS[args.robot]
     config = config_dir()
     package_paths = []
@@ -335,11 +366,16 @@ def run(argv=None) -> int:
           f'{os.environ.get("ROS_DOMAIN_ID", "0")})', flush=True)
     context = rclpy.Context()
     rclpy.init(context=context)
-    sim = SimRobot(list(state), state)
+    # The controller moves the planned joints; the others (the Panda's fingers) stand still.
+    planned = list(problem.model.joint_names)
+    emulator = ControllerEmulator(planned, [state[n] for n in planned], context=context,
+                                  parameter_overrides=[Parameter('state_rate',
+                                                                 value=STATE_RATE)])
+    others = {n: v for n, v in state.items() if n not in planned}
     markers = conv.obstacles_to_marker_array(problem.obstacles, problem.model.root_link,
                                              ns='scene')
     srdf = Path(urdf).parent.parent / 'srdf' / f'{Path(urdf).stem}.srdf'
-    graph = DemoGraph(context, Path(urdf).read_text(), sim, markers,
+    graph = DemoGraph(context, Path(urdf).read_text(), emulator, others, markers,
                       srdf.read_text() if urdf_name is None and srdf.is_file() else '')
     code = 1
     try:
@@ -354,20 +390,29 @@ def run(argv=None) -> int:
                   f'{values["iterations"]} iterations, min clearance '
                   f'{float(values["min_clearance"]):.3f} m', flush=True)
             graph.wait(lambda: graph.trajectories, deadline)
-            while not sim.done() and time.monotonic() < deadline:
+            while not graph.executed() and time.monotonic() < deadline:
                 graph.wait(lambda: False, time.monotonic() + 0.05)
-            final = sim.state()
-            error = float(np.linalg.norm([final[n] - goal[n] for n in goal]))
-            reached = sim.done() and error <= 0.01 + 1e-9
+            with emulator.lock:
+                final = emulator.controller.command.positions.copy()
+            error = float(np.linalg.norm(final - problem.goal))
+            reached = graph.executed() and error <= 0.01 + 1e-9
             print(f'[demo] robot {"reached" if reached else "did not reach"} the goal: final '
                   f'error {error:.5f} rad after {time.monotonic() - started:.1f} s', flush=True)
             code = 0 if reached else 1
-        draw(output, args.robot, problem.model, planar, problem.obstacles, sim,
+        recording = Recording(emulator)
+        print(f'[demo] the controller accepted {len(recording.accepted)} and refused '
+              f'{len(recording.refusals)} trajectories', flush=True)
+        draw(output, args.robot, problem.model, planar, problem.obstacles, recording,
              problem.goal)
         print(f'[demo] wrote {output}', flush=True)
+        if len(recording.times):
+            draw_joints(joints_output, args.robot, problem.model, recording, problem.goal)
+            print(f'[demo] wrote {joints_output}', flush=True)
     finally:
         graph.executor.shutdown()
+        graph.thread.join(timeout=5.0)  # nothing may spin a node being destroyed
         graph.node.destroy_node()
+        emulator.destroy_node()
         rclpy.try_shutdown(context=context)
         stop_process(node_proc, timeout=5.0)
     return code

@@ -278,3 +278,34 @@ def test_todays_stop_messages_are_refused():
     zero = conv.hold_trajectory_msg(list(JOINTS), np.array([0.1, 0.1]), None, 'base')
     zero.points[0].time_from_start = conv.seconds_to_duration(0.5)
     assert controller.receive(trajectory_from_msg(zero), arrival) is None
+
+
+def test_accelerations_without_velocities_command_zeros():
+    """Command zeros where both ends carry accelerations but not velocities, as JTC does."""
+    controller = EmulatedController(('a',), [0.5], PERIOD)
+    message = Trajectory(('a',), (TrajectoryPoint(1.0, (1.0,), (), (0.0,)),
+                                  TrajectoryPoint(2.0, (2.0,), (), (0.0,))))
+    assert controller.receive(message, 0.0) is None
+    # The measured state's missing accelerations become zeros, so the first segment too.
+    assert controller.update(0.0).positions[0] == 0.0
+    assert controller.update(1.5).positions[0] == 0.0
+    assert controller.update(2.5).positions[0] == 2.0  # holds the last point
+
+
+def test_interpolate_from_desired_state_keeps_the_commanded_acceleration():
+    """Start from the last command and its time, acceleration included, with that option."""
+    controller = EmulatedController(('a',), [0.0], PERIOD, interpolate_from_desired_state=True)
+    quintic = (TrajectoryPoint(2.0, (1.0,), (0.0,), (0.0,)),)
+    assert controller.receive(Trajectory(('a',), quintic), 0.0) is None
+    for k in range(100):
+        controller.update(k * PERIOD)
+    moving = controller.command
+    assert abs(moving.accelerations[0]) > 0.1
+    assert controller.receive(Trajectory(('a',), quintic), 99.5 * PERIOD) is None
+    state = controller.update(100 * PERIOD)
+    # From the command of the previous update (its time 99 periods) to 1.0 at 100 periods + 2 s.
+    q, v, a = segment_state(moving.positions, moving.velocities, moving.accelerations,
+                            np.array([1.0]), np.array([0.0]), np.array([0.0]),
+                            2.0 + PERIOD, 2 * PERIOD, 5)
+    np.testing.assert_allclose([state.positions, state.velocities, state.accelerations],
+                               [q, v, a])

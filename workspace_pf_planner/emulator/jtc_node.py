@@ -5,8 +5,10 @@
 It subscribes ``joint_trajectory``, refuses what the controller refuses (logged as the
 controller logs it and published on ``~/refusals``), executes what it accepts as the
 controller interpolates it, and publishes the arm's ``joint_states`` (positions and
-velocities) at ``state_rate``. Every refusal and every command step is kept in
-``node.controller`` for a test or the demo that runs the node in its own process.
+velocities) at ``state_rate``: each cycle, the state the arm reached (the previous command,
+as a perfectly tracking arm reports it), then the controller computes the next command. Every
+refusal and every command step is kept in ``node.controller`` for a test or the demo that runs
+the node in its own process.
 """
 
 import threading
@@ -97,12 +99,15 @@ class ControllerEmulator(Node):
             self._refusal_pub.publish(String(data=reason))
 
     def _on_cycle(self) -> None:
+        # One ros2_control cycle: read the arm (it reached the previous command), publish that
+        # as joint_state_broadcaster does, then the controller's update writes the next command.
         now = self.get_clock().now()
         with self.lock:
-            command = self.controller.update(now.nanoseconds * 1e-9)
+            measured = self.controller.command
+            self.controller.update(now.nanoseconds * 1e-9)
         msg = JointState(name=list(self.controller.joints),
-                         position=command.positions.tolist(),
-                         velocity=command.velocities.tolist())
+                         position=measured.positions.tolist(),
+                         velocity=measured.velocities.tolist())
         msg.header.stamp = now.to_msg()
         self._state_pub.publish(msg)
 

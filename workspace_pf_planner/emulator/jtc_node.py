@@ -23,6 +23,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
+from ..exceptions import ParameterError
 from .jtc_rules import EmulatedController, Trajectory, TrajectoryPoint
 
 
@@ -55,9 +56,11 @@ class ControllerEmulator(Node):
             context: the rclpy context to live in.
             node_name: the node's name.
             kwargs: passed on to ``Node`` (e.g. ``parameter_overrides``).
+
+        Raises:
+            ParameterError: no joints, or not one initial position per joint.
         """
         super().__init__(node_name, context=context, **kwargs)
-        fixed = ParameterDescriptor(read_only=True)
         joints = self.declare_parameter(
             'joints', list(joints or ['']),
             ParameterDescriptor(description="The controller's joints.", read_only=True)).value
@@ -68,14 +71,17 @@ class ControllerEmulator(Node):
         rate = self.declare_parameter('state_rate', 250.0, ParameterDescriptor(
             description='Control cycles and joint_states per second [Hz].', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=100.0, to_value=500.0)])).value
-        partial = self.declare_parameter('allow_partial_joints_goal', False, fixed).value
-        nonzero = self.declare_parameter('allow_nonzero_velocity_at_trajectory_end', False,
-                                         fixed).value
+        partial = self.declare_parameter('allow_partial_joints_goal', False, ParameterDescriptor(
+            description='Accept trajectories that name only some of the joints.',
+            read_only=True)).value
+        nonzero = self.declare_parameter(
+            'allow_nonzero_velocity_at_trajectory_end', False, ParameterDescriptor(
+                description='Accept trajectories whose last point still moves.',
+                read_only=True)).value
         if not joints or '' in joints:
-            raise ValueError('jtc_emulator: the joints parameter must name the joints')
+            raise ParameterError('the joints parameter must name the joints')
         if len(initial) != len(joints):
-            raise ValueError(f'jtc_emulator: {len(initial)} initial_positions for '
-                             f'{len(joints)} joints')
+            raise ParameterError(f'{len(initial)} initial_positions for {len(joints)} joints')
         self.controller = EmulatedController(
             tuple(joints), [float(x) for x in initial], update_period=1.0 / rate,
             allow_partial_joints_goal=partial,
@@ -121,6 +127,9 @@ def main(args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ParameterError as error:
+        rclpy.logging.get_logger('jtc_emulator').fatal(str(error))
+        raise SystemExit(1) from error
     finally:
         if node is not None:
             node.destroy_node()

@@ -1,0 +1,248 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Conservative advancement: verifying that a straight joint-space motion touches nothing.
+
+At a checked configuration every distance that may close (each link element to the
+obstacles, each checked element pair) is bounded from below on the convex hulls, which contain
+the exact meshes, and divided by how fast the motion can close it: 0.8 of that fraction of the
+motion, either way, is free of that contact (the margin covers FCL's small distance errors).
+The bounds are first taken in one batch at configurations ``CERTIFY_SPACING`` apart, FCL
+measuring the pairs whose free spans do not meet (``MotionVerifier.uncertified``); stretches
+left open are advanced one step at a time, each to 0.8 of the smallest fraction. Where the
+hulls touch, the exact meshes decide at that configuration and the check continues at fixed
+steps of robot-point motion (only non-convex links get there). A motion that comes within
+``MIN_VERIFIED_CLEARANCE`` of contact is refused: it cannot be told from one that touches.
+"""
+
+import math
+from typing import List, Tuple
+
+import numpy as np
+
+from ..geometry import CollisionWorld
+
+# Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
+MIN_VERIFIED_CLEARANCE = 1e-4
+# The verification first bounds the distances at configurations this far apart in
+# robot-point motion [m], all in one batch; conservative advancement one step at a time is
+# left for the stretches those bounds do not cover.
+CERTIFY_SPACING = 0.02
+
+
+class MotionVerifier:
+    """Conservative advancement along straight motions of one robot among its obstacles."""
+
+    def __init__(self, world: CollisionWorld):
+        """Keep the world and the robot's lever and pair masks that bound closing speeds."""
+        self.world = world
+        self.model = world.model
+        robot = world.robot
+        self.element_levers = robot.element_levers  # (n, E)
+        self.pair_a, self.pair_b = robot.self_element_pairs
+        # Joints that carry both elements of a checked pair together do not change their
+        # distance: (P, n) masks of the joints that do.
+        self.pair_joints = robot.pair_joints
+        self.element_joints = (self.element_levers > 0.0).T.astype(float)  # (E, n)
+
+    def safe_fraction(self, q: np.ndarray, delta: np.ndarray, remaining: float) -> float:
+        """Return how much of the motion ``delta`` may follow ``q`` with no contact.
+
+        Along q + s·delta a link point moves at speed at most Σ_k |Δq_k|·r_k, with r_k its
+        distance from joint k's axis; r_k is measured at q (element bounding spheres) and
+        grows by at most the point's motion relative to that axis (bounded by the chain
+        lengths), so a point travels at most s·A + s²·B/2. Two links close at most at the
+        speeds of the joints between them (joints above both carry them together). Each
+        distance that may close gives its own fraction; 0.8 of the smallest is returned
+        (the margin covers FCL's small distance errors). 0 when the hulls touch, -1 when
+        closer than MIN_VERIFIED_CLEARANCE. The same bound holds for the motion -delta.
+
+        Distances start as cheap lower bounds; FCL measures the pair with the smallest
+        fraction, best first, until the smallest is measured or reaches ``remaining``:
+        only the few pairs that limit the step cost an FCL call.
+        """
+        T_links = self.world.robot.pose(q)
+        distances, speeds, growths = self.closing_bounds(q[None], T_links[None], delta)
+        distances, speeds = distances[0], speeds[0]
+        fractions = travel_fractions(distances, speeds, growths)
+        measured = np.zeros(len(distances), dtype=bool)
+        enough = remaining / 0.8
+        while len(fractions):
+            k = int(np.argmin(fractions))
+            if measured[k] or fractions[k] >= enough:
+                break
+            distance = self.measure(k)
+            if distance <= 0.0:
+                return 0.0
+            if distance < MIN_VERIFIED_CLEARANCE:
+                return -1.0
+            measured[k] = True
+            fractions[k] = travel_fraction(distance, float(speeds[k]), float(growths[k]))
+        return 0.8 * float(fractions.min(initial=np.inf))
+
+    def closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, delta: np.ndarray):
+        """Return distance bounds and travel bounds along ±delta at configurations Q (K, n).
+
+        One flat list per configuration, element-obstacle pairs (columns
+        ``active_obstacles``) then checked element pairs: lower bounds of the distances
+        without FCL (``CollisionWorld.contact_bounds``) (K, M), and the travel
+        s·speed + s²·growth/2 that can close each: speed (K, M), growth (M,) [m].
+        ``measure`` replaces a bound by its FCL distance.
+        """
+        world, robot = self.world, self.world.robot
+        magnitude = np.abs(delta)
+        K = len(Q)
+        if K == 1:  # the posed configuration, whose bounds are cached
+            gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
+        else:
+            # Configurations CERTIFY_SPACING apart: a bound beyond the spacing already
+            # clears its pair to the neighbours, so refining farther pairs buys no fewer
+            # FCL calls.
+            gaps, pair_gaps = world.batch_contact_bounds(T_links, CERTIFY_SPACING)
+        levers = self.model.axis_lever_arms(Q, robot.element_links,
+                                            robot.element_sphere_centres(T_links),
+                                            robot.element_radii)  # (K, E, n)
+        bound = magnitude @ self.element_levers  # chain-length speed bound (E,)
+        speed = levers @ magnitude  # (K, E)
+        growth = (self.element_joints @ magnitude) * bound
+        pair_joints = self.pair_joints * magnitude  # (P, n)
+        a, b = self.pair_a, self.pair_b
+        pair_speed = np.sum(pair_joints * (levers[:, a] + levers[:, b]), axis=2)
+        pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
+        obstacles = gaps.shape[2]
+        distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
+        speeds = np.concatenate([np.repeat(speed, obstacles, axis=1), pair_speed], axis=1)
+        growths = np.concatenate([np.repeat(growth, obstacles), pair_growth])
+        return distances, speeds, growths
+
+    def measure(self, entry: int) -> float:
+        """Return the FCL distance at the posed configuration of a ``closing_bounds`` entry."""
+        world = self.world
+        obstacles = len(world.active_obstacles)
+        pairs = len(self.world.robot.element_links) * obstacles
+        if entry < pairs:
+            element, column = divmod(entry, obstacles)
+            return world.obstacle_distance(element, int(world.active_obstacles[column]))
+        return world.robot.pair_distance(entry - pairs)
+
+    def uncertified(self, q_a: np.ndarray, delta: np.ndarray, total: float
+                    ) -> List[Tuple[float, float]]:
+        """Return the stretches [s0, s1] of q_a + s·delta that batched bounds leave open.
+
+        At configurations ``CERTIFY_SPACING`` of robot-point motion apart, each distance
+        bound gives the fraction of the motion it stays open for, forward and backward
+        (0.8 of ``safe_fraction``'s bounds): a configuration clears a pair over
+        [s - f, s + f]. Sweeping along the motion, a pair whose cleared span ends before the
+        next configuration's begins is measured by FCL there, then at that next one; spans
+        still apart, and configurations in or near contact, leave the stretch between the
+        two configurations open (merged, in order). One measurement of a pair that only the
+        wrist joints move clears it over many configurations.
+        """
+        intervals = max(1, int(math.ceil(total / CERTIFY_SPACING)))
+        s = np.linspace(0.0, 1.0, intervals + 1)
+        Q = q_a + s[:, None] * delta
+        poses = self.model.link_pose_batch(Q)
+        distances, speeds, growths = self.closing_bounds(Q, poses, delta)
+        K, M = distances.shape
+        fractions = 0.8 * travel_fractions(
+            distances.ravel(), speeds.ravel(), np.broadcast_to(growths, (K, M)).ravel()
+        ).reshape(K, M)
+        # Only the pairs that two neighbours' bounds do not clear need the sweep.
+        columns = np.nonzero((fractions[:-1] + fractions[1:] < 1.0 / intervals).any(axis=0))[0]
+        if not len(columns):
+            return []
+        robot = self.world.robot
+        elements = robot.element_poses(poses)
+        fractions = fractions[:, columns]
+        measured = np.zeros(fractions.shape, dtype=bool)
+
+        def measure(k, which):
+            """Replace the bounds of columns ``which`` at configuration k by FCL's."""
+            robot.pose(Q[k], poses[k], (elements[0][k], elements[1][k]))
+            for c in which.tolist():
+                entry = int(columns[c])
+                distance = self.measure(entry)
+                measured[k, c] = True
+                if distance < MIN_VERIFIED_CLEARANCE:
+                    fractions[k] = 0.0  # contact or nearly: stepwise advancement decides
+                    measured[k] = True
+                    return
+                fractions[k, c] = 0.8 * travel_fraction(
+                    distance, float(speeds[k, entry]), float(growths[entry]))
+
+        reach = fractions[0].copy()  # per pair, cleared over [0, reach]
+        stretches: List[Tuple[float, float]] = []
+        for k in range(1, K):
+            apart = np.nonzero(s[k] - fractions[k] > reach)[0]
+            if len(apart):
+                for j in (k - 1, k):
+                    todo = apart[~measured[j, apart]]
+                    if len(todo):
+                        measure(j, todo)
+                    reach[apart] = np.maximum(reach[apart], s[k - 1] + fractions[k - 1, apart])
+                    apart = apart[s[k] - fractions[k, apart] > reach[apart]]
+                    if not len(apart):
+                        break
+                if len(apart):
+                    if stretches and stretches[-1][1] == s[k - 1]:
+                        stretches[-1] = (stretches[-1][0], float(s[k]))
+                    else:
+                        stretches.append((float(s[k - 1]), float(s[k])))
+                    reach[apart] = s[k]
+            reach = np.maximum(reach, s[k] + fractions[k])
+        return stretches
+
+    def motion_valid(self, q_a: np.ndarray, delta: np.ndarray, total: float,
+                     resolution: float) -> bool:
+        """Return True when q_a + s·delta, s in [0, 1], keeps clear of every contact.
+
+        ``total`` bounds any robot point's travel [m]. The batched bounds (``uncertified``)
+        come first; conservative advancement (``advance``) covers the stretches they leave
+        open, at ``resolution`` steps of robot-point motion where the hulls touch.
+        """
+        return all(self.advance(q_a, delta, total, resolution, begin, end)
+                   for begin, end in self.uncertified(q_a, delta, total))
+
+    def advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:
+        """Return True when conservative advancement from ``s`` to ``end`` finds no contact.
+
+        Along q_a + s·delta, both ends checked.
+        """
+        while True:
+            q = q_a + delta * s
+            fraction = self.safe_fraction(q, delta, end - s)
+            if fraction < 0.0:
+                return False
+            if fraction == 0.0:
+                if self.world.in_collision(q, exact=True):
+                    return False
+                fraction = resolution / total
+            if s >= end:
+                return True
+            s = min(s + fraction, end)
+
+
+def travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarray
+                     ) -> np.ndarray:
+    """Return per entry the s with s·speed + s²·growth/2 = distance (inf: nothing closes)."""
+    out = np.full(len(distance), np.inf)
+    closing = np.isfinite(distance) & ((speed > 0.0) | (growth > 0.0))
+    d, v, g = np.maximum(distance[closing], 0.0), speed[closing], growth[closing]
+    with np.errstate(over='ignore', invalid='ignore'):  # absurd scales: see below
+        fractions = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
+    # Overflow (distances or speeds near 1e308) gives inf / inf: count it as no fraction.
+    fractions[np.isnan(fractions)] = 0.0
+    out[closing] = fractions
+    return out
+
+
+def travel_fraction(distance: float, speed: float, growth: float) -> float:
+    """Return ``travel_fractions`` of one entry, in scalar arithmetic.
+
+    The verification's best-first loop updates one entry per FCL measurement; numpy on
+    one-element arrays costs more than the FCL call.
+    """
+    if not (math.isfinite(distance) and (speed > 0.0 or growth > 0.0)):
+        return math.inf
+    d = max(distance, 0.0)
+    fraction = 2.0 * d / (speed + math.sqrt(speed * speed + 2.0 * growth * d))
+    return 0.0 if math.isnan(fraction) else fraction

@@ -1,0 +1,118 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Checks of straight joint-space motions and paths: the search's, and the verification's.
+
+The search (descent connects, walks, tree edges, shortcuts) checks configurations a coarse
+step of robot-point motion apart on the links' convex hulls: fast. Every returned path is then
+verified on the exact meshes by conservative advancement (``advancement``), so that no contact
+hides between two checks.
+"""
+
+import math
+from typing import List, Tuple
+
+import numpy as np
+
+from ..geometry import CollisionWorld
+from ..params import PlannerParameters
+from .advancement import MotionVerifier
+
+# Resolution of the motion checks of the search [m]: coarse and fast, since every returned
+# path is then verified at collision_resolution.
+SEARCH_RESOLUTION = 0.03
+
+
+class MotionChecker:
+    """The motion and path checks of one robot among one set of obstacles."""
+
+    def __init__(self, world: CollisionWorld, params: PlannerParameters):
+        """Keep the world and parameters, and bound each joint's lever arm."""
+        self.world = world
+        self.model = world.model
+        self.params = params
+        # Per joint, the farthest any robot point lies from its axis [m].
+        self.lever_arms = np.maximum(world.robot.link_levers.max(axis=1), 1e-3)
+        self.verifier = MotionVerifier(world)
+
+    @property
+    def search_resolution(self) -> float:
+        """Return the robot-point motion between the search's checked configurations [m]."""
+        return max(self.params.collision_resolution, SEARCH_RESOLUTION)
+
+    def _travel(self, q_a: np.ndarray, q_b: np.ndarray) -> Tuple[np.ndarray, float]:
+        """Return q_b - q_a and a bound of any robot point's travel along it [m]."""
+        delta = np.asarray(q_b, float) - np.asarray(q_a, float)
+        return delta, float(np.abs(delta) @ self.lever_arms)
+
+    def search_motion_valid(self, q_a: np.ndarray, q_b: np.ndarray, resolution: float,
+                            padding: float = 0.0) -> bool:
+        """Return True when the search finds the motion q_a → q_b free (q_a not checked).
+
+        Configurations at most ``resolution`` of robot-point motion apart (bounded through
+        the lever arms) are checked on the convex hulls, in bisection order, in one compiled
+        pass screened on the fitted spheres (``CollisionWorld.first_collision``). Closer than
+        ``padding`` [m] to an obstacle counts as contact. Certifying the whole segment from
+        the distances at q_a first, as the verification does, costs more than this pass.
+        """
+        delta, total = self._travel(q_a, q_b)
+        steps = max(1, int(math.ceil(total / resolution)))
+        configurations = q_a + np.outer(np.array(bisection_order(steps)) / steps, delta)
+        return self.world.first_collision(configurations, exact=False, padding=padding) < 0
+
+    def shortcut_motion_valid(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        """Return the search's verdict on a shortcut move, ``shortcut_clearance`` kept.
+
+        Shortcuts, detours and the direct motion to the goal use it alike.
+        """
+        return self.search_motion_valid(q_a, q_b, self.search_resolution,
+                                        padding=self.params.shortcut_clearance)
+
+    def verified_motion_valid(self, q_a: np.ndarray, q_b: np.ndarray,
+                              resolution: float) -> bool:
+        """Return True when conservative advancement proves q_a → q_b free of contact.
+
+        How returned paths are verified (``MotionVerifier.motion_valid``); ``resolution`` is
+        the robot-point step where the convex hulls touch and the exact meshes decide.
+        """
+        delta, total = self._travel(q_a, q_b)
+        return self.verifier.motion_valid(q_a, delta, total, resolution)
+
+    def path_valid(self, path: np.ndarray, first: int = 0) -> Tuple[bool, int]:
+        """Check a path exactly at ``collision_resolution``; return (valid, first bad segment).
+
+        ``first``: segments before it are known valid (checked before) and are skipped.
+        """
+        resolution = self.params.collision_resolution
+        model = self.model
+        for i in range(first, len(path)):
+            q = path[i]
+            if not model.within_limits(q) or self.world.in_collision(q, exact=True):
+                return False, max(i - 1, 0)
+        for i in range(first, len(path) - 1):
+            if not self.verified_motion_valid(path[i], path[i + 1], resolution):
+                return False, i
+        return True, -1
+
+    def path_clearance(self, path: np.ndarray) -> float:
+        """Return the smallest robot-obstacle distance over the path's configurations [m].
+
+        Measured on the links' convex hulls, which contain the exact meshes: a lower bound of
+        the exact clearance (equal to it for convex link meshes such as the Panda's).
+        """
+        if not len(self.world.obstacles):
+            return float('inf')
+        return self.world.clearance(np.asarray(path), exact=False)
+
+
+def bisection_order(steps: int) -> List[int]:
+    """Return 1..steps with the end first, then midpoints of ever finer halvings."""
+    order, seen = [steps], {steps, 0}
+    stride = steps
+    while stride > 1:
+        stride = max(1, stride // 2)
+        for k in range(stride, steps, stride):
+            if k not in seen:
+                seen.add(k)
+                order.append(k)
+    order.extend(k for k in range(1, steps) if k not in seen)
+    return order

@@ -1,0 +1,164 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Workspace potential-field planning: descent, escapes, verified and timed paths.
+
+The descent follows τ = Σ Jᵀ F (``field``, docs/METHOD.md); stalls are escaped by random walks
+and a bidirectional tree of descents (``escapes``); every returned path is shortcut, verified
+on the exact link meshes by conservative advancement, repaired where needed (``finish``) and
+timed (``timing``). This module runs a plan: endpoint checks, the phases, the words of the
+result.
+"""
+
+from typing import Optional, Tuple
+
+import numpy as np
+
+from ..geometry import CollisionWorld
+from ..params import PlannerParameters
+from .budget import Budget
+from .control_points import tool_control_points
+from .escapes import escape
+from .field import PotentialField
+from .finish import finish_path
+from .motion_check import MotionChecker
+from .result import PlanResult, Status
+from .search import Search
+from .timing import time_parameterize
+
+
+class Planner:
+    """Plans collision-free paths for one robot among one set of obstacles."""
+
+    def __init__(self, world: CollisionWorld, params: PlannerParameters):
+        """Keep the world and parameters; planned joints come from the world's model."""
+        self.world = world
+        self.model = world.model
+        self.params = params
+        self.motion = MotionChecker(world, params)
+        self.tool_points = tool_control_points(self.model, params)
+
+    def path_valid(self, path: np.ndarray, first: int = 0) -> Tuple[bool, int]:
+        """Return (valid, first bad segment) of ``MotionChecker.path_valid``."""
+        return self.motion.path_valid(path, first)
+
+    def path_clearance(self, path: np.ndarray) -> float:
+        """Return the path's clearance [m] (``MotionChecker.path_clearance``)."""
+        return self.motion.path_clearance(path)
+
+    def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None,
+             measure_clearance: bool = True) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (planned-joint vectors).
+
+        Args:
+            start: start configuration (n,).
+            goal: goal configuration (n,).
+            should_stop: optional callable; True pre-empts the plan.
+            measure_clearance: measure the reached trajectory's ``min_clearance`` (else NaN):
+                the node publishes the trajectory first and measures it after
+                (``path_clearance``), a few ms sooner.
+
+        Returns:
+            A PlanResult; its path and trajectory, when reached, have been verified.
+        """
+        params, model = self.params, self.model
+        names = model.joint_names
+        budget = Budget(params, should_stop)
+        start = np.asarray(start, float).reshape(-1)
+        goal = np.asarray(goal, float).reshape(-1)
+        early = self._check_endpoints(start, goal)
+        if early is not None:
+            status, message = early
+            return PlanResult(status, message, names, start[None].copy(),
+                              planning_time=budget.elapsed())
+        field_ = PotentialField(self.world, params, goal)
+        search = Search(self.motion, self.tool_points, field_, goal, budget,
+                        np.random.default_rng(params.random_seed))
+        stats = search.stats
+        # The shortcut's first check joins the path's ends; where it passes, every descent
+        # path ends shortcut to [start, goal]. Checked first, the descent is not needed.
+        direct = params.try_direct_motion and self.motion.shortcut_motion_valid(start, goal)
+        if direct:
+            path, reason = [start.copy(), goal.copy()], Status.REACHED
+        else:
+            path, reason = search.descend(field_, start, goal)
+        if reason != Status.REACHED and params.escape_local_minima and not budget.spent():
+            path, reason = escape(search, path)
+        if reason == Status.REACHED:
+            path, reason = finish_path(search, np.array(path))
+        path = np.array(path)
+        if reason != Status.REACHED:
+            return self._failure(reason, path, goal, budget, stats)
+        velocity = model.velocity_limits * params.velocity_scaling
+        trajectory = time_parameterize(path, velocity, params.acceleration_limit,
+                                       params.trajectory_sample_time)
+        clearance = self.motion.path_clearance(trajectory.positions) if measure_clearance else \
+            float('nan')
+        length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        route = 'by the straight joint-space motion, which is free (0 iterations)' \
+            if direct else \
+            (f'in {budget.iterations} iterations ({stats["descents"]} descents, '
+             f'{stats["random_walks"]} random walks, {stats["tree_nodes"]} tree nodes)')
+        return PlanResult(
+            Status.REACHED, f'goal reached {route}; path of {len(path)} waypoints, '
+            f'{length:.3f} rad, {trajectory.duration:.2f} s',
+            names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
+            stats)
+
+    def _check_endpoints(self, start: np.ndarray, goal: np.ndarray
+                         ) -> Optional[Tuple[Status, str]]:
+        """Return (status, message) when an endpoint is malformed, out of limits or touching."""
+        model, world = self.model, self.world
+        n = model.dof
+        for label, q in (('start', start), ('goal', goal)):
+            if q.shape != (n,):
+                return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints '
+                                              f'are planned ({list(model.joint_names)})')
+            if not np.all(np.isfinite(q)):
+                return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
+        for label, q, status in (('start', start, Status.START_OUT_OF_LIMITS),
+                                 ('goal', goal, Status.GOAL_OUT_OF_LIMITS)):
+            bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
+                   zip(model.joint_names, q, model.lower_limits, model.upper_limits)
+                   if not lo <= value <= hi]
+            if bad:
+                return status, f'{label} is outside the joint limits: ' + '; '.join(bad)
+        for label, q, status in (('start', start, Status.START_IN_COLLISION),
+                                 ('goal', goal, Status.GOAL_IN_COLLISION)):
+            if world.in_collision(q, exact=True):
+                return status, f'{label} configuration is in collision: {self._contact(q)}'
+        return None
+
+    def _contact(self, q: np.ndarray) -> str:
+        """Return words naming what touches what at ``q``."""
+        world = self.world
+        parts = []
+        for prox in world.obstacle_proximities(q, np.full(len(world.obstacles), 1e-9)):
+            parts.append(f'{world.model.link_names[prox.link]} touches obstacle '
+                         f'{world.obstacle_names[prox.other]!r}')
+        for prox in world.robot.self_proximities(q, 1e-9):
+            parts.append(f'{world.model.link_names[prox.link]} touches '
+                         f'{world.model.link_names[prox.other]}')
+        return '; '.join(parts) or 'the exact meshes touch (the convex hulls do not say where)'
+
+    def _failure(self, reason: Status, path: np.ndarray, goal: np.ndarray, budget: Budget,
+                 stats) -> PlanResult:
+        """Return the result of a plan that ended short of the goal, with advice."""
+        params = self.params
+        remaining = float(np.linalg.norm(path[-1] - goal))
+        words = {
+            Status.LOCAL_MINIMUM: 'stuck in a local minimum of the potential',
+            Status.MAX_ITERATIONS: f'iteration limit of {params.max_iterations} reached',
+            Status.TIMEOUT: f'time limit of {params.time_limit:g} s reached',
+            Status.PREEMPTED: 'pre-empted by a newer request',
+        }.get(reason, reason)
+        advice = {
+            Status.LOCAL_MINIMUM: 'try a larger time_limit, a smaller influence_distance '
+                                  'near the goal, or an intermediate goal',
+            Status.MAX_ITERATIONS: 'raise max_iterations or step_size',
+            Status.TIMEOUT: 'raise time_limit or step_size',
+        }.get(reason, '')
+        return PlanResult(
+            reason, f'{words} {remaining:.3f} rad from the goal after {budget.iterations} '
+            f'iterations' + (f'; {advice}' if advice else ''), self.model.joint_names, path,
+            budget.iterations, budget.elapsed(), self.motion.path_clearance(path[::10]),
+            stats=stats)

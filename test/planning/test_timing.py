@@ -1,15 +1,15 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of trajectory: shortcutting keeps validity, timing keeps the path and the limits."""
+"""Tests of planning.timing: timing keeps the path and the limits."""
 
 import numpy as np
 import pytest
 
-from workspace_pf_planner.trajectory import segment_duration, shortcut_path, time_parameterize
+from workspace_pf_planner.planning.timing import segment_duration, time_parameterize
 
 
 def _on_segments(path, q, tolerance=1e-9):
-    """True when ``q`` lies on one of the straight segments of ``path``."""
+    """Return True when ``q`` lies on one of the straight segments of ``path``."""
     for a, b in zip(path[:-1], path[1:]):
         d = b - a
         s = float(np.clip((q - a) @ d / (d @ d), 0.0, 1.0)) if d @ d > 0 else 0.0
@@ -64,68 +64,6 @@ def test_timing_skips_repeated_waypoints():
     assert np.all(np.diff(traj.times) > 0.0)
     single = time_parameterize(path[:2], np.ones(2), 1.0, 0.05)
     assert traj.duration == pytest.approx(2 * single.duration)
-
-
-def test_shortcut_straightens_free_path_and_keeps_ends():
-    """Show a jagged path in free space shortcuts to a straight move with the same ends."""
-    rng = np.random.default_rng(0)
-    path = np.linspace(0, 1, 40)[:, None] * np.array([1.0, 2.0]) + rng.normal(
-        scale=0.05, size=(40, 2))
-    out = shortcut_path(path, lambda a, b: True, 50, np.random.default_rng(0))
-    assert len(out) == 2
-    np.testing.assert_allclose(out[0], path[0])
-    np.testing.assert_allclose(out[-1], path[-1])
-
-
-def _misses_the_wall(a, b):
-    """True when the straight move a -> b does not cross the wall x = 0.5, |y| < 1."""
-    for s in np.linspace(0.0, 1.0, 101):
-        q = a + s * (b - a)
-        if abs(q[0] - 0.5) < 0.02 and abs(q[1]) < 1.0:
-            return False
-    return True
-
-
-def test_shortcut_respects_validity():
-    """Show every shortcut segment is one the validity check accepted, around a wall."""
-    # A detour around the wall x = 0.5, |y| < 1 (a straight move may not cross it).
-    path = np.array([[0.0, 0.0], [0.0, 1.5], [0.5, 1.5], [1.0, 1.5], [1.0, 0.0]])
-
-    valid = _misses_the_wall
-
-    out = shortcut_path(path, valid, 100, np.random.default_rng(0))
-    np.testing.assert_allclose(out[0], path[0])
-    np.testing.assert_allclose(out[-1], path[-1])
-    for a, b in zip(out[:-1], out[1:]):
-        assert valid(a, b)
-    length = np.linalg.norm(np.diff(out, axis=0), axis=1).sum()
-    assert length <= np.linalg.norm(np.diff(path, axis=0), axis=1).sum() + 1e-12
-
-
-def test_duration_cost_keeps_shortcuts_that_save_time():
-    """Show shortcuts judged by duration never give a slower trajectory than the greedy pass.
-
-    Around a wall, random shortcuts by joint-space length add waypoints (each a stop of the
-    rest-to-rest timing); judged by ``segment_duration`` they are taken only when faster.
-    """
-    path = np.array([[0.0, 0.0], [0.0, 1.5], [0.5, 1.5], [1.0, 1.5], [1.0, 0.0]])
-    path = np.vstack([np.linspace(a, b, 10, endpoint=False) for a, b in zip(path[:-1], path[1:])]
-                     + [path[-1:]])
-
-    valid = _misses_the_wall
-
-    velocity, acceleration = np.array([1.0, 1.0]), 2.0
-
-    def duration(p):
-        return time_parameterize(p, velocity, acceleration, 0.01).duration
-
-    greedy = shortcut_path(path, valid, 0, np.random.default_rng(0))
-    for seed in range(5):
-        timed = shortcut_path(path, valid, 100, np.random.default_rng(seed), None,
-                              lambda a, b: segment_duration(a, b, velocity, acceleration))
-        assert duration(timed) <= duration(greedy) + 1e-12
-        for a, b in zip(timed[:-1], timed[1:]):
-            assert valid(a, b)
 
 
 def test_segment_duration_matches_the_timed_trajectory():

@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of potentials: forces are -∇U, continuity at d, zero beyond ρ0, finite at contact."""
+"""Tests of planning.potentials: F = -∇U, continuous at d, zero beyond ρ0, finite at contact."""
 
 import numpy as np
 import pytest
 
-from workspace_pf_planner.potentials import attractive, repulsive
+from workspace_pf_planner.planning.potentials import attractive, repulsive
 
 
 def _fd_gradient(f, x, h=1e-7):

@@ -2,14 +2,14 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Cost of one descent iteration on the Panda against the distance queries it needs.
 
-An iteration is one step of ``Planner._descend``, measured along real descents (10 by
+An iteration is one step of ``planning.descent.descend``, measured along real descents (10 by
 default, from random collision-free configurations to others, up to 200 iterations each):
 the compiled loop (``kernels.descend``: the damped step, forward kinematics at the
 candidate, the fitted spheres' distances to the obstacles and between links, τ and the
 metric) with its returns to Python (FCL's verdict on the pairs the spheres cannot clear,
 every 100 steps the budget). The straight move to the goal that ends a descent (a motion
-check, ``Planner.motion_valid``) is timed apart and shown beside. Two floors are measured at
-the descents' configurations (issue 5 asks for both when the design changes):
+check, ``MotionChecker.search_motion_valid``) is timed apart and shown beside. Two floors are
+measured at the descents' configurations (issue 5 asks for both when the design changes):
 
 - the FCL floor: the time inside ``fcl.distance`` / ``fcl.collide`` of the exact nearest-point
   queries the FCL design's iteration needed (``CollisionWorld.obstacle_proximities`` and
@@ -47,7 +47,10 @@ from workspace_pf_planner import kernels  # noqa: E402
 from workspace_pf_planner.geometry import (  # noqa: E402
     CollisionWorld, Obstacle, pose_matrix, RobotGeometry)
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
-from workspace_pf_planner.planner import _Budget, Planner, PotentialField  # noqa: E402
+from workspace_pf_planner.planning.budget import Budget  # noqa: E402
+from workspace_pf_planner.planning.descent import descend  # noqa: E402
+from workspace_pf_planner.planning.field import PotentialField  # noqa: E402
+from workspace_pf_planner.planning.motion_check import MotionChecker  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 
 SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
@@ -132,15 +135,15 @@ def measure(world, params, pairs, max_iterations=200):
     connection), the FCL floor and the sphere floor [s], and the FCL calls per iteration
     (verdicts and goal connection).
     """
-    planner = Planner(world, params)
+    motion = MotionChecker(world, params)
     rows = []
     for start, goal in pairs:
         field = PotentialField(world, params, goal)
-        budget = _Budget(params.replace(time_limit=100.0))
-        with fcl_timer() as fcl_calls, Timer(Planner, ('motion_valid',)) as connection:
+        budget = Budget(params.replace(time_limit=100.0))
+        with fcl_timer() as fcl_calls, \
+                Timer(MotionChecker, ('search_motion_valid',)) as connection:
             began = time.perf_counter()
-            path, _ = planner._descend(field, start, goal, budget, {},
-                                       max_iterations=max_iterations)
+            path, _ = descend(field, start, goal, budget, motion, max_iterations=max_iterations)
             elapsed = time.perf_counter() - began
         iterations = max(len(path) - 1, 1)
         floor = sum(fcl_floor(world, field, q) for q in path[:-1])

@@ -11,7 +11,7 @@ import numpy as np
 
 from .exceptions import InputError, PlannerError
 from .geometry import Obstacle, OBSTACLE_KINDS, pose_matrix
-from .planner import PlanResult
+from .planning.result import PlanResult, Status
 from .resources import load_yaml_file, resolve_uri
 from .robot_model import RobotModel
 
@@ -250,8 +250,9 @@ def result_to_dict(result: PlanResult) -> Dict[str, Any]:
 
 def input_error_result(error: PlannerError, joint_names: Sequence[str] = ()) -> Dict[str, Any]:
     """A plan result document for input that could not be planned at all."""
-    return {'status': 'invalid_input', 'message': str(error), 'joint_names': list(joint_names),
-            'path': [], 'iterations': 0, 'planning_time': 0.0, 'min_clearance': None}
+    return {'status': Status.INVALID_INPUT, 'message': str(error),
+            'joint_names': list(joint_names), 'path': [], 'iterations': 0,
+            'planning_time': 0.0, 'min_clearance': None}
 
 
 def _json_number(value: float) -> Optional[float]:

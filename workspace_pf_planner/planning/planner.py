@@ -33,9 +33,13 @@ class Planner:
         """Keep the world and parameters; planned joints come from the world's model."""
         self.world = world
         self.model = world.model
-        self.params = params
         self.motion = MotionChecker(world, params)
         self.tool_points = tool_control_points(self.model, params)
+
+    @property
+    def params(self) -> PlannerParameters:
+        """Return the parameters; other parameters take a new Planner (the checks hold them)."""
+        return self.motion.params
 
     def path_valid(self, path: np.ndarray, first: int = 0) -> Tuple[bool, int]:
         """Return (valid, first bad segment) of ``MotionChecker.path_valid``."""

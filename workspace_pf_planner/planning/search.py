@@ -2,11 +2,14 @@
 # Copyright 2026 The workspace_pf_planner authors
 """What the phases of one plan share: checks, field, goal, budget, random numbers, counters."""
 
-from dataclasses import dataclass, field
+import dataclasses
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
+from ..geometry import CollisionWorld
+from ..params import PlannerParameters
+from ..robot_model import RobotModel
 from .budget import Budget
 from .control_points import ControlPoints
 from .descent import descend
@@ -16,10 +19,11 @@ from .result import Status
 
 
 def _counters() -> Dict[str, int]:
+    """Return the counters of a plan's search, all zero."""
     return {'descents': 0, 'random_walks': 0, 'tree_nodes': 0, 'repairs': 0}
 
 
-@dataclass
+@dataclasses.dataclass
 class Search:
     """One plan's search state, handed to the escapes and the finish.
 
@@ -33,20 +37,20 @@ class Search:
     goal: np.ndarray  # (n,)
     budget: Budget
     rng: np.random.Generator
-    stats: Dict[str, int] = field(default_factory=_counters)
+    stats: Dict[str, int] = dataclasses.field(default_factory=_counters)
 
     @property
-    def params(self):
+    def params(self) -> PlannerParameters:
         """Return the planner's parameters."""
         return self.motion.params
 
     @property
-    def world(self):
+    def world(self) -> CollisionWorld:
         """Return the collision world."""
         return self.motion.world
 
     @property
-    def model(self):
+    def model(self) -> RobotModel:
         """Return the robot model of the planned joints."""
         return self.motion.model
 

@@ -946,11 +946,14 @@ class RobotGeometry:
         is <= 0.
         """
         T_links = self.pose(q)
-        *found, touching = kernels.sphere_self_proximities(
-            T_links, self.element_links, self.element_centres, self.element_radii,
-            self._self_i, self._self_j, self.sphere_starts, self.sphere_counts,
+        # Every element as moving: the self-proximities do not read it.
+        spheres = kernels.Spheres(
+            self.element_links, self.element_centres, self.element_radii,
+            np.arange(len(self.element_links)), self.sphere_starts, self.sphere_counts,
             self.sphere_links, self.sphere_local, self.sphere_radii, self.sphere_deviation,
-            float(cutoff), len(self.model.link_names))
+            self._self_i, self._self_j)
+        *found, touching = kernels.sphere_self_proximities(
+            T_links, spheres, True, float(cutoff), len(self.model.link_names))
         return SphereProximities(*found), touching
 
     def self_collides(self, q: np.ndarray, exact: bool = True, candidates=None) -> bool:
@@ -1053,8 +1056,8 @@ class CollisionWorld:
         self._active_mesh = np.array([self.obstacles[o].kind == 'mesh' for o in self._active],
                                      dtype=bool)
         # The fitted spheres and the active obstacles as the compiled kernels take them.
-        self.kernel_obstacles = (*self._analytic_obstacles(), self._active_centres,
-                                 self._active_radii)
+        self.kernel_obstacles = kernels.Obstacles(*self._analytic_obstacles(),
+                                                  self._active_centres, self._active_radii)
         # Element-obstacle distances, flat index element * len(active) + column.
         self._obstacle_memo = DistanceMemo(np.repeat(robot.element_levers.T,
                                                      len(self._active), axis=0))
@@ -1075,10 +1078,10 @@ class CollisionWorld:
             rest = self.model.link_pose_batch(np.zeros((1, self.model.dof)))
             self._fixed_gaps = self.batch_gaps(rest, np.inf)[0, self.fixed_elements]
             self._moving = np.nonzero(moves)[0]
-        self.kernel_spheres = (robot.element_links, robot.element_centres, robot.element_radii,
-                               self._moving, robot.sphere_starts, robot.sphere_counts,
-                               robot.sphere_links, robot.sphere_local, robot.sphere_radii,
-                               robot.sphere_deviation, *robot.self_element_pairs)
+        self.kernel_spheres = kernels.Spheres(
+            robot.element_links, robot.element_centres, robot.element_radii, self._moving,
+            robot.sphere_starts, robot.sphere_counts, robot.sphere_links, robot.sphere_local,
+            robot.sphere_radii, robot.sphere_deviation, *robot.self_element_pairs)
 
     @property
     def active_obstacles(self) -> np.ndarray:
@@ -1289,8 +1292,8 @@ class CollisionWorld:
         already touches.
         """
         *found, elements, columns = kernels.sphere_obstacle_proximities(
-            T_links, *self.kernel_spheres[:10], *self.kernel_obstacles,
-            cutoff[self._active], len(self.model.link_names))
+            T_links, self.kernel_spheres, self.kernel_obstacles, cutoff[self._active],
+            len(self.model.link_names))
         links, columns_found, distances, p_link, p_other, directions = found
         found = SphereProximities(links, self._active[columns_found], distances, p_link,
                                   p_other, directions)

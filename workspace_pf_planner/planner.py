@@ -46,8 +46,8 @@ PREEMPTED = 'preempted'
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 _MIN_DISTANCE = 1e-4
 # No extra repulsive rows (see PotentialField.evaluate).
-_NO_ROWS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
-            np.zeros(0), np.zeros(0))
+_NO_ROWS = kernels.RepulsiveRows(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0),
+                                 np.zeros((0, 3)), np.zeros(0), np.zeros(0))
 # Steps of one call of the compiled descent (kernels.descend) between the budget's checks:
 # ~2-4 ms.
 _DESCENT_CHUNK = 100
@@ -207,10 +207,11 @@ class PotentialField:
         # columns), the self-proximities' ρ0 and η.
         points = self.attractive_points
         model = self.model
-        attractive = (points.links.astype(np.int64), np.ascontiguousarray(points.points),
-                      np.ascontiguousarray(points.gains, dtype=float),
-                      np.ascontiguousarray(self.goal_positions))
-        self.kernel_field = (
+        attractive = kernels.AttractivePoints(
+            points.links.astype(np.int64), np.ascontiguousarray(points.points),
+            np.ascontiguousarray(points.gains, dtype=float),
+            np.ascontiguousarray(self.goal_positions))
+        self.kernel_field = kernels.Field(
             self.q_goal, *model.kernel_jacobians, attractive, float(params.switch_distance),
             world.kernel_spheres, world.kernel_obstacles,
             np.ascontiguousarray(influence[world.active_obstacles]),
@@ -268,7 +269,8 @@ class PotentialField:
                                  self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))
         if not rows:
             return _NO_ROWS, touching
-        return tuple(np.concatenate(column) for column in zip(*rows)), touching
+        return kernels.RepulsiveRows(*(np.concatenate(column) for column in zip(*rows))), \
+            touching
 
 
 # A two-joint arm of boxes: the compiled kernels take any robot's arrays with the same types,
@@ -729,22 +731,24 @@ class Planner:
         allowed = max(min(limit, budget.max_iterations - budget.iterations), 0)
         path = np.empty((min(allowed, _DESCENT_CHUNK) + 1, n))  # grown as the steps need
         path[0] = q0
-        counters = np.array([1, 0, 0, 0], dtype=np.int64)  # see kernels.descend
+        counters = np.array([1, 0, 0, 0], dtype=np.int64)
+        slot = kernels.Counter  # the counters' slots
         q = np.array(q0, dtype=float)
         tau, _, metric, _ = field_.evaluate(q)
-        state = (q, np.ascontiguousarray(tau), np.ascontiguousarray(metric), np.empty(n),
-                 np.empty(n), np.empty((n, n)), np.empty(n))
-        candidate = state[3]
+        state = kernels.DescentState(q, np.ascontiguousarray(tau), np.ascontiguousarray(metric),
+                                     np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n))
+        candidate = state.candidate
 
         def taken():  # the accepted configurations, apart from the buffer
-            return list(path[:counters[0]].copy())
+            return list(path[:counters[slot.FILLED]].copy())
 
         def settings(connect_below):
             """kernels.descend's settings; a failed straight move is retried 30 % closer."""
-            return (model.lower_limits, model.upper_limits, float(params.step_size),
-                    bool(params.use_metric), float(params.metric_damping),
-                    float(params.goal_tolerance), float(params.goal_connect_distance),
-                    connect_below, int(params.stall_window), world.has_mesh_obstacles)
+            return kernels.Settings(
+                model.lower_limits, model.upper_limits, float(params.step_size),
+                bool(params.use_metric), float(params.metric_damping),
+                float(params.goal_tolerance), float(params.goal_connect_distance),
+                connect_below, int(params.stall_window), world.has_mesh_obstacles)
 
         current = settings(np.inf)
         extra = _NO_ROWS
@@ -754,16 +758,16 @@ class Planner:
                 if budget.spent():
                     return taken(), PREEMPTED if (
                         budget.should_stop and budget.should_stop()) else TIMEOUT
-                if counters[2] >= allowed:
+                if counters[slot.STEPS] >= allowed:
                     return taken(), MAX_ITERATIONS
-                counters[3] = min(counters[2] + _DESCENT_CHUNK, allowed)
-                if counters[0] + _DESCENT_CHUNK > len(path):
+                counters[slot.STEP_LIMIT] = min(counters[slot.STEPS] + _DESCENT_CHUNK, allowed)
+                if counters[slot.FILLED] + _DESCENT_CHUNK > len(path):
                     path = np.concatenate([path, np.empty((len(path), n))])
-            steps = int(counters[2])
+            steps = int(counters[slot.STEPS])
             event, elements, columns, self_pairs = kernels.descend(
                 resume, state, path, counters, goal, current, model.kernel_kinematics,
                 field_.kernel_field, extra)
-            budget.iterations += int(counters[2]) - steps
+            budget.iterations += int(counters[slot.STEPS]) - steps
             resume = kernels.FROM_Q
             if event == kernels.AT_GOAL:
                 return taken() + [goal.copy()], REACHED

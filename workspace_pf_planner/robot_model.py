@@ -246,7 +246,7 @@ class RobotModel:
     def _kinematics_at(self, Q: np.ndarray):
         """Link poses (K, L, 4, 4), world joint axes and origins (K, V, 3) at Q (K, n)."""
         return kernels.forward_kinematics(np.ascontiguousarray(Q, dtype=float),
-                                          *self.kernel_kinematics)
+                                          self.kernel_kinematics)
 
     def _parse_collisions(self, robot):
         elements = []
@@ -416,7 +416,7 @@ class RobotModel:
     @property
     def kernel_kinematics(self):
         """The constants the compiled forward kinematics takes after Q: A, b, the joints."""
-        return (self._A, self._b) + self._kinematics
+        return kernels.Kinematics(self._A, self._b, *self._kinematics)
 
     @property
     def kernel_jacobians(self):
@@ -425,7 +425,7 @@ class RobotModel:
         Which variables move each link, which are revolute, and the map from planned joints
         to variables: a point's Jacobian is its variable Jacobian @ A.
         """
-        return self._variable_moves_link, self._variable_revolute, self._A
+        return kernels.Jacobians(self._variable_moves_link, self._variable_revolute, self._A)
 
     def link_pose_array(self, q: np.ndarray) -> np.ndarray:
         """``T_world_link`` of every link, in ``link_names`` order: (L, 4, 4)."""
@@ -453,7 +453,7 @@ class RobotModel:
         """
         _, z, o = self._forward(q)
         return kernels.point_jacobians(
-            z, o, *self.kernel_jacobians,
+            z, o, self.kernel_jacobians,
             np.asarray(link_indices, dtype=np.int64).reshape(-1),
             np.ascontiguousarray(p_world_points, dtype=float).reshape(-1, 3))
 

@@ -1,0 +1,45 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Compiled inner loops: forward kinematics, the fitted spheres' distances, the descent.
+
+Plain loops compiled by numba (``cache=True``: compiled once per install and loaded from
+``__pycache__`` afterwards), where numpy's per-call cost on arrays of a few dozen elements
+would set the time. Data crosses into them as the named bundles of ``arrays``, built by
+``RobotModel`` (``Kinematics``, ``Jacobians``), ``CollisionWorld`` (``Spheres``,
+``Obstacles``) and ``PotentialField`` (``Field``); the integer codes are in ``codes``.
+
+- ``kinematics``: link poses, world joint axes and origins; point Jacobians.
+- ``sphere_distances``: the fitted spheres against the analytic obstacles and each other
+  (nearest points, the pairs they cannot clear).
+- ``field``: τ, U and M of the potential field.
+- ``descent``: the descent's loop and its event protocol.
+
+numba checks a cached kernel against its own source file only: after editing a module that
+others call (``kinematics``, ``sphere_distances``, ``field``), delete this package's
+``__pycache__`` so that the callers compile again.
+"""
+
+from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, Obstacles,
+                     RepulsiveRows, Settings, Spheres)
+from .codes import Counter, Event, JointKind, ObstacleKind, Resume
+from .descent import descend
+from .field import descent_field, sphere_descent_field
+from .kinematics import forward_kinematics, point_jacobians
+from .sphere_distances import (first_sphere_contact, sphere_obstacle_proximities,
+                               sphere_self_proximities)
+
+# The codes by the names the callers use.
+JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = JointKind
+BOX, CYLINDER, SPHERE = ObstacleKind
+STEPPED, AT_GOAL, NEAR_GOAL, STALLED, NEEDS_VERDICT, NEEDS_ROWS = Event
+FROM_Q, CANDIDATE_CLEAR, CANDIDATE_TOUCHING, CANDIDATE_ROWS = Resume
+
+__all__ = [
+    'AT_GOAL', 'AttractivePoints', 'BOX', 'CANDIDATE_CLEAR', 'CANDIDATE_ROWS',
+    'CANDIDATE_TOUCHING', 'Counter', 'CYLINDER', 'DescentState', 'descend', 'descent_field',
+    'Event', 'Field', 'first_sphere_contact', 'forward_kinematics', 'FROM_Q', 'Jacobians',
+    'JOINT_FIXED', 'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics',
+    'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT', 'Obstacles', 'ObstacleKind', 'point_jacobians',
+    'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
+    'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
+]

@@ -89,9 +89,9 @@ def sphere_descent_field(q, T, z, o, field, extra):
     (``sphere_obstacle_proximities``) and, with self-collision on, between checked link pairs
     (``sphere_self_proximities``, both links pushed apart), the fixed repulsive points
     against the analytic obstacles, then τ, U and M. ``T``, ``z``, ``o``: link poses, world
-    joint axes and origins at q; ``field``: a ``Field`` bundle (``PotentialField.
-    kernel_field``; without ``floating``, the sphere distances only find the pairs that may
-    touch); ``extra``: the ``RepulsiveRows`` measured by the caller (mesh obstacles).
+    joint axes and origins at q; ``field``: a ``Field`` bundle, ``PotentialField.kernel_field``
+    (without ``floating``, the sphere distances only find the pairs that may touch);
+    ``extra``: the ``RepulsiveRows`` measured by the caller (mesh obstacles).
 
     Returns τ, U, M and the pairs that may touch: (elements, obstacles) and checked pairs.
     """

@@ -95,7 +95,7 @@ def base_clearance(geometry, obstacle, q0):
     world.robot.pose(q0)
     for e, element in enumerate(geometry.elements):
         if element.link in static:
-            best = min(best, world._element_obstacle_distance(e, 0, True)[0])
+            best = min(best, world.element_obstacle_nearest(e, 0, True)[0])
     return best
 
 

@@ -18,7 +18,7 @@ the descents' configurations (issue 5 asks for both when the design changes):
   remembers between neighbouring configurations spare calls as they did;
 - the sphere floor: the time of the two compiled sphere kernels that measure what the
   iteration measures, each called from Python (``kernels.sphere_obstacle_proximities`` and
-  ``kernels.sphere_self_proximities``, through ``CollisionWorld.descent_proximities``); the
+  ``kernels.sphere_self_proximities``, called on the world's kernel arrays); the
   compiled descent calls them inside its loop, without the cost of a call from Python.
 
     python benchmarks/iteration_cost.py [--obstacles 10 100 1000] [--repeats 7]
@@ -106,8 +106,17 @@ def fcl_floor(world, field, q):
 
 def sphere_floor(world, field, q):
     """Time [s] inside the sphere kernels measuring the iteration's distances at q."""
+    robot = world.robot
+    T_links = robot.pose(q)
+    spheres, links = world.kernel_spheres, len(world.model.link_names)
     with sphere_timer() as timer:
-        world.descent_proximities(q, field.influence, field.self_influence)
+        kernels.sphere_obstacle_proximities(
+            T_links, *spheres[:10], *world.kernel_obstacles,
+            np.asarray(field.influence, float)[world.active_obstacles], links)
+        if robot.self_collision:
+            kernels.sphere_self_proximities(
+                T_links, *spheres[:3], *robot.self_element_pairs, *spheres[4:10],
+                float(field.self_influence), links)
     return timer.total
 
 

@@ -94,3 +94,17 @@ def two_link_model() -> RobotModel:
 def polygon_model() -> RobotModel:
     """Load the planar polygonal robot of Example 5.3, q = (x, y, θ)."""
     return RobotModel.from_urdf_file(POLYGON_URDF)
+
+
+@pytest.fixture(scope='module')
+def two_link_geometry(two_link_model):
+    """Build the two-link arm's collision geometry once per test module."""
+    from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+    return RobotGeometry(two_link_model)
+
+
+@pytest.fixture(scope='module')
+def panda_geometry(panda_model):
+    """Build the Panda's collision geometry once per test module."""
+    from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+    return RobotGeometry(panda_model)

@@ -8,7 +8,6 @@ within about ``SPHERE_TOLERANCE`` of its surface: the descent's repulsion is mea
 """
 
 import functools
-import math
 from typing import Callable, NamedTuple, Sequence, Tuple
 
 import numpy as np

@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import kernels
 from ..exceptions import UnknownJointError, UrdfError
+from .joint_selection import planned_joint_names, variable_map
 from .urdf_parser import load_urdf, parse_kinematic_tree
 
 
@@ -46,9 +47,9 @@ class RobotModel:
         self.variable_names = tree.variable_names
         self.mimic = tree.mimic
         self.collision_elements = tree.collision_elements
-        planned = self._planned(planned_joints, held_positions or {})
+        planned = planned_joint_names(tree, planned_joints, held_positions or {})
         self.joint_names = tuple(planned)
-        self._A, self._b, self.held_positions = self._variable_map(planned, held_positions or {})
+        self._A, self._b, self.held_positions = variable_map(tree, planned, held_positions or {})
         idx = np.array([tree.variable_indices[n] for n in planned], dtype=int)
         self.lower_limits = tree.variable_lower[idx].copy()
         self.upper_limits = tree.variable_upper[idx].copy()
@@ -90,67 +91,6 @@ class RobotModel:
         """Return a model of the same robot with other planned joints or held positions."""
         return RobotModel(self._robot, self.package_paths, self.base_dir, planned_joints,
                           held_positions)
-
-    def _planned(self, planned_joints, held_positions) -> list:
-        """Return the planned joints, checked: the masters of the tree when none are named."""
-        variables = self.tree.variable_indices
-        masters = [n for n in self.variable_names if n not in self.mimic]
-        if planned_joints is None or len(planned_joints) == 0:
-            planned = masters
-        else:
-            planned = list(planned_joints)
-            for name in planned:
-                if name not in variables:
-                    raise UnknownJointError(
-                        f'planned joint {name!r} is not a movable joint of {self.name!r} '
-                        f'(movable joints: {list(self.variable_names)})')
-                if name in self.mimic:
-                    raise UnknownJointError(f'joint {name!r} is a mimic joint and follows '
-                                            f'{self.mimic[name][0]!r}; plan its master instead')
-            if len(set(planned)) != len(planned):
-                raise UnknownJointError(f'planned joints list a joint twice: {planned}')
-        for name in held_positions:
-            if name not in variables:
-                raise UnknownJointError(f'held joint {name!r} is not a movable joint of '
-                                        f'{self.name!r}')
-        return planned
-
-    def _variable_map(self, planned, held_positions):
-        """Return A (V, n), b (V,) and the held positions: planned, held joints and mimics."""
-        tree = self.tree
-        planned_index = {name: k for k, name in enumerate(planned)}
-        A = np.zeros((len(self.variable_names), len(planned)))
-        b = np.zeros(len(self.variable_names))
-        held = {}
-        for name in self.variable_names:
-            if name in planned_index or name in self.mimic:
-                continue
-            i = tree.variable_indices[name]
-            value = held_positions.get(name)
-            if value is None:
-                value = float(np.clip(0.0, tree.variable_lower[i], tree.variable_upper[i]))
-            b[i] = float(value)
-            held[name] = float(value)
-        for name, k in planned_index.items():
-            A[tree.variable_indices[name], k] = 1.0
-        for name in self.variable_names:
-            if name not in self.mimic:
-                continue
-            master, multiplier, offset = self.mimic[name]
-            seen = {name}
-            while master in self.mimic:  # A mimic of a mimic follows the first master.
-                if master in seen:
-                    raise UrdfError(f'mimic joints form a loop through {master!r}')
-                seen.add(master)
-                next_master, next_multiplier, next_offset = self.mimic[master]
-                # v = m (m2 u + o2) + o = (m m2) u + (m o2 + o)
-                offset = multiplier * next_offset + offset
-                multiplier = multiplier * next_multiplier
-                master = next_master
-            i, j = tree.variable_indices[name], tree.variable_indices[master]
-            A[i] = multiplier * A[j]
-            b[i] = multiplier * b[j] + offset
-        return A, b, held
 
     # --- queries ------------------------------------------------------------------------
 
@@ -346,22 +286,9 @@ class RobotModel:
 
     def moving_joints_between(self, link_a: str, link_b: str) -> int:
         """Return the number of joints planned joints move on the tree path between links."""
-        tree = self.tree
-        ancestors_a = tree.ancestor_links(self.link_index(link_a))
-        ancestors_b = tree.ancestor_links(self.link_index(link_b))
-        common = next(link for link in ancestors_a if link in set(ancestors_b))
-        path = []
-        for chain in (ancestors_a, ancestors_b):
-            for link in chain:
-                if link == common:
-                    break
-                path.append(tree.link_parent_joint[link])
-        count = 0
-        for joint in path:
-            var = tree.joint_variable[joint]
-            if var >= 0 and np.any(self._A[var] != 0.0):
-                count += 1
-        return count
+        path = self.tree.path_joints(self.link_index(link_a), self.link_index(link_b))
+        variables = self.tree.joint_variable[path]
+        return sum(1 for var in variables if var >= 0 and np.any(self._A[var] != 0.0))
 
     def sampling_bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return planned-joint bounds for sampling: the limits, ±π for unlimited joints."""

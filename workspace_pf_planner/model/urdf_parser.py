@@ -115,6 +115,18 @@ class KinematicTree:
             chain.append(self.joint_parent[self.link_parent_joint[chain[-1]]])
         return chain
 
+    def path_joints(self, a: int, b: int) -> List[int]:
+        """Return the joints on the tree path between links a and b (indices)."""
+        ancestors_a, ancestors_b = self.ancestor_links(a), self.ancestor_links(b)
+        common = next(link for link in ancestors_a if link in set(ancestors_b))
+        path = []
+        for chain in (ancestors_a, ancestors_b):
+            for link in chain:
+                if link == common:
+                    break
+                path.append(self.link_parent_joint[link])
+        return path
+
     def fixed_descendants(self, link: str) -> list:
         """Return the links attached below ``link`` through fixed joints only, in order."""
         out, stack = [], [self.link_index(link)]

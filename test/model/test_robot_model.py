@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of robot_model: forward kinematics, point Jacobians, mimic joints, URDF errors."""
+"""Tests of model.robot_model: forward kinematics, point Jacobians, mimic joints, URDF errors."""
 
 import os
 
@@ -11,7 +11,7 @@ import yourdfpy
 
 from conftest import one_mesh_link_urdf, PANDA_ARM_JOINTS, PANDA_READY, TWO_LINK_URDF
 from workspace_pf_planner.exceptions import ResourceError, UnknownJointError, UrdfError
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 
 L1 = L2 = 1.0  # link lengths of config/two_link.urdf [m]
 

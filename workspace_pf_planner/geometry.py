@@ -3,10 +3,8 @@
 """Temporary re-exports of the collision and model packages' names (removed at merge)."""
 
 from .collision.distances import away, MESH_SEARCH_MARGIN  # noqa: F401
-from .collision.proximity import Proximity, SphereProximities  # noqa: F401
 from .collision.robot_geometry import RobotGeometry  # noqa: F401
 from .collision.shapes import load_mesh, Obstacle, OBSTACLE_KINDS  # noqa: F401
-from .collision.sphere_sets import covering_spheres, fitted_spheres  # noqa: F401
 from .collision.world import CollisionWorld  # noqa: F401
 from .model.srdf import parse_srdf_disabled_pairs  # noqa: F401
-from .model.transforms import pose_matrix, quaternion_to_matrix  # noqa: F401
+from .model.transforms import pose_matrix  # noqa: F401

@@ -2,6 +2,7 @@
 # Copyright 2026 The workspace_pf_planner authors
 """The controller emulator node as its own process over real DDS: states, motion, refusals."""
 
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -55,8 +56,10 @@ class Client:
         self.cond = threading.Condition()
         self.states = []  # (receipt time [s], JointState)
         self.refusals = []
+        self.accepted = []  # the decoded ~/accepted messages
         self.node.create_subscription(JointState, 'joint_states', self._on_state, 100)
         self.node.create_subscription(String, 'jtc_emulator/refusals', self._on_refusal, 10)
+        self.node.create_subscription(String, 'jtc_emulator/accepted', self._on_accepted, 10)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -70,6 +73,11 @@ class Client:
     def _on_refusal(self, msg):
         with self.cond:
             self.refusals.append(msg.data)
+            self.cond.notify_all()
+
+    def _on_accepted(self, msg):
+        with self.cond:
+            self.accepted.append(json.loads(msg.data))
             self.cond.notify_all()
 
     def wait(self, predicate, timeout=WAIT):
@@ -93,7 +101,8 @@ def client(domain):
     try:
         assert client.wait(lambda: len(client.states) > 10), 'no joint_states from the emulator'
         assert client.wait(lambda: client.trajectory.get_subscription_count() > 0 and
-                           client.node.count_publishers('jtc_emulator/refusals') > 0)
+                           client.node.count_publishers('jtc_emulator/refusals') > 0 and
+                           client.node.count_publishers('jtc_emulator/accepted') > 0)
         yield client
     finally:
         client.executor.shutdown()
@@ -129,8 +138,12 @@ def test_follows_a_trajectory_as_the_controller_interpolates_it(client):
     """Follow the cubic from the start to the goal: every state lies on it, then holds."""
     goal, duration = np.array([0.9, 0.4]), 1.5
     with client.cond:
-        mark = len(client.states)
+        mark, accepted = len(client.states), len(client.accepted)
+    sent = client.node.get_clock().now().nanoseconds * 1e-9
     client.trajectory.publish(_cubic(goal, duration))
+    assert client.wait(lambda: len(client.accepted) == accepted + 1)
+    assert client.accepted[-1]['points'] == 1
+    assert sent <= client.accepted[-1]['time'] < sent + WAIT
     assert client.wait(lambda: any(np.allclose(m.position, goal) for _, m in
                                    client.states[mark:]), duration + WAIT)
     time.sleep(0.2)
@@ -158,11 +171,12 @@ def test_todays_stops_show_on_refusals_and_the_arm_drives_on(client):
     time.sleep(0.5)
     with client.cond:
         before = client.states[-1][1].position
-        mark = len(client.refusals)
+        mark, accepted = len(client.refusals), len(client.accepted)
     now = client.node.get_clock().now().to_msg()
     client.trajectory.publish(conv.stop_trajectory_msg(JOINTS, now, 'base'))
     client.trajectory.publish(conv.hold_trajectory_msg(JOINTS, np.array(before), now, 'base'))
     assert client.wait(lambda: len(client.refusals) >= mark + 2)
+    assert len(client.accepted) == accepted  # neither stop was accepted
     stamp = now.sec + now.nanosec * 1e-9
     assert client.refusals[mark:] == [
         'Empty trajectory received.',

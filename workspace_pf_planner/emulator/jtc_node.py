@@ -4,13 +4,15 @@
 
 It subscribes ``joint_trajectory``, refuses what the controller refuses (logged as the
 controller logs it and published on ``~/refusals``), executes what it accepts as the
-controller interpolates it, and publishes the arm's ``joint_states`` (positions and
-velocities) at ``state_rate``: each cycle, the state the arm reached (the previous command,
+controller interpolates it (each acceptance published on ``~/accepted`` as JSON: the
+controller's time of arrival ``time`` [s] and the number of ``points``), and publishes the
+arm's ``joint_states`` (positions and velocities) at ``state_rate``: each cycle, the state the arm reached (the previous command,
 as a perfectly tracking arm reports it), then the controller computes the next command. Every
 refusal and every command step is kept in ``node.controller`` for a test or the demo that runs
 the node in its own process.
 """
 
+import json
 import threading
 from typing import Optional, Sequence
 
@@ -89,6 +91,7 @@ class ControllerEmulator(Node):
         self.lock = threading.Lock()
         self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._refusal_pub = self.create_publisher(String, '~/refusals', 10)
+        self._accepted_pub = self.create_publisher(String, '~/accepted', 10)
         self.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory, 10)
         self.create_timer(1.0 / rate, self._on_cycle)
 
@@ -98,11 +101,15 @@ class ControllerEmulator(Node):
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
         trajectory = trajectory_from_msg(msg)
+        now = self.now_seconds()
         with self.lock:
-            reason = self.controller.receive(trajectory, self.now_seconds())
+            reason = self.controller.receive(trajectory, now)
         if reason is not None:
             self.get_logger().error(reason)
             self._refusal_pub.publish(String(data=reason))
+        else:
+            self._accepted_pub.publish(String(data=json.dumps(
+                {'time': now, 'points': len(trajectory.points)})))
 
     def _on_cycle(self) -> None:
         # One ros2_control cycle: read the arm (it reached the previous command), publish that

@@ -6,10 +6,10 @@ It subscribes ``joint_trajectory``, refuses what the controller refuses (logged 
 controller logs it and published on ``~/refusals``), executes what it accepts as the
 controller interpolates it (each acceptance published on ``~/accepted`` as JSON: the
 controller's time of arrival ``time`` [s] and the number of ``points``), and publishes the
-arm's ``joint_states`` (positions and velocities) at ``state_rate``: each cycle, the state the arm reached (the previous command,
-as a perfectly tracking arm reports it), then the controller computes the next command. Every
-refusal and every command step is kept in ``node.controller`` for a test or the demo that runs
-the node in its own process.
+arm's ``joint_states`` (positions and velocities) at ``state_rate``: each cycle, the state
+the arm reached (the previous command, as a perfectly tracking arm reports it), then the
+controller computes the next command. Every refusal and every command step is kept in
+``node.controller`` for a test or the demo that runs the node in its own process.
 """
 
 import json

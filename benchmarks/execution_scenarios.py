@@ -1,0 +1,461 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Drop a box onto a Panda's executing motion; print what the emulated controller did.
+
+    python benchmarks/execution_scenarios.py [--runs 20] [--scenarios path,goal] [--seed 0]
+        [--problems 10] [--domain-id 18] [--json out.json]
+
+Each run starts the planner node (config/panda.yaml) and the JTC emulator
+(``emulator.jtc_node``) as processes of their own, on a problem of
+benchmarks/generate_problems.py, and sends the goal. Once the emulator accepted the goal's
+trajectory, at a seeded moment (15-60 % of its duration) a 6-10 cm box is published on
+``obstacles``: ``path`` puts it at the tool or the elbow where they will be later along the
+motion, ``goal`` at the tool at the goal. Either box keeps 3 cm from the arm at the drop and
+over the next 0.4 s (room to brake) and ``path`` from the goal configuration too (exact meshes).
+Per run and per scenario it prints: goal reached at rest (joint_states within 0.01 rad of the
+goal, every speed below 0.01 rad/s), trajectories refused by the emulator and why, command
+jumps (a joint_states step beyond the URDF velocity limit x time step x 1.1 + 1e-4), states in
+contact with the obstacles present then (exact meshes), the time from the box's publication
+to the next accepted trajectory, and the statuses said after the drop. A good node reaches
+the goal at rest in ``path`` runs and comes to rest short of the box in ``goal`` runs, with
+no refusal, jump or contact.
+"""
+
+import argparse
+from collections import Counter
+import json
+import os
+from pathlib import Path
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from diagnostic_msgs.msg import DiagnosticStatus
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO_ROOT))
+sys.path.insert(0, str(REPO_ROOT / 'benchmarks'))
+
+import generate_problems  # noqa: E402
+from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.geometry import (  # noqa: E402
+    CollisionWorld, Obstacle, RobotGeometry, pose_matrix)
+from workspace_pf_planner.processes import stop_process  # noqa: E402
+from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
+
+NODE = 'workspace_pf_planner'
+EMULATOR = 'jtc_emulator'
+PANDA_URDF = Path(generate_problems.ROBOTS_DIR, 'panda_description', 'urdf', 'panda.urdf')
+FRAME = 'panda_link0'
+HELD = {'panda_finger_joint1': 0.04}
+STATE_RATE = 250.0  # emulator cycles and joint_states [Hz]
+DROP_FRACTION = (0.15, 0.6)  # moment of the drop, share of the motion's duration
+BOX_SIZE = (0.06, 0.10)  # edge of the dropped cube [m]
+PADDING = 0.03  # distance the box keeps from the arm at the drop and at the goal [m]
+BRAKE_TIME = 0.4  # motion after the drop that the box keeps clear of [s]
+LINKS = ('panda_hand_tcp', 'panda_link4')  # the tool and the elbow
+GOAL_TOLERANCE = 0.01  # [rad]
+REST_SPEED = 0.01  # [rad/s]
+QUIET = 3.0  # no status, acceptance nor motion for this long after the drop ends a run [s]
+START_TIMEOUT = 120.0  # the first start compiles the kernels [s]
+WORKING = ('accepted', 'planning')  # statuses before a goal's answer
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# What each topic's message is kept as.
+CONVERT = {
+    'states': lambda m: (m.header.stamp.sec + m.header.stamp.nanosec * 1e-9,
+                         np.array(m.position), np.array(m.velocity)),
+    'accepted': lambda m: json.loads(m.data),
+    'refusals': lambda m: m.data,
+    'statuses': lambda m: (time.time(), conv.status_values(m).get('state'),
+                           conv.status_values(m).get('status'), m.message),
+    'trajectories': lambda m: (
+        np.array([conv.duration_to_seconds(p.time_from_start) for p in m.points]),
+        np.array([list(p.positions) for p in m.points])),
+}
+
+
+class Graph:
+    """This process's side: goal, obstacles and finger states out; what happens, in."""
+
+    def __init__(self, context, joints):
+        """Create the node, its topics, and spin it in a thread."""
+        self.node = rclpy.create_node('execution_scenarios', context=context)
+        n, self.joints = self.node, list(joints)
+        self.goal_pub = n.create_publisher(JointState, f'{NODE}/goal', 10)
+        self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', 10)
+        self.finger_pub = n.create_publisher(JointState, 'joint_states', 10)
+        self.cond = threading.Condition()
+        self.reset()
+        for kind, topic, key in ((JointState, 'joint_states', 'states'),
+                                 (String, f'{EMULATOR}/accepted', 'accepted'),
+                                 (String, f'{EMULATOR}/refusals', 'refusals'),
+                                 (DiagnosticStatus, f'{NODE}/status', 'statuses'),
+                                 (JointTrajectory, 'joint_trajectory', 'trajectories')):
+            n.create_subscription(kind, topic, lambda m, k=key: self._record(k, m), RELIABLE)
+        n.create_timer(0.1, lambda: self.finger_pub.publish(
+            JointState(name=list(HELD), position=list(HELD.values()))))
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def reset(self):
+        """Forget what the previous run received."""
+        with self.cond:
+            self.log = {k: [] for k in ('states', 'accepted', 'refusals', 'statuses',
+                                        'trajectories')}
+
+    def _record(self, key, msg):
+        if key == 'states' and list(msg.name) != self.joints:
+            return  # our own finger states
+        if key == 'trajectories' and not msg.points:
+            return  # an empty stop
+        with self.cond:
+            self.log[key].append(CONVERT[key](msg))
+            self.cond.notify_all()
+
+    def wait(self, predicate, timeout):
+        """Wait until ``predicate()`` holds (under the lock); return whether it did."""
+        with self.cond:
+            return self.cond.wait_for(predicate, timeout)
+
+    def close(self):
+        """Stop spinning and destroy the node."""
+        self.executor.shutdown()
+        self.thread.join(timeout=5.0)
+        self.node.destroy_node()
+
+
+def start_processes(urdf, share, start, log_dir, tag):
+    """Start the emulator (holding ``start``) and the planner node; return both."""
+    env = dict(os.environ)
+    env['PYTHONPATH'] = str(REPO_ROOT) + os.pathsep + env.get('PYTHONPATH', '')
+    srdf = urdf.parent.parent / 'srdf' / 'panda.srdf'
+    commands = {
+        'emulator': ['workspace_pf_planner.emulator.jtc_node', '--ros-args', '-p',
+                     f'joints:={[f"panda_joint{i}" for i in range(1, 8)]}', '-p',
+                     f'initial_positions:={[float(x) for x in start]}',
+                     '-p', f'state_rate:={STATE_RATE}'],
+        'node': ['workspace_pf_planner.planner_node', '--ros-args', '--params-file',
+                 str(REPO_ROOT / 'config' / 'panda.yaml'), '-p', f'urdf_path:={urdf}',
+                 '-p', f'srdf_path:={srdf}', '-p', f'package_paths:=[{share}]']}
+    processes = []
+    for name, args in commands.items():
+        with open(Path(log_dir) / f'{tag}_{name}.log', 'w') as log:
+            processes.append(subprocess.Popen([sys.executable, '-m'] + args, env=env,
+                                              stdout=log, stderr=subprocess.STDOUT,
+                                              start_new_session=True))
+    return processes
+
+
+def send_goal(graph, goal, timeout):
+    """Send the goal until the node takes it; return True once its trajectory is accepted."""
+    deadline = time.monotonic() + timeout
+    graph.wait(lambda: graph.goal_pub.get_subscription_count() > 0 and
+               graph.obstacle_pub.get_subscription_count() > 0, timeout)
+    while time.monotonic() < deadline:
+        with graph.cond:
+            mark = len(graph.log['statuses'])
+        graph.goal_pub.publish(JointState(name=graph.joints, position=list(goal)))
+        if not graph.wait(lambda: len(graph.log['statuses']) > mark, 5.0):
+            continue
+
+        def answers():
+            return [s for s in graph.log['statuses'][mark:] if s[1] not in WORKING]
+        # The first plan may wait for the kernels to compile: no resending meanwhile.
+        graph.wait(answers, deadline - time.monotonic())
+        if answers() and answers()[0][1] == 'rejected':
+            time.sleep(0.3)  # the node is still starting (no model or arm state yet)
+            continue
+        return graph.wait(lambda: graph.log['accepted'], 5.0)
+    return False
+
+
+def box(name, centre, edge):
+    """Return an axis-aligned cube obstacle."""
+    return Obstacle(name, 'box', pose_matrix(centre, (0.0, 0.0, 0.0, 1.0)), size=(edge,) * 3)
+
+
+def touches(geometry, obstacle, configurations, padding=0.0):
+    """Return True when any configuration comes within ``padding`` of the obstacle.
+
+    Exact meshes without a padding, else their convex hulls (which contain them).
+    """
+    world = CollisionWorld(geometry, [obstacle])
+    return world.first_collision(np.asarray(configurations), padding == 0.0, padding) >= 0
+
+
+def choose_drop(rng, scenario, geometry, times, positions, goal):
+    """Return (drop time along the motion [s], box, where) or None when nothing fits."""
+    model, duration = geometry.model, float(times[-1])
+
+    def at(t):
+        return np.array([np.interp(t, times, positions[:, j]) for j in range(model.dof)])
+    for _ in range(20):
+        drop = rng.uniform(*DROP_FRACTION) * duration
+        brake = [at(t) for t in np.linspace(drop, drop + BRAKE_TIME, 21)]
+        edge = rng.uniform(*BOX_SIZE)
+        if scenario == 'goal':
+            candidates = [(duration, LINKS[0])]
+        else:
+            later = rng.uniform(drop + BRAKE_TIME + 0.1, duration, 10)
+            candidates = [(t, LINKS[rng.integers(len(LINKS))]) for t in later]
+        for t, link in candidates:
+            q = goal if scenario == 'goal' else at(t)
+            obstacle = box('drop', model.point_position(q, link, (0.0, 0.0, 0.0)), edge)
+            if not touches(geometry, obstacle, [q]) or touches(geometry, obstacle, brake,
+                                                               PADDING):
+                continue
+            if scenario == 'path' and touches(geometry, obstacle, [goal], PADDING):
+                continue
+            return drop, obstacle, f'{link} at {t:.2f} s'
+    return None
+
+
+def jumps(states, limits):
+    """Return the command steps beyond the velocity limits: (time, joint, step [rad]).
+
+    A state reports the command of the cycle before, so a step may span the time step
+    before it as well as its own: the longer of the two bounds it.
+    """
+    found = []
+    t = np.array([s[0] for s in states])
+    q = np.array([s[1] for s in states])
+    dt = np.diff(t)
+    allowed = np.maximum(dt, np.concatenate(([dt[0]], dt[:-1])))[:, None] * limits
+    over = np.abs(np.diff(q, axis=0)) > allowed * 1.1 + 1e-4
+    for k, j in zip(*np.nonzero(over)):
+        found.append((float(t[k + 1]), int(j), float(abs(q[k + 1, j] - q[k, j]))))
+    return found
+
+
+def contacts(states, geometry, scene, dropped, drop_time):
+    """Return the stamps of states touching the obstacles present then (exact meshes)."""
+    before, after = CollisionWorld(geometry, scene), CollisionWorld(geometry, scene + [dropped])
+    return [t for t, q, _ in states
+            if (after if t >= drop_time else before).in_collision(q, exact=True)]
+
+
+def settle(graph, drop_time, timeout):
+    """Wait until the arm rests and nothing is said or accepted for QUIET seconds."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        time.sleep(0.2)
+        now = time.time()
+        with graph.cond:
+            states, log = graph.log['states'], graph.log
+            moving = [t for t, _, v in states if np.abs(v).max() >= REST_SPEED]
+            last = max([drop_time] + moving[-1:] + [s[0] for s in log['statuses']]
+                       + [a['time'] for a in log['accepted']])
+        if now - last >= QUIET:
+            return True
+    return False
+
+
+def run_once(graph, scenario, problem, geometry, rng, paths, tag):
+    """Run one scenario on one problem; return its record."""
+    urdf, share, log_dir = paths
+    start, goal, scene = problem['start'], problem['goal'], problem['obstacles']
+    graph.reset()
+    processes = start_processes(urdf, share, start, log_dir, tag)
+    record = {'scenario': scenario, 'problem': problem['name']}
+    try:
+        graph.wait(lambda: graph.log['states'], START_TIMEOUT)
+        graph.wait(lambda: graph.obstacle_pub.get_subscription_count() > 0, START_TIMEOUT)
+        graph.obstacle_pub.publish(conv.obstacles_to_marker_array(scene, FRAME, 'scene'))
+        time.sleep(0.5)
+        if not send_goal(graph, goal, START_TIMEOUT):
+            with graph.cond:
+                record['skipped'] = 'no trajectory accepted: ' + ', '.join(
+                    f'{s[1]}/{s[2]}' for s in graph.log['statuses'])
+            return record
+        with graph.cond:
+            accepted = graph.log['accepted'][0]['time']
+            times, positions = graph.log['trajectories'][0]
+        choice = choose_drop(rng, scenario, geometry, times, positions, goal)
+        if choice is None:
+            record['skipped'] = 'no box placement'
+            return record
+        drop, dropped, where = choice
+        time.sleep(max(0.0, accepted + drop - time.time()))
+        markers = conv.obstacles_to_marker_array(scene, FRAME, 'scene')
+        markers.markers.append(conv.obstacle_to_marker(dropped, 0, FRAME, 'drop'))
+        drop_time = time.time()
+        graph.obstacle_pub.publish(markers)
+        settle(graph, drop_time, float(times[-1]) + 30.0)
+        record.update(measure(graph, geometry, scene, dropped, drop_time, goal))
+        record.update(drop_fraction=round(drop / float(times[-1]), 3), box=where,
+                      box_edge=round(dropped.size[0], 3), duration=round(float(times[-1]), 3))
+        return record
+    finally:
+        for process in reversed(processes):
+            stop_process(process, timeout=5.0)
+
+
+def measure(graph, geometry, scene, dropped, drop_time, goal):
+    """Return the run's figures from what the graph received."""
+    with graph.cond:
+        log = {k: list(v) for k, v in graph.log.items()}
+    states = log['states']
+    t, q, v = states[-1]
+    names = geometry.model.joint_names
+    later = [a['time'] - drop_time for a in log['accepted'] if a['time'] >= drop_time]
+    found = jumps(states, geometry.model.velocity_limits)
+    touching = contacts(states, geometry, scene, dropped, drop_time)
+    at_rest = bool(np.abs(v).max() < REST_SPEED)
+    return {
+        'reached_at_rest': bool(at_rest and np.linalg.norm(q - goal) <= GOAL_TOLERANCE),
+        'at_rest_clear': bool(at_rest and not (touching and touching[-1] == t)),
+        'final_error': round(float(np.linalg.norm(q - goal)), 4),
+        'refusals': log['refusals'],
+        'jumps': len(found),
+        'jumps_before_drop': sum(s[0] < drop_time for s in found),
+        'largest_jump': max(((s, names[j]) for _, j, s in found), default=None),
+        'contact_states': len(touching),
+        'first_contact': round(touching[0] - drop_time, 3) if touching else None,
+        'states': len(states),
+        'drop_to_accepted': round(later[0], 4) if later else None,
+        'statuses': [f'{s[1]}/{s[2]}' for s in log['statuses'] if s[0] >= drop_time],
+    }
+
+
+def reason_kind(reason):
+    """Return a refusal reason with its numbers blanked, to count alike reasons together."""
+    return re.sub(r'-?\d+(\.\d+)?', '#', reason)
+
+
+def summary(records):
+    """Return the totals of one scenario's runs."""
+    done = [r for r in records if 'skipped' not in r]
+    latencies = [r['drop_to_accepted'] for r in done if r['drop_to_accepted'] is not None]
+    reasons = Counter(reason_kind(x) for r in done for x in r['refusals'])
+    finals = Counter(r['statuses'][-1] if r['statuses'] else '(none)' for r in done)
+    return {
+        'runs': len(records), 'measured': len(done),
+        'skipped': Counter(r['skipped'] for r in records if 'skipped' in r),
+        'reached_at_rest': sum(r['reached_at_rest'] for r in done),
+        'at_rest_clear': sum(r['at_rest_clear'] for r in done),
+        'refusals': sum(len(r['refusals']) for r in done), 'refusal_reasons': reasons,
+        'jumps': sum(r['jumps'] for r in done),
+        'jumps_before_drop': sum(r['jumps_before_drop'] for r in done),
+        'runs_with_jumps': sum(r['jumps'] > 0 for r in done),
+        'largest_jump': max((r['largest_jump'] for r in done if r['largest_jump']),
+                            default=None),
+        'contact_states': sum(r['contact_states'] for r in done),
+        'runs_with_contact': sum(r['contact_states'] > 0 for r in done),
+        'drop_to_accepted_median': float(np.median(latencies)) if latencies else None,
+        'drop_to_accepted_p95': float(np.percentile(latencies, 95)) if latencies else None,
+        'runs_without_accepted': len(done) - len(latencies),
+        'final_statuses': finals,
+    }
+
+
+def print_run(index, r):
+    """Print one run's line."""
+    if 'skipped' in r:
+        print(f'{r["scenario"]} {index:2d} {r["problem"]}: skipped ({r["skipped"]})', flush=True)
+        return
+    latency = (f'{r["drop_to_accepted"] * 1e3:.0f} ms' if r['drop_to_accepted'] is not None
+               else 'none')
+    jump = f' (largest {r["largest_jump"][0]:.3f} rad {r["largest_jump"][1]})' \
+        if r['largest_jump'] else ''
+    first = f' from +{r["first_contact"]:.2f} s' if r['contact_states'] else ''
+    print(f'{r["scenario"]} {index:2d} {r["problem"]} drop {r["drop_fraction"]:.2f} '
+          f'box {r["box_edge"]:.2f} m {r["box"]}: at rest at goal '
+          f'{"yes" if r["reached_at_rest"] else "no"} (error {r["final_error"]:.3f}), at rest '
+          f'clear {"yes" if r["at_rest_clear"] else "no"} | '
+          f'refused {len(r["refusals"])} {sorted(set(map(reason_kind, r["refusals"])))} | '
+          f'jumps {r["jumps"]}{jump} | contact states {r["contact_states"]}/{r["states"]}'
+          f'{first} | drop->accepted {latency} | {" ".join(r["statuses"])}', flush=True)
+
+
+def print_summary(scenario, s):
+    """Print one scenario's totals."""
+    def ms(x):
+        return 'n/a' if x is None else f'{x * 1e3:.0f} ms'
+    print(f'== {scenario}: {s["measured"]} measured of {s["runs"]} runs '
+          f'(skipped {dict(s["skipped"])})')
+    print(f'   goal reached at rest: {s["reached_at_rest"]}/{s["measured"]}; at rest clear of '
+          f'the obstacles: {s["at_rest_clear"]}/{s["measured"]}')
+    print(f'   refused: {s["refusals"]} {dict(s["refusal_reasons"])}')
+    print(f'   command jumps: {s["jumps"]} in {s["runs_with_jumps"]} runs ('
+          f'{s["jumps_before_drop"]} before a drop), largest {s["largest_jump"]}')
+    print(f'   states in contact: {s["contact_states"]} in {s["runs_with_contact"]} runs')
+    print(f'   drop -> accepted trajectory: median {ms(s["drop_to_accepted_median"])}, p95 '
+          f'{ms(s["drop_to_accepted_p95"])}, none in {s["runs_without_accepted"]} runs')
+    print(f'   last status after the drop: {dict(s["final_statuses"])}', flush=True)
+
+
+def load_problems(count, seed, out):
+    """Return ``count`` generated Panda problems (generated once into ``out``)."""
+    index = Path(out) / 'index.json'
+    if not index.is_file() or len(json.loads(index.read_text())['panda_generated']) < count:
+        generate_problems.generate('panda', count, seed, str(out))
+    names = json.loads(index.read_text())['panda_generated'][:count]
+    model = RobotModel.from_urdf_file(str(PANDA_URDF), [generate_problems.SHARE])
+    problems = []
+    for name in names:
+        problem = resolve_problem(load_scene(str(Path(out) / name)), model)
+        problems.append({'name': name, 'start': problem.start, 'goal': problem.goal,
+                         'obstacles': list(problem.obstacles), 'model': problem.model})
+    return problems
+
+
+def main(argv=None):
+    """Command line entry; returns an exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--runs', type=int, default=20, help='runs of each scenario')
+    parser.add_argument('--scenarios', default='path,goal')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--problems', type=int, default=10, help='problems to cycle through')
+    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: inherited)')
+    parser.add_argument('--json', help='write the runs and totals to this file')
+    args = parser.parse_args(argv)
+    if args.domain_id is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    out = REPO_ROOT / 'benchmarks' / 'out' / f'execution_problems_{args.seed}'
+    problems = load_problems(args.problems, args.seed, out)
+    geometry = RobotGeometry(problems[0]['model'])
+    log_dir = tempfile.mkdtemp(prefix='execution_scenarios_')
+    print(f'node and emulator logs in {log_dir}', flush=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    graph = Graph(context, problems[0]['model'].joint_names)
+    results = {}
+    try:
+        for scenario in args.scenarios.split(','):
+            records = []
+            for i in range(args.runs):
+                problem = problems[i % len(problems)]
+                rng = np.random.default_rng([args.seed, len(results), i])
+                records.append(run_once(graph, scenario, problem, geometry, rng,
+                                        (PANDA_URDF, generate_problems.SHARE, log_dir),
+                                        f'{scenario}{i:02d}'))
+                print_run(i, records[-1])
+            results[scenario] = {'runs': records, 'summary': summary(records)}
+        for scenario, result in results.items():
+            print_summary(scenario, result['summary'])
+    finally:
+        graph.close()
+        rclpy.try_shutdown(context=context)
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as stream:
+            json.dump(results, stream, indent=1, default=str)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -60,7 +60,9 @@ EMULATOR = 'jtc_emulator'
 PANDA_URDF = Path(generate_problems.ROBOTS_DIR, 'panda_description', 'urdf', 'panda.urdf')
 FRAME = 'panda_link0'
 HELD = {'panda_finger_joint1': 0.04}
-STATE_RATE = 250.0  # emulator cycles and joint_states [Hz]
+# Emulator cycles and joint_states [Hz]: the low end of what the emulator allows, so that
+# this process keeps up on a loaded machine.
+STATE_RATE = 100.0
 DROP_FRACTION = (0.15, 0.6)  # moment of the drop, share of the motion's duration
 BOX_SIZE = (0.06, 0.10)  # edge of the dropped cube [m]
 PADDING = 0.03  # distance the box keeps from the arm at the drop and at the goal [m]
@@ -69,6 +71,7 @@ LINKS = ('panda_hand_tcp', 'panda_link4')  # the tool and the elbow
 GOAL_TOLERANCE = 0.01  # [rad]
 REST_SPEED = 0.01  # [rad/s]
 QUIET = 3.0  # no status, acceptance nor motion for this long after the drop ends a run [s]
+CAUGHT_UP = 0.5  # newest joint state's age below which this process keeps up [s]
 START_TIMEOUT = 120.0  # the first start compiles the kernels [s]
 WORKING = ('accepted', 'planning')  # statuses before a goal's answer
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -112,8 +115,9 @@ class Graph:
         self.thread.start()
 
     def reset(self):
-        """Forget what the previous run received."""
+        """Forget what the previous run received; ignore its processes' late states."""
         with self.cond:
+            self.started = time.time()
             self.log = {k: [] for k in ('states', 'accepted', 'refusals', 'statuses',
                                         'trajectories')}
 
@@ -122,8 +126,11 @@ class Graph:
             return  # our own finger states
         if key == 'trajectories' and not msg.points:
             return  # an empty stop
+        entry = CONVERT[key](msg)
         with self.cond:
-            self.log[key].append(CONVERT[key](msg))
+            if key == 'states' and entry[0] < self.started:
+                return  # the previous run's emulator, delivered late
+            self.log[key].append(entry)
             self.cond.notify_all()
 
     def wait(self, predicate, timeout):
@@ -249,14 +256,21 @@ def contacts(states, geometry, scene, dropped, drop_time):
 
 
 def settle(graph, drop_time, timeout):
-    """Wait until the arm rests and nothing is said or accepted for QUIET seconds."""
+    """Wait until the arm rests and nothing is said or accepted for QUIET seconds.
+
+    Judged on states no older than CAUGHT_UP: on a loaded machine this process may take
+    them late, and a backlog must not pass for rest.
+    """
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         time.sleep(0.2)
         now = time.time()
         with graph.cond:
             states, log = graph.log['states'], graph.log
-            moving = [t for t, _, v in states if np.abs(v).max() >= REST_SPEED]
+            if not states or now - states[-1][0] > CAUGHT_UP:
+                continue
+            moving = [t for t, _, v in states[-int(STATE_RATE * QUIET) - 1:]
+                      if np.abs(v).max() >= REST_SPEED]
             last = max([drop_time] + moving[-1:] + [s[0] for s in log['statuses']]
                        + [a['time'] for a in log['accepted']])
         if now - last >= QUIET:
@@ -294,7 +308,7 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
         markers.markers.append(conv.obstacle_to_marker(dropped, 0, FRAME, 'drop'))
         drop_time = time.time()
         graph.obstacle_pub.publish(markers)
-        settle(graph, drop_time, float(times[-1]) + 30.0)
+        record['settled'] = settle(graph, drop_time, float(times[-1]) + 30.0)
         record.update(measure(graph, geometry, scene, dropped, drop_time, goal))
         record.update(drop_fraction=round(drop / float(times[-1]), 3), box=where,
                       box_edge=round(dropped.size[0], 3), duration=round(float(times[-1]), 3))
@@ -344,6 +358,7 @@ def summary(records):
     finals = Counter(r['statuses'][-1] if r['statuses'] else '(none)' for r in done)
     return {
         'runs': len(records), 'measured': len(done),
+        'not_settled': sum(not r['settled'] for r in done),
         'skipped': Counter(r['skipped'] for r in records if 'skipped' in r),
         'reached_at_rest': sum(r['reached_at_rest'] for r in done),
         'at_rest_clear': sum(r['at_rest_clear'] for r in done),
@@ -372,6 +387,8 @@ def print_run(index, r):
     jump = f' (largest {r["largest_jump"][0]:.3f} rad {r["largest_jump"][1]})' \
         if r['largest_jump'] else ''
     first = f' from +{r["first_contact"]:.2f} s' if r['contact_states'] else ''
+    if not r['settled']:
+        first += ' | not at rest in time'
     print(f'{r["scenario"]} {index:2d} {r["problem"]} drop {r["drop_fraction"]:.2f} '
           f'box {r["box_edge"]:.2f} m {r["box"]}: at rest at goal '
           f'{"yes" if r["reached_at_rest"] else "no"} (error {r["final_error"]:.3f}), at rest '
@@ -386,7 +403,7 @@ def print_summary(scenario, s):
     def ms(x):
         return 'n/a' if x is None else f'{x * 1e3:.0f} ms'
     print(f'== {scenario}: {s["measured"]} measured of {s["runs"]} runs '
-          f'(skipped {dict(s["skipped"])})')
+          f'(skipped {dict(s["skipped"])}; not at rest in time {s["not_settled"]})')
     print(f'   goal reached at rest: {s["reached_at_rest"]}/{s["measured"]}; at rest clear of '
           f'the obstacles: {s["at_rest_clear"]}/{s["measured"]}')
     print(f'   refused: {s["refusals"]} {dict(s["refusal_reasons"])}')

@@ -11,7 +11,9 @@ benchmarks/generate_problems.py, and sends the goal. Once the emulator accepted 
 trajectory, at a seeded moment (15-60 % of its duration) a 6-10 cm box is published on
 ``obstacles``: ``path`` puts it at the tool or the elbow where they will be later along the
 motion, ``goal`` at the tool at the goal. Either box keeps 3 cm from the arm at the drop and
-over the next 0.4 s (room to brake) and ``path`` from the goal configuration too (exact meshes).
+over the next 0.4 s (room to brake), ``path`` from the goal configuration too (convex hulls of
+the link meshes, along the motion as the emulator's rules execute it), and touches the exact
+meshes where it is put.
 Per run and per scenario it prints: goal reached at rest (joint_states within 0.01 rad of the
 goal, every speed below 0.01 rad/s), trajectories refused by the emulator and why, command
 jumps (a joint_states step beyond the URDF velocity limit x time step x 1.1 + 1e-4), states in
@@ -49,6 +51,8 @@ sys.path.insert(0, str(REPO_ROOT / 'benchmarks'))
 
 import generate_problems  # noqa: E402
 from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
+from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.geometry import (  # noqa: E402
     CollisionWorld, Obstacle, RobotGeometry, pose_matrix)
 from workspace_pf_planner.processes import stop_process  # noqa: E402
@@ -83,9 +87,7 @@ CONVERT = {
     'refusals': lambda m: m.data,
     'statuses': lambda m: (time.time(), conv.status_values(m).get('state'),
                            conv.status_values(m).get('status'), m.message),
-    'trajectories': lambda m: (
-        np.array([conv.duration_to_seconds(p.time_from_start) for p in m.points]),
-        np.array([list(p.positions) for p in m.points])),
+    'trajectories': lambda m: m,
 }
 
 
@@ -204,6 +206,21 @@ def touches(geometry, obstacle, configurations, padding=0.0):
     return world.first_collision(np.asarray(configurations), padding == 0.0, padding) >= 0
 
 
+def predicted_motion(msg, joints, start):
+    """Return (times [s], positions) of a trajectory as the controller executes it from rest.
+
+    The emulator's own rules, offline: the motion between sparse points is the controller's
+    spline, not the straight line between them.
+    """
+    trajectory = trajectory_from_msg(msg)
+    period = 1.0 / STATE_RATE
+    controller = EmulatedController(tuple(joints), np.asarray(start, float), period)
+    controller.receive(trajectory, trajectory.stamp)
+    end = conv.duration_to_seconds(msg.points[-1].time_from_start) + 2 * period
+    times = np.arange(0.0, end, period)
+    return times, np.array([controller.update(trajectory.stamp + t).positions for t in times])
+
+
 def choose_drop(rng, scenario, geometry, times, positions, goal):
     """Return (drop time along the motion [s], box, where) or None when nothing fits."""
     model, duration = geometry.model, float(times[-1])
@@ -297,7 +314,8 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
             return record
         with graph.cond:
             accepted = graph.log['accepted'][0]['time']
-            times, positions = graph.log['trajectories'][0]
+            msg = graph.log['trajectories'][0]
+        times, positions = predicted_motion(msg, graph.joints, start)
         choice = choose_drop(rng, scenario, geometry, times, positions, goal)
         if choice is None:
             record['skipped'] = 'no box placement'
@@ -354,65 +372,59 @@ def summary(records):
     """Return the totals of one scenario's runs."""
     done = [r for r in records if 'skipped' not in r]
     latencies = [r['drop_to_accepted'] for r in done if r['drop_to_accepted'] is not None]
-    reasons = Counter(reason_kind(x) for r in done for x in r['refusals'])
-    finals = Counter(r['statuses'][-1] if r['statuses'] else '(none)' for r in done)
-    return {
-        'runs': len(records), 'measured': len(done),
-        'not_settled': sum(not r['settled'] for r in done),
-        'skipped': Counter(r['skipped'] for r in records if 'skipped' in r),
-        'reached_at_rest': sum(r['reached_at_rest'] for r in done),
-        'at_rest_clear': sum(r['at_rest_clear'] for r in done),
-        'refusals': sum(len(r['refusals']) for r in done), 'refusal_reasons': reasons,
-        'jumps': sum(r['jumps'] for r in done),
-        'jumps_before_drop': sum(r['jumps_before_drop'] for r in done),
-        'runs_with_jumps': sum(r['jumps'] > 0 for r in done),
-        'largest_jump': max((r['largest_jump'] for r in done if r['largest_jump']),
-                            default=None),
-        'contact_states': sum(r['contact_states'] for r in done),
-        'runs_with_contact': sum(r['contact_states'] > 0 for r in done),
-        'drop_to_accepted_median': float(np.median(latencies)) if latencies else None,
-        'drop_to_accepted_p95': float(np.percentile(latencies, 95)) if latencies else None,
-        'runs_without_accepted': len(done) - len(latencies),
-        'final_statuses': finals,
-    }
+    total = {k: sum(r[k] for r in done) for k in ('reached_at_rest', 'at_rest_clear', 'jumps',
+                                                  'jumps_before_drop', 'contact_states')}
+    return dict(
+        total, runs=len(records), measured=len(done),
+        skipped=Counter(r['skipped'] for r in records if 'skipped' in r),
+        not_settled=sum(not r['settled'] for r in done),
+        refusals=sum(len(r['refusals']) for r in done),
+        refusal_reasons=Counter(reason_kind(x) for r in done for x in r['refusals']),
+        runs_with_jumps=sum(r['jumps'] > 0 for r in done),
+        largest_jump=max((r['largest_jump'] for r in done if r['largest_jump']), default=None),
+        runs_with_contact=sum(r['contact_states'] > 0 for r in done),
+        drop_to_accepted_median=float(np.median(latencies)) if latencies else None,
+        drop_to_accepted_p95=float(np.percentile(latencies, 95)) if latencies else None,
+        runs_without_accepted=len(done) - len(latencies),
+        final_statuses=Counter(r['statuses'][-1] if r['statuses'] else '-' for r in done))
+
+
+def _ms(seconds):
+    return 'none' if seconds is None else f'{seconds * 1e3:.0f} ms'
 
 
 def print_run(index, r):
     """Print one run's line."""
+    head = f'{r["scenario"]} {index:2d} {r["problem"]}'
     if 'skipped' in r:
-        print(f'{r["scenario"]} {index:2d} {r["problem"]}: skipped ({r["skipped"]})', flush=True)
+        print(f'{head}: skipped ({r["skipped"]})', flush=True)
         return
-    latency = (f'{r["drop_to_accepted"] * 1e3:.0f} ms' if r['drop_to_accepted'] is not None
-               else 'none')
     jump = f' (largest {r["largest_jump"][0]:.3f} rad {r["largest_jump"][1]})' \
         if r['largest_jump'] else ''
-    first = f' from +{r["first_contact"]:.2f} s' if r['contact_states'] else ''
-    if not r['settled']:
-        first += ' | not at rest in time'
-    print(f'{r["scenario"]} {index:2d} {r["problem"]} drop {r["drop_fraction"]:.2f} '
-          f'box {r["box_edge"]:.2f} m {r["box"]}: at rest at goal '
-          f'{"yes" if r["reached_at_rest"] else "no"} (error {r["final_error"]:.3f}), at rest '
-          f'clear {"yes" if r["at_rest_clear"] else "no"} | '
+    contact = '' if r['first_contact'] is None else f' from +{r["first_contact"]:.2f} s'
+    print(f'{head} drop {r["drop_fraction"]:.2f} box {r["box_edge"]:.2f} m {r["box"]}: '
+          f'at rest at goal {r["reached_at_rest"]} (error {r["final_error"]:.3f}), at rest '
+          f'clear {r["at_rest_clear"]}{"" if r["settled"] else ", not at rest in time"} | '
           f'refused {len(r["refusals"])} {sorted(set(map(reason_kind, r["refusals"])))} | '
           f'jumps {r["jumps"]}{jump} | contact states {r["contact_states"]}/{r["states"]}'
-          f'{first} | drop->accepted {latency} | {" ".join(r["statuses"])}', flush=True)
+          f'{contact} | '
+          f'drop->accepted {_ms(r["drop_to_accepted"])} | {" ".join(r["statuses"])}',
+          flush=True)
 
 
 def print_summary(scenario, s):
     """Print one scenario's totals."""
-    def ms(x):
-        return 'n/a' if x is None else f'{x * 1e3:.0f} ms'
-    print(f'== {scenario}: {s["measured"]} measured of {s["runs"]} runs '
-          f'(skipped {dict(s["skipped"])}; not at rest in time {s["not_settled"]})')
-    print(f'   goal reached at rest: {s["reached_at_rest"]}/{s["measured"]}; at rest clear of '
-          f'the obstacles: {s["at_rest_clear"]}/{s["measured"]}')
-    print(f'   refused: {s["refusals"]} {dict(s["refusal_reasons"])}')
-    print(f'   command jumps: {s["jumps"]} in {s["runs_with_jumps"]} runs ('
-          f'{s["jumps_before_drop"]} before a drop), largest {s["largest_jump"]}')
-    print(f'   states in contact: {s["contact_states"]} in {s["runs_with_contact"]} runs')
-    print(f'   drop -> accepted trajectory: median {ms(s["drop_to_accepted_median"])}, p95 '
-          f'{ms(s["drop_to_accepted_p95"])}, none in {s["runs_without_accepted"]} runs')
-    print(f'   last status after the drop: {dict(s["final_statuses"])}', flush=True)
+    print(f'== {scenario}: {s["measured"]} measured of {s["runs"]} runs (skipped '
+          f'{dict(s["skipped"])}; not at rest in time {s["not_settled"]})\n'
+          f'   goal reached at rest: {s["reached_at_rest"]}/{s["measured"]}; at rest clear of '
+          f'the obstacles: {s["at_rest_clear"]}/{s["measured"]}\n'
+          f'   refused: {s["refusals"]} {dict(s["refusal_reasons"])}\n'
+          f'   command jumps: {s["jumps"]} in {s["runs_with_jumps"]} runs '
+          f'({s["jumps_before_drop"]} before a drop), largest {s["largest_jump"]}\n'
+          f'   states in contact: {s["contact_states"]} in {s["runs_with_contact"]} runs\n'
+          f'   drop -> accepted trajectory: median {_ms(s["drop_to_accepted_median"])}, p95 '
+          f'{_ms(s["drop_to_accepted_p95"])}, none in {s["runs_without_accepted"]} runs\n'
+          f'   last status after the drop: {dict(s["final_statuses"])}', flush=True)
 
 
 def load_problems(count, seed, out):

@@ -58,6 +58,7 @@ from workspace_pf_planner.geometry import (  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
+from workspace_pf_planner.supervisor.descriptions import parse_semantic  # noqa: E402
 
 NODE = 'workspace_pf_planner'
 EMULATOR = 'jtc_emulator'
@@ -266,10 +267,19 @@ def jumps(states, limits):
 
 
 def contacts(states, geometry, scene, dropped, drop_time):
-    """Return the stamps of states touching the obstacles present then (exact meshes)."""
+    """Return (stamp, what) of states touching the obstacles present then (exact meshes).
+
+    ``what`` is ``self`` (a link touches another), ``box`` (the dropped box) or ``scene``.
+    """
     before, after = CollisionWorld(geometry, scene), CollisionWorld(geometry, scene + [dropped])
-    return [t for t, q, _ in states
-            if (after if t >= drop_time else before).in_collision(q, exact=True)]
+    alone, boxed = CollisionWorld(geometry, []), CollisionWorld(geometry, [dropped])
+    found = []
+    for t, q, _ in states:
+        if (after if t >= drop_time else before).in_collision(q, exact=True):
+            what = 'self' if alone.in_collision(q) else (
+                'box' if t >= drop_time and boxed.in_collision(q) else 'scene')
+            found.append((t, what))
+    return found
 
 
 def settle(graph, drop_time, timeout):
@@ -349,14 +359,15 @@ def measure(graph, geometry, scene, dropped, drop_time, goal):
     at_rest = bool(np.abs(v).max() < REST_SPEED)
     return {
         'reached_at_rest': bool(at_rest and np.linalg.norm(q - goal) <= GOAL_TOLERANCE),
-        'at_rest_clear': bool(at_rest and not (touching and touching[-1] == t)),
+        'at_rest_clear': bool(at_rest and not (touching and touching[-1][0] == t)),
         'final_error': round(float(np.linalg.norm(q - goal)), 4),
         'refusals': log['refusals'],
         'jumps': len(found),
         'jumps_before_drop': sum(s[0] < drop_time for s in found),
         'largest_jump': max(((s, names[j]) for _, j, s in found), default=None),
         'contact_states': len(touching),
-        'first_contact': round(touching[0] - drop_time, 3) if touching else None,
+        'contact_with': dict(Counter(what for _, what in touching)),
+        'first_contact': round(touching[0][0] - drop_time, 3) if touching else None,
         'states': len(states),
         'drop_to_accepted': round(later[0], 4) if later else None,
         'statuses': [f'{s[1]}/{s[2]}' for s in log['statuses'] if s[0] >= drop_time],
@@ -372,6 +383,7 @@ def summary(records):
     """Return the totals of one scenario's runs."""
     done = [r for r in records if 'skipped' not in r]
     latencies = [r['drop_to_accepted'] for r in done if r['drop_to_accepted'] is not None]
+    contact_with = sum((Counter(r['contact_with']) for r in done), Counter())
     total = {k: sum(r[k] for r in done) for k in ('reached_at_rest', 'at_rest_clear', 'jumps',
                                                   'jumps_before_drop', 'contact_states')}
     return dict(
@@ -383,6 +395,7 @@ def summary(records):
         runs_with_jumps=sum(r['jumps'] > 0 for r in done),
         largest_jump=max((r['largest_jump'] for r in done if r['largest_jump']), default=None),
         runs_with_contact=sum(r['contact_states'] > 0 for r in done),
+        contact_with=contact_with,
         drop_to_accepted_median=float(np.median(latencies)) if latencies else None,
         drop_to_accepted_p95=float(np.percentile(latencies, 95)) if latencies else None,
         runs_without_accepted=len(done) - len(latencies),
@@ -401,7 +414,8 @@ def print_run(index, r):
         return
     jump = f' (largest {r["largest_jump"][0]:.3f} rad {r["largest_jump"][1]})' \
         if r['largest_jump'] else ''
-    contact = '' if r['first_contact'] is None else f' from +{r["first_contact"]:.2f} s'
+    contact = '' if r['first_contact'] is None else \
+        f' {r["contact_with"]} from +{r["first_contact"]:.2f} s'
     print(f'{head} drop {r["drop_fraction"]:.2f} box {r["box_edge"]:.2f} m {r["box"]}: '
           f'at rest at goal {r["reached_at_rest"]} (error {r["final_error"]:.3f}), at rest '
           f'clear {r["at_rest_clear"]}{"" if r["settled"] else ", not at rest in time"} | '
@@ -421,7 +435,8 @@ def print_summary(scenario, s):
           f'   refused: {s["refusals"]} {dict(s["refusal_reasons"])}\n'
           f'   command jumps: {s["jumps"]} in {s["runs_with_jumps"]} runs '
           f'({s["jumps_before_drop"]} before a drop), largest {s["largest_jump"]}\n'
-          f'   states in contact: {s["contact_states"]} in {s["runs_with_contact"]} runs\n'
+          f'   states in contact: {s["contact_states"]} in {s["runs_with_contact"]} runs '
+          f'{dict(s["contact_with"])}\n'
           f'   drop -> accepted trajectory: median {_ms(s["drop_to_accepted_median"])}, p95 '
           f'{_ms(s["drop_to_accepted_p95"])}, none in {s["runs_without_accepted"]} runs\n'
           f'   last status after the drop: {dict(s["final_statuses"])}', flush=True)
@@ -457,7 +472,9 @@ def main(argv=None):
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     out = REPO_ROOT / 'benchmarks' / 'out' / f'execution_problems_{args.seed}'
     problems = load_problems(args.problems, args.seed, out)
-    geometry = RobotGeometry(problems[0]['model'])
+    # The SRDF's disabled pairs, as the node is given them: a self-contact is one it checks.
+    pairs, _ = parse_semantic((PANDA_URDF.parent.parent / 'srdf' / 'panda.srdf').read_text())
+    geometry = RobotGeometry(problems[0]['model'], sorted(pairs))
     log_dir = tempfile.mkdtemp(prefix='execution_scenarios_')
     print(f'node and emulator logs in {log_dir}', flush=True)
     context = rclpy.Context()

@@ -222,15 +222,18 @@ def predicted_motion(msg, joints, start):
     return times, np.array([controller.update(trajectory.stamp + t).positions for t in times])
 
 
+def along(times, positions, moments):
+    """Return the configurations at ``moments`` [s] of a sampled motion."""
+    return [np.array([np.interp(t, times, positions[:, j]) for j in range(positions.shape[1])])
+            for t in moments]
+
+
 def choose_drop(rng, scenario, geometry, times, positions, goal):
     """Return (drop time along the motion [s], box, where) or None when nothing fits."""
     model, duration = geometry.model, float(times[-1])
-
-    def at(t):
-        return np.array([np.interp(t, times, positions[:, j]) for j in range(model.dof)])
     for _ in range(20):
         drop = rng.uniform(*DROP_FRACTION) * duration
-        brake = [at(t) for t in np.linspace(drop, drop + BRAKE_TIME, 21)]
+        brake = along(times, positions, np.linspace(drop, drop + BRAKE_TIME, 21))
         edge = rng.uniform(*BOX_SIZE)
         if scenario == 'goal':
             candidates = [(duration, LINKS[0])]
@@ -238,7 +241,7 @@ def choose_drop(rng, scenario, geometry, times, positions, goal):
             later = rng.uniform(drop + BRAKE_TIME + 0.1, duration, 10)
             candidates = [(t, LINKS[rng.integers(len(LINKS))]) for t in later]
         for t, link in candidates:
-            q = goal if scenario == 'goal' else at(t)
+            q = goal if scenario == 'goal' else along(times, positions, [t])[0]
             obstacle = box('drop', model.point_position(q, link, (0.0, 0.0, 0.0)), edge)
             if not touches(geometry, obstacle, [q]) or touches(geometry, obstacle, brake,
                                                                PADDING):
@@ -323,19 +326,28 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
                     f'{s[1]}/{s[2]}' for s in graph.log['statuses'])
             return record
         with graph.cond:
-            accepted = graph.log['accepted'][0]['time']
+            # The motion starts at its stamp, or on arrival when the stamp is 0 (JTC's rule).
             msg = graph.log['trajectories'][0]
+            begun = conv.duration_to_seconds(msg.header.stamp) or \
+                graph.log['accepted'][0]['time']
         times, positions = predicted_motion(msg, graph.joints, start)
         choice = choose_drop(rng, scenario, geometry, times, positions, goal)
         if choice is None:
             record['skipped'] = 'no box placement'
             return record
         drop, dropped, where = choice
-        time.sleep(max(0.0, accepted + drop - time.time()))
+        time.sleep(max(0.0, begun + drop - time.time()))
         markers = conv.obstacles_to_marker_array(scene, FRAME, 'scene')
         markers.markers.append(conv.obstacle_to_marker(dropped, 0, FRAME, 'drop'))
+        # A loaded machine may wake this process late: the arm must still have room to brake.
+        late = time.time() - begun - drop
+        brake = np.linspace(drop + late, drop + late + BRAKE_TIME, 21)
+        if touches(geometry, dropped, along(times, positions, brake), PADDING):
+            record['skipped'] = f'drop {late:.2f} s late, no room to brake left'
+            return record
         drop_time = time.time()
         graph.obstacle_pub.publish(markers)
+        record['drop_late'] = round(late, 3)
         record['settled'] = settle(graph, drop_time, float(times[-1]) + 30.0)
         record.update(measure(graph, geometry, scene, dropped, drop_time, goal))
         record.update(drop_fraction=round(drop / float(times[-1]), 3), box=where,
@@ -416,7 +428,8 @@ def print_run(index, r):
         if r['largest_jump'] else ''
     contact = '' if r['first_contact'] is None else \
         f' {r["contact_with"]} from +{r["first_contact"]:.2f} s'
-    print(f'{head} drop {r["drop_fraction"]:.2f} box {r["box_edge"]:.2f} m {r["box"]}: '
+    print(f'{head} drop {r["drop_fraction"]:.2f} (+{r["drop_late"] * 1e3:.0f} ms) box '
+          f'{r["box_edge"]:.2f} m {r["box"]}: '
           f'at rest at goal {r["reached_at_rest"]} (error {r["final_error"]:.3f}), at rest '
           f'clear {r["at_rest_clear"]}{"" if r["settled"] else ", not at rest in time"} | '
           f'refused {len(r["refusals"])} {sorted(set(map(reason_kind, r["refusals"])))} | '

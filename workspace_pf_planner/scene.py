@@ -9,13 +9,14 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .collision.attached import attach, AttachedObject
 from .exceptions import InputError, PlannerError
 from .geometry import Obstacle, OBSTACLE_KINDS, pose_matrix
 from .planning.result import PlanResult, Status
 from .resources import load_yaml_file, resolve_uri
 from .robot_model import RobotModel
 
-_SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles'}
+_SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles', 'attached'}
 _OBSTACLE_KEYS = {'name', 'type', 'size', 'radius', 'length', 'file', 'scale', 'position',
                   'orientation'}
 # Tolerance for a mimic joint's value in ``fixed`` to agree with its master's (SCENE_FORMAT.md).
@@ -35,6 +36,7 @@ class Scene:
     goal: Dict[str, float]
     fixed: Dict[str, float]
     obstacles: Tuple[Obstacle, ...]
+    attached: Tuple[AttachedObject, ...] = ()  # held objects, posed in their links' frames
 
 
 @dataclass(frozen=True)
@@ -106,6 +108,24 @@ def _obstacle(entry: Any, index: int, base_dir: str,
                     mesh_scale=tuple(_numbers(scale, 3, f'{where}.scale')))
 
 
+def _attached(entry: Any, index: int, base_dir: str,
+              package_paths: Sequence[str]) -> AttachedObject:
+    """Return an ``attached:`` entry: an obstacle entry with ``link`` and ``touch_links``."""
+    if not isinstance(entry, dict):
+        raise InputError(f'attached[{index}] must be a mapping, got {entry!r}')
+    link = entry.get('link')
+    where = f'attached object {entry.get("name")!r}'
+    if not isinstance(link, str) or not link:
+        raise InputError(f'{where} needs the link that holds it')
+    touch = entry.get('touch_links')
+    if touch is not None and (not isinstance(touch, list) or
+                              not all(isinstance(n, str) for n in touch)):
+        raise InputError(f'{where}: touch_links must be a list of link names')
+    shape = {k: v for k, v in entry.items() if k not in ('link', 'touch_links')}
+    return AttachedObject(_obstacle(shape, index, base_dir, package_paths), link,
+                          None if touch is None else tuple(touch))
+
+
 def load_scene(path: str) -> Scene:
     """Read and check a scene file.
 
@@ -152,10 +172,15 @@ def load_scene(path: str) -> Scene:
         raise InputError('obstacles must be a list')
     obstacles = tuple(_obstacle(entry, i, base_dir, package_paths)
                       for i, entry in enumerate(obstacles_entry))
+    attached_entry = document.get('attached') or []
+    if not isinstance(attached_entry, list):
+        raise InputError('attached must be a list')
+    attached = tuple(_attached(entry, i, base_dir, package_paths)
+                     for i, entry in enumerate(attached_entry))
     return Scene(os.path.abspath(path), urdf_path, package_paths, srdf_path,
                  None if joints is None else tuple(joints),
                  _joint_map(document['start'], 'start'), _joint_map(document['goal'], 'goal'),
-                 _joint_map(document.get('fixed'), 'fixed'), obstacles)
+                 _joint_map(document.get('fixed'), 'fixed'), obstacles, attached)
 
 
 def resolve_problem(scene: Scene, model: RobotModel,
@@ -223,6 +248,8 @@ def resolve_problem(scene: Scene, model: RobotModel,
                 srdf_text = stream.read()
         except OSError as error:
             raise InputError(f'cannot read SRDF {scene.srdf_path!r}: {error}') from error
+    if scene.attached:
+        model = attach(model, scene.attached)
     return Problem(model, start, goal, scene.obstacles, tuple(warnings), srdf_text)
 
 

@@ -9,6 +9,7 @@ import fcl
 import numpy as np
 
 from ..model.robot_model import RobotModel
+from .attached import attached_element_pairs
 from .distances import nearest_points, PairSide, separation, touches
 from .levers import DistanceMemo, link_levers, pair_joints
 from .proximity import Proximity
@@ -84,6 +85,9 @@ class RobotGeometry:
         element_pairs = [(i, j) for a, b in pairs
                          for i in np.nonzero(self.element_links == a)[0]
                          for j in np.nonzero(self.element_links == b)[0]]
+        if self_collision:
+            # Held objects collide with the other links too (``collision.attached``).
+            element_pairs += attached_element_pairs(model, self.element_links, element_pairs)
         self._self_i = np.array([p[0] for p in element_pairs], dtype=int)
         self._self_j = np.array([p[1] for p in element_pairs], dtype=int)
         # How fast each planned joint moves each link's and element's points (n, L), (n, E),

@@ -133,3 +133,25 @@ def pointcloud2(points, frame_id='panda_link0', organized_width=None, nan_fracti
     message.is_dense = not nan_fraction and height * width == len(points)
     message.data = record.tobytes()
     return message
+
+
+def robot_surface(model, T_links, spacing):
+    """Return points on the robot's link meshes posed at ``T_links``, about ``spacing`` apart.
+
+    The camera sees the arm too; the self filter must take it out.
+    """
+    import trimesh
+    from workspace_pf_planner.collision.shapes import load_mesh
+    rng = np.random.default_rng(0)
+    points = []
+    for element in model.collision_elements:
+        if element.kind != 'mesh':
+            continue
+        vertices, faces = load_mesh(element.mesh_path, tuple(element.mesh_scale))
+        mesh = trimesh.Trimesh(vertices, faces, process=False)
+        # Half the surface faces a camera.
+        count = max(1, int(0.5 * mesh.area / spacing ** 2))
+        sampled, _ = trimesh.sample.sample_surface(mesh, count, seed=rng)
+        T = T_links[model.link_index(element.link)] @ element.T_link_geometry
+        points.append(sampled @ T[:3, :3].T + T[:3, 3])
+    return np.vstack(points).astype(np.float32)

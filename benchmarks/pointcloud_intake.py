@@ -2,8 +2,8 @@
 # Copyright 2026 The workspace_pf_planner authors
 """The time to take one point cloud: bytes to points, voxel filter, self filter, boxes.
 
-A MotionBenchMaker scene is seen by two cameras (benchmarks/cloud_scenes.py), the cloud
-resampled to each size, sent as PointCloud2 bytes, and taken as the node takes it (the Panda
+A MotionBenchMaker scene is seen by two cameras (benchmarks/cloud_scenes.py) with the arm in
+view, the cloud resampled to each size (5 % of the points NaN, organized 640 wide), sent as PointCloud2 bytes, and taken as the node takes it (the Panda
 at its start configuration for the self filter). Prints the median of each stage [ms].
 
     python benchmarks/pointcloud_intake.py --sizes 100000,300000 --repeat 30
@@ -22,7 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
-from cloud_scenes import pointcloud2, scene_cloud  # noqa: E402
+from cloud_scenes import pointcloud2, robot_surface, scene_cloud  # noqa: E402
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
 from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.perception.cloud_layer import CloudIntake  # noqa: E402
@@ -58,7 +58,10 @@ def main(argv=None):
     robot = RobotGeometry(model)
     q = np.array([doc['start'][n] for n in model.joint_names])
     intake = CloudIntake(robot, args.voxel_size, args.padding)
-    cloud = scene_cloud(doc, scene_viewpoints(doc))
+    T_links = model.link_pose_array(q)
+    # The cameras see the arm too: the self filter has cells to remove.
+    cloud = np.vstack([scene_cloud(doc, scene_viewpoints(doc)),
+                       robot_surface(model, T_links, 0.005)])
     print(f'scene {os.path.basename(os.path.dirname(args.scene))}/'
           f'{os.path.basename(args.scene)}: {len(cloud)} points seen; voxel '
           f'{args.voxel_size} m, padding {args.padding} m, grid {intake.grid.shape}')

@@ -35,8 +35,7 @@ def box_surface_points(obstacle, spacing, rng):
 
 
 def test_plan_around_a_sensed_post_is_free_of_the_exact_post():
-    """The demo's post and shelf, sensed as a cloud with the arm in it, block the straight move;
-    the plan around the cloud is free of the exact shapes."""
+    """A sensed post blocks the straight move; the plan around the cloud misses the exact post."""
     params = PlannerParameters.from_yaml(config_path('panda.yaml'))
     problem = resolve_problem(load_scene(config_path('panda_scene.yaml')),
                               RobotModel.from_urdf_file(PANDA_URDF, [PANDA_SHARE]),

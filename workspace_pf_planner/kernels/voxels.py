@@ -48,3 +48,49 @@ def occupy_cells(x, y, z, R, t, origin, inverse_size, shape, occupancy, found):
     for k in range(count):
         occupancy[found[k]] = False
     return count
+
+
+@numba.njit(cache=True, nogil=True)
+def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_starts,
+                   cover_counts, planes, plane_starts, plane_counts, reach, on_robot):
+    """Mark the points within ``reach`` of a robot element, screened coarse to fine.
+
+    Args:
+        centres: (K, 3) points in the world frame [m].
+        bounds: (E, 3) the elements' bounding-sphere centres [m].
+        bound_radii: (E,) their radii [m].
+        covers: (S, 3) the elements' cover-sphere centres, element by element [m].
+        cover_radii: (S,) their radii [m].
+        cover_starts: (E,) each element's first cover sphere.
+        cover_counts: (E,) its number of cover spheres.
+        planes: (F, 4) hull face planes (n, -n·p) in the world frame, element by element.
+        plane_starts: (E,) each element's first plane.
+        plane_counts: (E,) its number of planes (0: the cover spheres decide).
+        reach: [m] how far from an element a point counts as on it.
+        on_robot: (K,) bool receiving the marks.
+    """
+    for k in range(centres.shape[0]):
+        x, y, z = centres[k, 0], centres[k, 1], centres[k, 2]
+        on_robot[k] = False
+        for e in range(bounds.shape[0]):
+            dx, dy, dz = x - bounds[e, 0], y - bounds[e, 1], z - bounds[e, 2]
+            limit = bound_radii[e] + reach
+            if dx * dx + dy * dy + dz * dz > limit * limit:
+                continue
+            covered = False
+            for s in range(cover_starts[e], cover_starts[e] + cover_counts[e]):
+                dx, dy, dz = x - covers[s, 0], y - covers[s, 1], z - covers[s, 2]
+                limit = cover_radii[s] + reach
+                if dx * dx + dy * dy + dz * dz <= limit * limit:
+                    covered = True
+                    break
+            if not covered:
+                continue
+            inside = True
+            for f in range(plane_starts[e], plane_starts[e] + plane_counts[e]):
+                if planes[f, 0] * x + planes[f, 1] * y + planes[f, 2] * z + planes[f, 3] > reach:
+                    inside = False
+                    break
+            if inside:
+                on_robot[k] = True
+                break

@@ -9,13 +9,12 @@ planes of the element's convex hull, as the cover spheres bulge centimetres past
 would take real obstacles next to it for the robot.
 """
 
-from typing import List, Optional
-
 import numpy as np
 import trimesh
 
 from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import load_convex_hull
+from ..kernels.voxels import cells_on_robot
 
 
 class SelfFilter:
@@ -24,10 +23,10 @@ class SelfFilter:
     def __init__(self, robot: RobotGeometry):
         """Take each mesh element's hull planes (in its link frame) from the robot."""
         self.robot = robot
-        self._planes: List[Optional[np.ndarray]] = []
+        planes, counts = [], []
         for element in robot.model.collision_elements:
             if element.kind != 'mesh':
-                self._planes.append(None)
+                counts.append(0)
                 continue
             vertices, faces = load_convex_hull(element.mesh_path, tuple(element.mesh_scale))
             hull = trimesh.Trimesh(vertices, faces, process=False)
@@ -35,8 +34,13 @@ class SelfFilter:
             normals = hull.face_normals @ T[:3, :3].T
             points = vertices[faces[:, 0]] @ T[:3, :3].T + T[:3, 3]
             # Rows (n, -n·p): a point x is n·x - n·p past each face plane.
-            self._planes.append(np.hstack([normals, -np.einsum('ij,ij->i', normals,
-                                                               points)[:, None]]))
+            planes.append(np.hstack([normals, -np.einsum('ij,ij->i', normals,
+                                                         points)[:, None]]))
+            counts.append(len(faces))
+        self._planes = np.vstack(planes) if planes else np.zeros((0, 4))
+        self._plane_counts = np.array(counts, dtype=np.int64)
+        self._plane_starts = np.cumsum(self._plane_counts) - self._plane_counts
+        self._plane_links = np.repeat(robot.element_links, self._plane_counts)
 
     def on_robot(self, T_links: np.ndarray, centres: np.ndarray, reach: float) -> np.ndarray:
         """Return a mask (K,) of points within ``reach`` of the robot's links.
@@ -57,26 +61,16 @@ class SelfFilter:
         if not len(centres) or not len(robot.element_links):
             return on_robot
         T_elements = T_links[robot.element_links]
-        bound_centres = (T_elements[:, :3, :3] @ robot.element_centres[:, :, None])[:, :, 0] \
-            + T_elements[:, :3, 3]
-        for e in range(len(robot.element_links)):
-            offset = centres - bound_centres[e]
-            near = np.flatnonzero(np.einsum('ij,ij->i', offset, offset)
-                                  <= (robot.element_radii[e] + reach) ** 2)
-            if not len(near):
-                continue
-            start, count = robot.cover_starts[e], robot.cover_counts[e]
-            T = T_links[robot.cover_links[start]]
-            covers = (T[:3, :3] @ robot.cover_centres[start:start + count].T).T + T[:3, 3]
-            gap = np.linalg.norm(centres[near, None, :] - covers[None], axis=2) - \
-                robot.cover_radii[start:start + count][None]
-            near = near[(gap <= reach).any(axis=1)]
-            planes = self._planes[e]
-            if planes is not None and len(near):
-                # The largest plane distance is a lower bound of the distance to the hull
-                # (exact inside it and in front of a face).
-                local = (centres[near] - T[:3, 3]) @ T[:3, :3]
-                past = local @ planes[:, :3].T + planes[:, 3]
-                near = near[past.max(axis=1) <= reach]
-            on_robot[near] = True
+        bounds = (T_elements[:, :3, :3] @ robot.element_centres[:, :, None])[:, :, 0] + \
+            T_elements[:, :3, 3]
+        T_covers = T_links[robot.cover_links]
+        covers = (T_covers[:, :3, :3] @ robot.cover_centres[:, :, None])[:, :, 0] + \
+            T_covers[:, :3, 3]
+        T_planes = T_links[self._plane_links]
+        normals = (T_planes[:, :3, :3] @ self._planes[:, :3, None])[:, :, 0]
+        planes = np.hstack([normals, (self._planes[:, 3] - np.einsum(
+            'ij,ij->i', normals, T_planes[:, :3, 3]))[:, None]])
+        cells_on_robot(np.ascontiguousarray(centres, dtype=float), bounds, robot.element_radii,
+                       covers, robot.cover_radii, robot.cover_starts, robot.cover_counts,
+                       planes, self._plane_starts, self._plane_counts, float(reach), on_robot)
         return on_robot

@@ -110,7 +110,9 @@ def main(argv=None):
                        'length': path_length(result.path) if reached else None,
                        'points': len(cloud), 'cells': len(layer.cells),
                        'obstacles': len(items), 'intake': taken,
-                       'success': reached and verified}
+                       # As run_mbm.py: a goal out of the limits is rightly refused.
+                       'success': (reached and verified)
+                       or result.status == 'goal_out_of_limits'}
                 rows.append(row)
                 print(f'{relative} {source}: {result.status} {result.planning_time * 1e3:.0f} '
                       f'ms, {len(items)} obstacles'

@@ -25,7 +25,7 @@ def occupy_cells(x, y, z, R, t, origin, inverse_size, shape, occupancy, found):
         inverse_size: 1 / voxel size [1/m].
         shape: (3,) int64 cells along x, y, z.
         occupancy: (C,) bool scratch over the grid's cells, all False; left all False.
-        found: (>= C or N,) int64 receiving the occupied cells, in the order first seen.
+        found: (>= min(N, C),) int64 receiving the occupied cells, in the order first seen.
     """
     nx, ny, nz = shape[0], shape[1], shape[2]
     count = 0

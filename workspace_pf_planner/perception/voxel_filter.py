@@ -10,7 +10,7 @@ are out of the robot's reach and are dropped.
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -67,7 +67,7 @@ class VoxelGrid:
 
     def occupied_fields(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
                         T_grid_points: np.ndarray,
-                        scratch: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> np.ndarray:
+                        scratch: Optional[List[np.ndarray]] = None) -> np.ndarray:
         """Return the sorted flat indices of the cells holding points given by coordinates.
 
         Args:
@@ -79,6 +79,11 @@ class VoxelGrid:
             scratch: ``scratch()``'s arrays, reused across clouds.
         """
         occupancy, found = self.scratch() if scratch is None else scratch
+        needed = min(len(x), self.cell_count)
+        if len(found) < needed:
+            found = np.empty(needed, dtype=np.int64)
+            if scratch is not None:
+                scratch[1] = found
         T = np.asarray(T_grid_points, dtype=float)
         count = occupy_cells(x, y, z, np.ascontiguousarray(T[:3, :3]),
                              np.ascontiguousarray(T[:3, 3]), np.asarray(self.origin, float),
@@ -86,10 +91,12 @@ class VoxelGrid:
                              occupancy, found)
         return np.sort(found[:count])
 
-    def scratch(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Return the scratch arrays of ``occupied_fields``: an empty grid and its cell list."""
-        return (np.zeros(self.cell_count, dtype=bool),
-                np.empty(self.cell_count, dtype=np.int64))
+    def scratch(self) -> List[np.ndarray]:
+        """Return the scratch arrays of ``occupied_fields``: an empty grid and a cell list.
+
+        The list grows to the largest cloud taken (never past the grid's cells).
+        """
+        return [np.zeros(self.cell_count, dtype=bool), np.empty(0, dtype=np.int64)]
 
     def centres(self, flat: np.ndarray) -> np.ndarray:
         """Return the centres of cells given by flat index: (K, 3) [m]."""

@@ -3,8 +3,9 @@
 """The time to take one point cloud: bytes to points, voxel filter, self filter, boxes.
 
 A MotionBenchMaker scene is seen by two cameras (benchmarks/cloud_scenes.py) with the arm in
-view, the cloud resampled to each size (5 % of the points NaN, organized 640 wide), sent as PointCloud2 bytes, and taken as the node takes it (the Panda
-at its start configuration for the self filter). Prints the median of each stage [ms].
+view, the cloud resampled to each size (5 % of the points NaN, organized 640 wide), sent as
+PointCloud2 bytes, and taken as the node takes it (the Panda at its start configuration for
+the self filter). Prints the median of each stage [ms].
 
     python benchmarks/pointcloud_intake.py --sizes 100000,300000 --repeat 30
 """

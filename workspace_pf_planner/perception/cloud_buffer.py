@@ -79,7 +79,7 @@ class CloudBuffer:
         return self._layer
 
     def obstacles(self, now: float) -> Tuple[Obstacle, ...]:
-        """Return the newest layer's obstacles (merged boxes), built once per layer."""
+        """Return the merged boxes of the newest layer as obstacles, built once per layer."""
         layer = self.layer(now)
         if layer is None:
             return ()

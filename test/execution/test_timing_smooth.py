@@ -1,0 +1,158 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Tests of execution.timing and execution.limits: smooth, limited, verified trajectories."""
+
+import numpy as np
+import pytest
+
+from conftest import PANDA_READY
+from workspace_pf_planner.exceptions import ParameterError
+from workspace_pf_planner.execution.limits import JointLimits
+from workspace_pf_planner.execution.timing import (
+    BlendedPath, count_stops, smooth_trajectory, TrajectoryVerificationError)
+from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.trajectory import time_parameterize
+
+STEP = 1e-3  # [s] sampling of the executed spline for the finite differences
+
+
+def _executed(result):
+    """Return positions, velocities, accelerations, jerks of the controller's motion."""
+    ts = np.arange(0.0, result.duration + 0.2, STEP)
+    q, v, a = result.trajectory.sample_many(ts, result.start)
+    return q, v, a, np.diff(a, axis=0) / STEP
+
+
+def _panda_path(panda_model):
+    """Return a five-waypoint Panda path around the ready pose (seeded)."""
+    rng = np.random.default_rng(0)
+    ready = np.array(PANDA_READY)
+    path = [ready] + [ready + rng.uniform(-0.6, 0.6, 7) for _ in range(3)] + [ready + 0.5]
+    return np.clip(np.array(path), panda_model.lower_limits + 0.1,
+                   panda_model.upper_limits - 0.1)
+
+
+def _dense_polyline(path, step=0.005):
+    """Return configurations along the straight segments, at most ``step`` apart."""
+    out = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        count = int(np.ceil(np.abs(b - a).max() / step))
+        out.extend(a + np.outer(np.arange(1, count + 1) / count, b - a))
+    return np.array(out)
+
+
+def test_limits_broadcast_scalars_and_refuse_bad_values():
+    """Show scalars broadcast to every joint and a wrong count or a non-positive value fail."""
+    limits = JointLimits.from_parameters([2.0, 4.0, 1.0], 0.5, 3.0, [10.0, 20.0, 30.0])
+    assert np.allclose(limits.velocity, [1.0, 2.0, 0.5])
+    assert np.allclose(limits.acceleration, 3.0) and limits.dof == 3
+    with pytest.raises(ParameterError):
+        JointLimits.from_parameters([2.0, 4.0, 1.0], 0.5, [1.0, 2.0], 10.0)
+    with pytest.raises(ParameterError):
+        JointLimits([1.0, 1.0], [1.0, -1.0], [1.0, 1.0])
+    with pytest.raises(ParameterError):
+        JointLimits.from_parameters([1.0], 1.5, 1.0, 1.0)
+    with pytest.raises(ValueError):
+        limits.velocity[0] = 5.0
+
+
+def test_blended_path_is_c2_and_straight_off_the_corners():
+    """Show a blend joins its segments with matching tangent and zero curvature."""
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    blended = BlendedPath(path, np.array([0.0, 0.3, 0.0]))
+    _, begin, end = blended.blend_intervals[0]
+    for s in (begin, end):
+        before, after = blended(np.array([s - 1e-9, s + 1e-9]), 1)
+        assert np.allclose(before, after, atol=1e-6)
+        assert np.allclose(blended(np.array([s - 1e-9, s + 1e-9]), 2), 0.0, atol=1e-6)
+    assert np.allclose(blended(np.array([0.5 * begin]))[0], [0.5 * begin, 0.0])
+
+
+def test_panda_path_smooth_within_limits_and_faster_than_rest_to_rest(panda_model):
+    """Show the executed splines keep every limit, never stop inside, beat rest-to-rest."""
+    path = _panda_path(panda_model)
+    limits = JointLimits.from_parameters(panda_model.velocity_limits, 0.5, 2.0, 40.0)
+    checked = []
+
+    def free(Q):
+        checked.append(len(Q))
+        assert np.abs(np.diff(Q, axis=0)).max() <= 0.01 + 1e-12
+        return -1
+
+    result = smooth_trajectory(path, limits, free)
+    assert checked and checked[-1] == len(result.samples)
+    q, v, a, j = _executed(result)
+    assert np.all(np.abs(v) <= limits.velocity * (1 + 1e-6))
+    assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
+    assert np.all(np.abs(j) <= limits.jerk * (1 + 1e-6))
+    assert np.allclose(v[[0, -1]], 0.0) and np.allclose(a[[0, -1]], 0.0)
+    assert np.allclose(q[0], path[0]) and np.allclose(q[-1], path[-1])
+    assert count_stops(v) == 0 and result.rests == ()
+    assert 0.0 < result.max_deviation <= 0.1 + 1e-6
+    old = time_parameterize(path, limits.velocity, 2.0, 0.05)
+    assert result.duration < 0.95 * old.duration
+    assert np.all(np.diff(result.trajectory.times) > 0.0) and result.trajectory.times[0] > 0.0
+
+
+def test_low_jerk_limit_is_kept(two_link_model):
+    """Show a jerk limit far below what the acceleration steps would need is kept."""
+    path = np.array([[0.0, 0.0], [1.0, 0.3], [0.2, 1.0], [1.0, 1.5]])
+    limits = JointLimits.from_parameters(two_link_model.velocity_limits, 1.0, 3.0, 5.0)
+    result = smooth_trajectory(path, limits, lambda Q: -1)
+    _, v, a, j = _executed(result)
+    assert np.all(np.abs(j) <= limits.jerk * (1 + 1e-6))
+    assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
+    assert count_stops(v) == 0
+
+
+def test_corner_cut_through_an_obstacle_ends_verified(two_link_model):
+    """Show a blend whose cut hits a ball shrinks until the executed motion is free."""
+    path = np.array([[0.0, 0.0], [0.0, 1.5], [1.5, 1.5]])
+    full = BlendedPath(path, np.array([0.0, 0.75, 0.0]))  # half of each segment
+    _, begin, end = full.blend_intervals[0]
+    cut = full(0.5 * (begin + end))
+    # A 5 cm ball at the tip of the arm in the middle of the wide blend, clear of the path.
+    ball = Obstacle('ball', 'sphere',
+                    pose_matrix(two_link_model.point_position(cut, 'tool_link', [0, 0, 0])),
+                    radius=0.05)
+    world = CollisionWorld(RobotGeometry(two_link_model), [ball])
+    assert world.in_collision(cut)
+    assert world.first_collision(_dense_polyline(path)) == -1
+    answers = []
+
+    def first_collision(Q):
+        answers.append(world.first_collision(Q))
+        return answers[-1]
+
+    limits = JointLimits.from_parameters(two_link_model.velocity_limits, 1.0, 2.0, 30.0)
+    result = smooth_trajectory(path, limits, first_collision, max_deviation=0.3)
+    assert answers[0] >= 0 and answers[-1] == -1 and result.attempts == len(answers) > 1
+    q, v, _, _ = _executed(result)
+    assert world.first_collision(q[::2]) == -1
+    assert 0.0 < result.blend_radii[1] < 0.75 and count_stops(v) == 0
+
+
+def test_polyline_fallback_when_no_blend_verifies(two_link_model):
+    """Show that a check refusing any motion off the segments gives rests at the corners."""
+    path = np.array([[0.0, 0.0], [0.8, 0.2], [0.3, 1.0], [1.0, 1.2]])
+    a, d = path[:-1], np.diff(path, axis=0)
+
+    def on_segments(Q):
+        w = np.clip(np.einsum('skn,kn->sk', Q[:, None] - a, d) / (d * d).sum(axis=1), 0, 1)
+        gaps = np.linalg.norm(Q[:, None] - (a + w[..., None] * d), axis=2).min(axis=1)
+        off = np.flatnonzero(gaps > 1e-6)
+        return int(off[0]) if len(off) else -1
+
+    limits = JointLimits.from_parameters(two_link_model.velocity_limits, 1.0, 2.0, 30.0)
+    result = smooth_trajectory(path, limits, on_segments)
+    assert result.rests == (1, 2)
+    _, v, _, _ = _executed(result)
+    assert count_stops(v) == 2 and result.max_deviation <= 1e-6
+
+
+def test_verification_that_always_fails_raises(two_link_model):
+    """Show that nothing is returned when even the polyline fails the check."""
+    limits = JointLimits.from_parameters(two_link_model.velocity_limits, 1.0, 2.0, 30.0)
+    with pytest.raises(TrajectoryVerificationError):
+        smooth_trajectory(np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 0.0]]), limits,
+                          lambda Q: len(Q) - 1)

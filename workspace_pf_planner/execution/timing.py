@@ -1,0 +1,479 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""From a verified polyline path to a smooth, limit-respecting, verified point trajectory.
+
+Geometry: every interior corner is rounded by a quintic blend that leaves the two straight
+segments at a distance ``r`` before and after the corner, with matching tangent and zero
+curvature, so the path is C2 and straight (on the verified segments) away from the corners.
+
+Timing: toppra gives the time-optimal path velocity within the joint velocity and
+acceleration limits (a piecewise-constant path acceleration). toppra has no jerk limit and
+ruckig cannot follow a given path, so the path position is averaged over a sliding window
+of width ``tau = max(2 a_max / j_max)``: the path acceleration becomes continuous and its rate
+is bounded by the largest step of acceleration over ``tau``, at a cost of ``tau`` in duration
+(once, not per corner). The joint states at points ``point_spacing`` apart are then measured
+on the quintic splines the controller interpolates between them, and time is stretched
+locally where a limit is still exceeded (positions stay on the path).
+
+Verification: the published splines are sampled densely and given to the caller's check;
+where a blend fails, its radius shrinks, and after a few shrinks the arm rests at that
+waypoint (the path is split there, rest to rest). The worst case is the whole polyline, rest
+to rest, which is the verified path itself.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Callable, List, Optional, Tuple
+
+import numpy as np
+import toppra
+import toppra.algorithm
+import toppra.constraint
+from toppra.interpolator import AbstractGeometricPath
+
+from ..exceptions import PlannerError
+from .interpolation import KinematicState, PointTrajectory, segment_state
+from .limits import JointLimits
+
+# toppra works at this fraction of the limits: between its grid points and after the jerk
+# window the motion may exceed them slightly, and the local stretch then has little to do.
+_TOPPRA_MARGIN = 0.97
+# Stretch to this fraction of the limit: the measured peaks are slightly under the true ones.
+_STRETCH_TARGET = 0.98
+# Sub-samples per published segment where the limits are measured.
+_MEASURE_SAMPLES = 16
+# A blend that failed this many times becomes a rest at its waypoint.
+_MAX_SHRINKS = 4
+_SHRINK = 0.4
+
+
+class TrajectoryVerificationError(PlannerError):
+    """Even the rest-to-rest polyline failed the caller's verification."""
+
+
+@dataclass(frozen=True)
+class SmoothTrajectory:
+    """A verified trajectory and how it was obtained."""
+
+    trajectory: PointTrajectory  # the points to publish (the first one after time 0)
+    start: KinematicState  # at rest at path[0]
+    rests: Tuple[int, ...]  # interior waypoints (indices into path) where the arm stops
+    blend_radii: np.ndarray  # (K,) joint-space blend distance at each waypoint [rad]
+    max_deviation: float  # largest joint-space distance of the motion from the path [rad]
+    sample_times: np.ndarray  # (S,) times of the verified dense samples [s]
+    samples: np.ndarray  # (S, n) the verified configurations, at most max_step apart
+    attempts: int  # verifications run
+
+    @property
+    def duration(self) -> float:
+        """Return the duration of the motion [s]."""
+        return self.trajectory.duration
+
+
+class BlendedPath(AbstractGeometricPath):
+    """A polyline with quintic blends at its corners, as a toppra geometric path.
+
+    The path parameter is the joint-space arc length along the straight parts; a blend
+    of radius ``r`` takes ``2 r`` of it.
+    """
+
+    def __init__(self, waypoints: np.ndarray, radii: np.ndarray):
+        """Build the pieces; ``radii`` (K,) are zero at both ends, positive inside."""
+        waypoints = np.asarray(waypoints, float)
+        directions = np.diff(waypoints, axis=0)
+        lengths = np.linalg.norm(directions, axis=1)
+        units = directions / lengths[:, None]
+        starts, kinds, p0, v0, p1, v1, spans = [], [], [], [], [], [], []
+        s = 0.0
+        self.blend_intervals = []  # (waypoint index, s where it starts, s where it ends)
+
+        def add(kind, a, u_a, b, u_b, span):
+            nonlocal s
+            if span <= 0.0:
+                return
+            starts.append(s)
+            kinds.append(kind)
+            p0.append(a)
+            v0.append(u_a)
+            p1.append(b)
+            v1.append(u_b)
+            spans.append(span)
+            s += span
+
+        for i in range(len(lengths)):
+            begin = waypoints[i] + radii[i] * units[i]
+            end = waypoints[i + 1] - radii[i + 1] * units[i]
+            add(0, begin, units[i], end, units[i], lengths[i] - radii[i] - radii[i + 1])
+            if i + 1 < len(lengths) and radii[i + 1] > 0.0:
+                r = radii[i + 1]
+                self.blend_intervals.append((i + 1, s, s + 2.0 * r))
+                add(1, end, units[i], waypoints[i + 1] + r * units[i + 1], units[i + 1],
+                    2.0 * r)
+        self._starts = np.array(starts)
+        self._kinds = np.array(kinds)
+        self._p0, self._v0 = np.array(p0), np.array(v0)
+        self._p1, self._v1 = np.array(p1), np.array(v1)
+        self._spans = np.array(spans)
+        self.length = s
+        self._dof = waypoints.shape[1]
+
+    @property
+    def dof(self) -> int:
+        """Return the number of joints."""
+        return self._dof
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        """Return the first and last path parameter."""
+        return np.array([0.0, self.length])
+
+    def __call__(self, path_positions, order: int = 0) -> np.ndarray:
+        """Return positions (order 0) or their first or second derivative along the path."""
+        ss = np.atleast_1d(np.asarray(path_positions, float))
+        piece = np.clip(np.searchsorted(self._starts, ss, side='right') - 1, 0,
+                        len(self._starts) - 1)
+        u = np.clip(ss - self._starts[piece], 0.0, self._spans[piece])[:, None]
+        p0, v0 = self._p0[piece], self._v0[piece]
+        q, dq, ddq = segment_state(p0, v0, np.zeros_like(p0), self._p1[piece],
+                                   self._v1[piece], np.zeros_like(p0),
+                                   self._spans[piece][:, None], u, 5)
+        line = self._kinds[piece] == 0
+        q[line] = p0[line] + v0[line] * u[line]
+        dq[line] = v0[line]
+        ddq[line] = 0.0
+        out = (q, dq, ddq)[order]
+        return out[0] if np.ndim(path_positions) == 0 else out
+
+
+class _TimeLaw:
+    """Path position s(t) with piecewise-constant acceleration, at rest before and after."""
+
+    def __init__(self, gridpoints: np.ndarray, sd: np.ndarray):
+        ds = np.diff(gridpoints)
+        mean = 0.5 * (sd[:-1] + sd[1:])
+        dt = ds / np.maximum(mean, 1e-12)
+        self.t = np.concatenate(([0.0], np.cumsum(dt)))
+        self.s, self.sd = gridpoints, sd
+        self.sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
+        # Integral of s from 0 to each grid time, for the sliding window.
+        self.S = np.concatenate(([0.0], np.cumsum(
+            gridpoints[:-1] * dt + sd[:-1] * dt ** 2 / 2.0 + self.sdd * dt ** 3 / 6.0)))
+        self.duration = float(self.t[-1])
+        self.length = float(gridpoints[-1])
+
+    def evaluate(self, t: np.ndarray):
+        """Return s, its integral, s-dot and s-ddot at times ``t`` (any real times)."""
+        t = np.asarray(t, float)
+        i = np.clip(np.searchsorted(self.t, t, side='right') - 1, 0, len(self.sdd) - 1)
+        tau = np.clip(t - self.t[i], 0.0, self.t[i + 1] - self.t[i])
+        s0, v0, a = self.s[i], self.sd[i], self.sdd[i]
+        s = s0 + v0 * tau + 0.5 * a * tau ** 2
+        S = self.S[i] + s0 * tau + v0 * tau ** 2 / 2.0 + a * tau ** 3 / 6.0
+        sd = v0 + a * tau
+        sdd = np.where((t >= 0.0) & (t <= self.duration), a, 0.0)
+        before, after = t < 0.0, t > self.duration
+        s = np.where(before, 0.0, np.where(after, self.length, s))
+        sd = np.where(before | after, 0.0, sd)
+        S = np.where(before, 0.0, np.where(after, self.S[-1] + self.length
+                                              * (t - self.duration), S))
+        return s, S, sd, sdd
+
+    def windowed(self, t: np.ndarray, width: float):
+        """Return s, s-dot, s-ddot of the law averaged over [t - width/2, t + width/2]."""
+        if width <= 0.0:
+            s, _, sd, sdd = self.evaluate(t)
+            return s, sd, sdd
+        s_hi, S_hi, sd_hi, _ = self.evaluate(t + 0.5 * width)
+        s_lo, S_lo, sd_lo, _ = self.evaluate(t - 0.5 * width)
+        return (S_hi - S_lo) / width, (s_hi - s_lo) / width, (sd_hi - sd_lo) / width
+
+
+def _polyline_distance(Q: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Return the joint-space distance (S,) of each configuration to the polyline (K, n)."""
+    a, b = polyline[:-1], polyline[1:]
+    d = b - a
+    dd = np.maximum(np.einsum('kn,kn->k', d, d), 1e-300)
+    best = np.full(len(Q), np.inf)
+    for start in range(0, len(Q), 512):
+        chunk = Q[start:start + 512, None, :]
+        w = np.clip(np.einsum('skn,kn->sk', chunk - a, d) / dd, 0.0, 1.0)
+        gap = np.linalg.norm(chunk - (a + w[..., None] * d), axis=2)
+        best[start:start + 512] = gap.min(axis=1)
+    return best
+
+
+def _unit_blend_deviation(u_in: np.ndarray, u_out: np.ndarray) -> float:
+    """Return the distance from the polyline of a blend of radius 1 between two unit legs."""
+    corner = np.zeros_like(u_in)
+    legs = np.array([-u_in, corner, u_out])
+    path = BlendedPath(legs, np.array([0.0, 1.0, 0.0]))
+    ss = np.linspace(0.0, path.length, 41)
+    return float(_polyline_distance(path(ss), legs).max())
+
+
+def _blend_radii(path: np.ndarray, max_deviation: float) -> np.ndarray:
+    """Return the largest blend radius at each corner that keeps within ``max_deviation``."""
+    radii = np.zeros(len(path))
+    directions = np.diff(path, axis=0)
+    lengths = np.linalg.norm(directions, axis=1)
+    for i in range(1, len(path) - 1):
+        u_in, u_out = directions[i - 1] / lengths[i - 1], directions[i] / lengths[i]
+        deviation = _unit_blend_deviation(u_in, u_out)
+        bound = 0.5 * min(lengths[i - 1], lengths[i])
+        radii[i] = bound if deviation <= 1e-12 else min(bound, max_deviation / deviation)
+    return radii
+
+
+def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
+    """Return toppra's grid: uniform along the path, and dense across every blend."""
+    count = int(min(1000, max(50, math.ceil(path.length / grid_step))))
+    grid = [np.linspace(0.0, path.length, count + 1)]
+    for _, begin, end in path.blend_intervals:
+        grid.append(np.linspace(begin, end, 9))
+    grid = np.unique(np.clip(np.concatenate(grid), 0.0, path.length))
+    keep = np.concatenate(([True], np.diff(grid) > 1e-9 * max(path.length, 1.0)))
+    grid = grid[keep]
+    grid[-1] = path.length
+    return grid
+
+
+def _time_optimal(path: BlendedPath, limits: JointLimits, grid_step: float,
+                  margin: float = _TOPPRA_MARGIN) -> _TimeLaw:
+    """Return toppra's time-optimal rest-to-rest law along ``path``."""
+    constraints = [toppra.constraint.JointVelocityConstraint(margin * limits.velocity),
+                   toppra.constraint.JointAccelerationConstraint(
+                       np.column_stack((-margin * limits.acceleration,
+                                        margin * limits.acceleration)))]
+    grid = _gridpoints(path, grid_step)
+    instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid,
+                                       solver_wrapper='seidel')
+    _, sd, _ = instance.compute_parameterization(0.0, 0.0)
+    if sd is None:
+        raise PlannerError('toppra could not time the path (badly conditioned geometry)')
+    sd = np.sqrt(np.maximum(np.asarray(sd, float) ** 2, 0.0))
+    sd[0] = sd[-1] = 0.0
+    return _TimeLaw(grid, sd)
+
+
+def jerk_window(limits: JointLimits) -> float:
+    """Return the averaging window [s] that bounds the jerk of a bang-bang acceleration."""
+    return float(np.max(2.0 * limits.acceleration / limits.jerk))
+
+
+def _piece_points(path: BlendedPath, law: _TimeLaw, window: float, spacing: float):
+    """Return times, s, positions, velocities, accelerations of one piece, rest to rest."""
+    duration = law.duration + window
+    count = max(2, int(math.ceil(duration / spacing)))
+    t = np.linspace(0.0, duration, count + 1)
+    s, sd, sdd = law.windowed(t - 0.5 * window, window)
+    s = np.clip(s, 0.0, path.length)
+    q, dq, ddq = path(s, 0), path(s, 1), path(s, 2)
+    v = dq * sd[:, None]
+    a = ddq * (sd ** 2)[:, None] + dq * sdd[:, None]
+    v[[0, -1]] = 0.0
+    a[[0, -1]] = 0.0
+    q[-1] = path(path.length)
+    return t, s, q, v, a
+
+
+def limit_ratios(trajectory: PointTrajectory, start: KinematicState, limits: JointLimits,
+                 samples: int = _MEASURE_SAMPLES) -> np.ndarray:
+    """Return, per published segment, how far the controller's spline uses its limits.
+
+    The ratio is the largest of |v| / v_max, sqrt(|a| / a_max) and cbrt(|j| / j_max) over
+    the joints and over ``samples`` sub-samples of the segment (jerk by differences of the
+    acceleration): stretching a segment's time by that factor brings it within the limits.
+
+    Returns:
+        (M,) ratios, one per segment from the start state to point 1, then between points.
+    """
+    knots = np.concatenate(([0.0], trajectory.times))
+    fractions = np.linspace(0.0, 1.0, samples + 1)
+    ts = (knots[:-1, None] + np.diff(knots)[:, None] * fractions).reshape(-1)
+    _, v, a = trajectory.sample_many(ts, start)
+    M, n = len(knots) - 1, v.shape[1]
+    v, a = v.reshape(M, samples + 1, n), a.reshape(M, samples + 1, n)
+    j = np.diff(a, axis=1) / (np.diff(knots)[:, None, None] / samples)
+    ratio_v = np.max(np.abs(v) / limits.velocity, axis=(1, 2))
+    ratio_a = np.sqrt(np.max(np.abs(a) / limits.acceleration, axis=(1, 2)))
+    ratio_j = np.cbrt(np.max(np.abs(j) / limits.jerk, axis=(1, 2)))
+    return np.maximum(np.maximum(ratio_v, ratio_a), ratio_j)
+
+
+def _stretch(t, q, v, a, need: np.ndarray, spread: int):
+    """Dilate time locally by factors ``need`` (per segment) tapered over ``spread`` points.
+
+    With t -> the new time tau(t) = integral of lambda: v' = v / lambda and
+    a' = a / lambda^2 - v lambda' / lambda^3; positions are unchanged.
+    """
+    excess = np.zeros(len(t))
+    over = np.maximum(need - 1.0, 0.0)
+    excess[:-1] = np.maximum(excess[:-1], over)
+    excess[1:] = np.maximum(excess[1:], over)
+    taper = np.zeros(len(t))
+    for shift in range(-spread, spread + 1):
+        weight = 1.0 - abs(shift) / (spread + 1.0)
+        rolled = np.roll(excess, shift)
+        if shift > 0:
+            rolled[:shift] = 0.0
+        elif shift < 0:
+            rolled[shift:] = 0.0
+        taper = np.maximum(taper, weight * rolled)
+    lam = 1.0 + taper
+    rate = np.zeros(len(t))
+    rate[1:-1] = (lam[2:] - lam[:-2]) / (t[2:] - t[:-2])
+    tau = np.concatenate(([0.0], np.cumsum(np.diff(t) * 0.5 * (lam[:-1] + lam[1:]))))
+    v2 = v / lam[:, None]
+    a2 = a / (lam ** 2)[:, None] - v * (rate / lam ** 3)[:, None]
+    return tau, q, v2, a2
+
+
+def _retime(t, q, v, a, limits: JointLimits, start: KinematicState, spread: int,
+            iterations: int = 12):
+    """Stretch time where the controller's splines exceed a limit; uniformly at worst."""
+    for _ in range(iterations):
+        ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
+        if ratios.max() <= 1.0:
+            return t, q, v, a
+        t, q, v, a = _stretch(t, q, v, a, ratios / _STRETCH_TARGET, spread)
+    ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
+    scale = max(1.0, float(ratios.max()) / _STRETCH_TARGET)
+    # A uniform dilation is exact for the quintic splines: v / k, a / k^2, jerk / k^3.
+    return t * scale, q, v / scale, a / scale ** 2
+
+
+def dense_samples(trajectory: PointTrajectory, start: KinematicState, max_step: float,
+                  speed_bound: float) -> Tuple[np.ndarray, np.ndarray]:
+    """Return times (S,) and configurations (S, n) of the controller's motion, max_step apart.
+
+    Consecutive configurations differ by at most ``max_step`` in every joint, given that no
+    joint moves faster than ``speed_bound``; the first is the start, the last the end.
+    """
+    h = min(0.004, 0.5 * max_step / max(speed_bound, 1e-9))
+    count = max(2, int(math.ceil(trajectory.duration / h)) + 1)
+    ts = np.linspace(0.0, trajectory.duration, count)
+    Q, _, _ = trajectory.sample_many(ts, start)
+    travel = np.concatenate(([0.0], np.cumsum(np.abs(np.diff(Q, axis=0)).max(axis=1))))
+    bucket = np.floor(travel / (0.5 * max_step))
+    keep = np.concatenate(([True], bucket[1:] != bucket[:-1]))
+    keep[-1] = True
+    return ts[keep], Q[keep]
+
+
+def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
+    """Return the (first, last) waypoint indices of the pieces between rests."""
+    cuts = [0] + [i for i in range(1, len(path) - 1) if radii[i] <= 0.0] + [len(path) - 1]
+    return list(zip(cuts[:-1], cuts[1:]))
+
+
+def _build(path, radii, limits, spacing, grid_step, max_step):
+    """Time every piece, join them at their rests, stretch where over a limit."""
+    window = jerk_window(limits)
+    times, s_all, qs, vs, as_ = [np.zeros(1)], [np.zeros(1)], [path[:1]], [], []
+    vs.append(np.zeros((1, path.shape[1])))
+    as_.append(np.zeros((1, path.shape[1])))
+    intervals = []
+    t0 = s0 = 0.0
+    for first, last in _split(path, radii):
+        piece_radii = radii[first:last + 1].copy()
+        piece_radii[[0, -1]] = 0.0
+        geometry = BlendedPath(path[first:last + 1], piece_radii)
+        law = _time_optimal(geometry, limits, grid_step)
+        t, s, q, v, a = _piece_points(geometry, law, window, spacing)
+        times.append(t0 + t[1:])
+        s_all.append(s0 + s[1:])
+        qs.append(q[1:])
+        vs.append(v[1:])
+        as_.append(a[1:])
+        intervals.extend((first + i, s0 + b, s0 + e) for i, b, e in geometry.blend_intervals)
+        t0 += t[-1]
+        s0 += geometry.length
+    t, s = np.concatenate(times), np.concatenate(s_all)
+    q, v, a = np.vstack(qs), np.vstack(vs), np.vstack(as_)
+    start = KinematicState.at_rest(path[0])
+    spread = max(2, int(math.ceil(2.0 * window / spacing)))
+    t, q, v, a = _retime(t, q, v, a, limits, start, spread)
+    trajectory = PointTrajectory(t[1:], q[1:], v[1:], a[1:])
+    ts, Q = dense_samples(trajectory, start, max_step, float(limits.velocity.max()))
+    return trajectory, start, t, s, intervals, ts, Q
+
+
+def smooth_trajectory(path: np.ndarray, limits: JointLimits,
+                      first_collision: Callable[[np.ndarray], int],
+                      max_step: float = 0.01, max_deviation: float = 0.1,
+                      point_spacing: float = 0.05, grid_step: float = 0.01,
+                      max_attempts: Optional[int] = None) -> SmoothTrajectory:
+    """Return a smooth trajectory along a verified polyline, verified as the controller runs it.
+
+    Args:
+        path: (K, n) waypoints; every straight segment between consecutive ones is verified.
+        limits: per-joint velocity, acceleration and jerk limits.
+        first_collision: the caller's check of configurations ``Q`` (S, n) in motion order,
+            at most ``max_step`` apart: the index of the first one in collision, or -1 (the
+            planner's ``CollisionWorld.first_collision``, with whatever it checks between
+            consecutive configurations).
+        max_step: largest joint step between verified samples [rad].
+        max_deviation: largest joint-space distance of a blend from its corner's segments
+            [rad]; a blend also takes at most half of each segment beside it.
+        point_spacing: time between published points [s] (the last piece's may be shorter).
+        grid_step: path resolution of toppra's grid [rad].
+        max_attempts: verifications before giving up on blends (default: enough to shrink
+            every corner to a rest).
+
+    Returns:
+        A SmoothTrajectory; its trajectory starts and ends at rest and passed verification.
+
+    Raises:
+        TrajectoryVerificationError: even the polyline, rest to rest, failed verification.
+    """
+    path = np.asarray(path, float)
+    keep = np.concatenate(([True], np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9))
+    indices = np.flatnonzero(keep)
+    path = path[keep]
+    if len(path) < 2:
+        start = KinematicState.at_rest(path[0])
+        point = PointTrajectory(np.array([point_spacing]), path[:1].copy(),
+                                np.zeros_like(path[:1]), np.zeros_like(path[:1]))
+        return SmoothTrajectory(point, start, (), np.zeros(1), 0.0, np.array([0.0]),
+                                path[:1].copy(), 0)
+    radii = _blend_radii(path, max_deviation)
+    shrinks = np.zeros(len(path), int)
+    if max_attempts is None:
+        max_attempts = (_MAX_SHRINKS + 1) * (len(path) - 2) + 2
+    attempts = 0
+    while True:
+        if attempts >= max_attempts - 1:
+            radii[:] = 0.0  # the last attempt is the polyline, rest to rest
+        trajectory, start, t, s, intervals, ts, Q = _build(
+            path, radii, limits, point_spacing, grid_step, max_step)
+        attempts += 1
+        bad = int(first_collision(Q))
+        if bad < 0:
+            break
+        if not intervals:
+            raise TrajectoryVerificationError(
+                f'the rest-to-rest polyline failed verification at t = {ts[bad]:.3f} s')
+        # The blends the failing sample's published segment runs through shrink.
+        k = int(np.clip(np.searchsorted(t, ts[bad], side='right') - 1, 0, len(t) - 2))
+        low, high = min(s[k], s[k + 1]), max(s[k], s[k + 1])
+        culprits = [i for i, b, e in intervals if b <= high + 1e-9 and e >= low - 1e-9]
+        if not culprits:
+            culprits = [min(intervals, key=lambda iv: min(abs(iv[1] - low),
+                                                          abs(iv[2] - high)))[0]]
+        for i in culprits:
+            shrinks[i] += 1
+            radii[i] = 0.0 if shrinks[i] > _MAX_SHRINKS else radii[i] * _SHRINK
+    deviation = float(_polyline_distance(Q, path).max())
+    rests = tuple(int(indices[i]) for i in range(1, len(path) - 1) if radii[i] <= 0.0)
+    full_radii = np.zeros(len(keep))
+    full_radii[indices] = radii
+    return SmoothTrajectory(trajectory, start, rests, full_radii, deviation, ts, Q, attempts)
+
+
+def count_stops(velocities: np.ndarray, tolerance: float = 1e-3) -> int:
+    """Return how often a motion (S, n) comes to rest between its first and last motion."""
+    moving = np.abs(velocities).max(axis=1) > tolerance
+    if not moving.any():
+        return 0
+    inside = moving[np.argmax(moving):len(moving) - np.argmax(moving[::-1])]
+    return int(np.count_nonzero(inside[1:] & ~inside[:-1]))

@@ -80,7 +80,8 @@ def test_panda_path_smooth_within_limits_and_faster_than_rest_to_rest(panda_mode
         return -1
 
     result = smooth_trajectory(path, limits, free)
-    assert checked and checked[-1] == len(result.samples)
+    # Only the stretches off the verified segments are checked again: the blends.
+    assert 0 < sum(checked) < len(result.samples)
     q, v, a, j = _executed(result)
     assert np.all(np.abs(v) <= limits.velocity * (1 + 1e-6))
     assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
@@ -151,8 +152,8 @@ def test_polyline_fallback_when_no_blend_verifies(two_link_model):
 
 
 def test_verification_that_always_fails_raises(two_link_model):
-    """Show that nothing is returned when even the polyline fails the check."""
+    """Show that nothing is returned when even the polyline fails a check of every sample."""
     limits = JointLimits.from_parameters(two_link_model.velocity_limits, 1.0, 2.0, 30.0)
     with pytest.raises(TrajectoryVerificationError):
         smooth_trajectory(np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 0.0]]), limits,
-                          lambda Q: len(Q) - 1)
+                          lambda Q: len(Q) - 1, on_path_tolerance=-1.0)

@@ -9,9 +9,9 @@ curvature, so the path is C2 and straight (on the verified segments) away from t
 Timing: toppra gives the time-optimal path velocity within the joint velocity and
 acceleration limits (a piecewise-constant path acceleration). toppra has no jerk limit and
 ruckig cannot follow a given path, so the path position is averaged over a sliding window
-of width ``tau = max(2 a_max / j_max)``: the path acceleration becomes continuous and its rate
-is bounded by the largest step of acceleration over ``tau``, at a cost of ``tau`` in duration
-(once, not per corner). The joint states at points ``point_spacing`` apart are then measured
+of width ``tau`` (``jerk_window``, a few a_max / j_max): the path acceleration becomes
+continuous and its rate is bounded by the largest step of acceleration over ``tau``, at a
+cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). The joint states at points ``point_spacing`` apart are then measured
 on the quintic splines the controller interpolates between them, and time is stretched
 locally where a limit is still exceeded (positions stay on the path).
 
@@ -41,9 +41,16 @@ _TOPPRA_MARGIN = 0.97
 # Stretch to this fraction of the limit: the measured peaks are slightly under the true ones.
 _STRETCH_TARGET = 0.98
 # Sub-samples per published segment where the limits are measured.
-_MEASURE_SAMPLES = 16
+_MEASURE_SAMPLES = 48
 # A blend that failed this many times becomes a rest at its waypoint.
 _MAX_SHRINKS = 4
+# The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
+# from +a_max to -a_max; more also softens the jerk of the path's changing curvature, which
+# otherwise the local stretch pays for (on planner paths: closer to toppra's duration).
+_JERK_WINDOW = 3.0
+# ...and at least this many point spacings: the quintic through points on either side of a
+# step in acceleration overshoots it.
+_WINDOW_POINTS = 1.0
 _SHRINK = 0.4
 
 
@@ -174,8 +181,8 @@ class _TimeLaw:
         before, after = t < 0.0, t > self.duration
         s = np.where(before, 0.0, np.where(after, self.length, s))
         sd = np.where(before | after, 0.0, sd)
-        S = np.where(before, 0.0, np.where(after, self.S[-1] + self.length
-                                              * (t - self.duration), S))
+        S_after = self.S[-1] + self.length * (t - self.duration)
+        S = np.where(before, 0.0, np.where(after, S_after, S))
         return s, S, sd, sdd
 
     def windowed(self, t: np.ndarray, width: float):
@@ -237,14 +244,13 @@ def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
     return grid
 
 
-def _time_optimal(path: BlendedPath, limits: JointLimits, grid_step: float,
+def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
                   margin: float = _TOPPRA_MARGIN) -> _TimeLaw:
-    """Return toppra's time-optimal rest-to-rest law along ``path``."""
+    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``."""
     constraints = [toppra.constraint.JointVelocityConstraint(margin * limits.velocity),
                    toppra.constraint.JointAccelerationConstraint(
                        np.column_stack((-margin * limits.acceleration,
                                         margin * limits.acceleration)))]
-    grid = _gridpoints(path, grid_step)
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid,
                                        solver_wrapper='seidel')
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
@@ -255,9 +261,14 @@ def _time_optimal(path: BlendedPath, limits: JointLimits, grid_step: float,
     return _TimeLaw(grid, sd)
 
 
-def jerk_window(limits: JointLimits) -> float:
-    """Return the averaging window [s] that bounds the jerk of a bang-bang acceleration."""
-    return float(np.max(2.0 * limits.acceleration / limits.jerk))
+def jerk_window(limits: JointLimits, spacing: float = 0.0) -> float:
+    """Return the averaging window [s] that bounds the jerk of a bang-bang acceleration.
+
+    At least ``_WINDOW_POINTS`` point spacings: the quintic through points on either side
+    of a step in acceleration overshoots it.
+    """
+    return float(max(np.max(_JERK_WINDOW * limits.acceleration / limits.jerk),
+                     _WINDOW_POINTS * spacing))
 
 
 def _piece_points(path: BlendedPath, law: _TimeLaw, window: float, spacing: float):
@@ -360,6 +371,22 @@ def dense_samples(trajectory: PointTrajectory, start: KinematicState, max_step: 
     return ts[keep], Q[keep]
 
 
+def _first_failure(Q: np.ndarray, off_path: np.ndarray,
+                   first_collision: Callable[[np.ndarray], int]) -> int:
+    """Return the index of the first failing sample, checking only the stretches off the path.
+
+    Each stretch is given with the on-path sample before and after it, so that the caller's
+    check sees every step of the motion that leaves the verified segments.
+    """
+    edges = np.diff(np.concatenate(([0], off_path.astype(int), [0])))
+    for begin, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+        low, high = max(begin - 1, 0), min(end + 1, len(Q))
+        bad = int(first_collision(Q[low:high]))
+        if bad >= 0:
+            return low + bad
+    return -1
+
+
 def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
     """Return the (first, last) waypoint indices of the pieces between rests."""
     cuts = [0] + [i for i in range(1, len(path) - 1) if radii[i] <= 0.0] + [len(path) - 1]
@@ -368,7 +395,7 @@ def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
 
 def _build(path, radii, limits, spacing, grid_step, max_step):
     """Time every piece, join them at their rests, stretch where over a limit."""
-    window = jerk_window(limits)
+    window = jerk_window(limits, spacing)
     times, s_all, qs, vs, as_ = [np.zeros(1)], [np.zeros(1)], [path[:1]], [], []
     vs.append(np.zeros((1, path.shape[1])))
     as_.append(np.zeros((1, path.shape[1])))
@@ -378,7 +405,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
         piece_radii = radii[first:last + 1].copy()
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
-        law = _time_optimal(geometry, limits, grid_step)
+        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step))
         t, s, q, v, a = _piece_points(geometry, law, window, spacing)
         times.append(t0 + t[1:])
         s_all.append(s0 + s[1:])
@@ -402,7 +429,8 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
                       first_collision: Callable[[np.ndarray], int],
                       max_step: float = 0.01, max_deviation: float = 0.1,
                       point_spacing: float = 0.05, grid_step: float = 0.01,
-                      max_attempts: Optional[int] = None) -> SmoothTrajectory:
+                      max_attempts: Optional[int] = None,
+                      on_path_tolerance: float = 1e-9) -> SmoothTrajectory:
     """Return a smooth trajectory along a verified polyline, verified as the controller runs it.
 
     Args:
@@ -419,6 +447,8 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         grid_step: path resolution of toppra's grid [rad].
         max_attempts: verifications before giving up on blends (default: enough to shrink
             every corner to a rest).
+        on_path_tolerance: samples closer than this to the path [rad] lie on its verified
+            segments and are not checked again; negative checks every sample.
 
     Returns:
         A SmoothTrajectory; its trajectory starts and ends at rest and passed verification.
@@ -447,7 +477,8 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         trajectory, start, t, s, intervals, ts, Q = _build(
             path, radii, limits, point_spacing, grid_step, max_step)
         attempts += 1
-        bad = int(first_collision(Q))
+        distance = _polyline_distance(Q, path)
+        bad = _first_failure(Q, distance > on_path_tolerance, first_collision)
         if bad < 0:
             break
         if not intervals:
@@ -463,7 +494,7 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         for i in culprits:
             shrinks[i] += 1
             radii[i] = 0.0 if shrinks[i] > _MAX_SHRINKS else radii[i] * _SHRINK
-    deviation = float(_polyline_distance(Q, path).max())
+    deviation = float(distance.max())
     rests = tuple(int(indices[i]) for i in range(1, len(path) - 1) if radii[i] <= 0.0)
     full_radii = np.zeros(len(keep))
     full_radii[indices] = radii
@@ -477,3 +508,23 @@ def count_stops(velocities: np.ndarray, tolerance: float = 1e-3) -> int:
         return 0
     inside = moving[np.argmax(moving):len(moving) - np.argmax(moving[::-1])]
     return int(np.count_nonzero(inside[1:] & ~inside[:-1]))
+
+
+def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimits,
+                          grid_step: float = 0.01) -> float:
+    """Return toppra's time-optimal duration [s] of the blended path, with no jerk limit.
+
+    The reference for ``smooth_trajectory``: the same geometry (the same ``radii``, resting
+    where a radius is zero), at the full velocity and acceleration limits.
+    """
+    path = np.asarray(path, float)
+    keep = np.concatenate(([True], np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9))
+    path, radii = path[keep], np.asarray(radii, float)[keep]
+    total = 0.0
+    for first, last in _split(path, radii):
+        piece_radii = radii[first:last + 1].copy()
+        piece_radii[[0, -1]] = 0.0
+        geometry = BlendedPath(path[first:last + 1], piece_radii)
+        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0)
+        total += law.duration
+    return total

@@ -1,0 +1,128 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Rest-to-rest timing against the smooth, jerk-limited, verified one, on the planner's paths.
+
+    python benchmarks/trajectory_timing.py [--jerk 40] [--max-deviation 0.1] [--check samples]
+
+For each scene (the Panda scene of config/ and the MotionBenchMaker cage of test/data, both
+with config/panda.yaml; the two-link scene with config/two_link.yaml) the planner plans as the
+offline command does; its verified path is then timed three ways: rest to rest at every
+waypoint (``trajectory.time_parameterize``, what the node publishes today), smooth
+(``execution.timing.smooth_trajectory``, within per-joint velocity, acceleration and
+``--jerk`` limits, verified as the controller interpolates it) and toppra's time-optimal on
+the smooth one's blended geometry without a jerk limit (the reference). Printed: the three
+durations, peak jerk per joint over its limit (finite differences of the executed spline at
+1 ms), interior stops, the largest joint-space deviation from the path, verifications run,
+an independent exact check of the executed motion every 2 ms, and the smoothing time.
+
+``--check samples`` verifies the exact meshes at configurations whose robot points move at
+most ``collision_resolution`` apart (joint step = resolution / sum of the lever arms);
+``--check motions`` runs the planner's rigorous check of the straight motion between
+consecutive samples 0.01 rad apart.
+"""
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+from workspace_pf_planner.execution.limits import JointLimits
+from workspace_pf_planner.execution.timing import (
+    count_stops, smooth_trajectory, time_optimal_duration)
+from workspace_pf_planner.geometry import CollisionWorld, parse_srdf_disabled_pairs, \
+    RobotGeometry
+from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.planner import load_compiled_kernels, Planner
+from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.scene import load_scene, resolve_problem
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from robots import CONFIG, PANDA_URDF, REPO, SHARE  # noqa: E402
+
+SCENES = (
+    ('panda_scene', os.path.join(CONFIG, 'panda_scene.yaml'), os.path.join(CONFIG, 'panda.yaml')),
+    ('cage', os.path.join(REPO, 'test', 'data', 'cage_scene.yaml'),
+     os.path.join(CONFIG, 'panda.yaml')),
+    ('two_link_scene', os.path.join(CONFIG, 'two_link_scene.yaml'),
+     os.path.join(CONFIG, 'two_link.yaml')),
+)
+
+
+def _planner(scene_path, params_path):
+    """Build the planner as the offline command does; return it and the problem."""
+    params = PlannerParameters.from_yaml(params_path)
+    scene = load_scene(scene_path)
+    urdf = scene.urdf_path or params.urdf_path or PANDA_URDF
+    model = RobotModel.from_urdf_file(urdf, (SHARE,) + tuple(scene.package_paths))
+    problem = resolve_problem(scene, model, params.planned_joints or None)
+    disabled = parse_srdf_disabled_pairs(problem.srdf_text) if problem.srdf_text else ()
+    robot = RobotGeometry(problem.model, disabled, params.self_collision,
+                          seed=params.random_seed)
+    return Planner(CollisionWorld(robot, problem.obstacles), params), problem
+
+
+def _checker(planner, mode):
+    """Return the verification callable and its joint step."""
+    world = planner.world
+    if mode == 'samples':
+        step = planner.params.collision_resolution / float(planner.lever_arms.sum())
+        return (lambda Q: world.first_collision(Q, exact=True)), step
+    resolution = planner.params.collision_resolution
+
+    def motions(Q):
+        if world.in_collision(Q[0], exact=True):
+            return 0
+        for k in range(1, len(Q)):
+            if not planner.motion_valid(Q[k - 1], Q[k], resolution, exact=True,
+                                        rigorous=True):
+                return k
+        return -1
+    return motions, 0.01
+
+
+def main():
+    """Plan each scene and print the timing comparison."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--jerk', type=float, default=40.0, help='jerk limit [rad/s^3]')
+    parser.add_argument('--max-deviation', type=float, default=0.1, help='blend bound [rad]')
+    parser.add_argument('--check', choices=('samples', 'motions'), default='samples')
+    args = parser.parse_args()
+    np.set_printoptions(precision=2, suppress=True, linewidth=120)
+    load_compiled_kernels()  # compiling inside the first plan would use up its budget
+    for name, scene_path, params_path in SCENES:
+        planner, problem = _planner(scene_path, params_path)
+        result = planner.plan(problem.start, problem.goal)
+        if not result.reached:
+            print(f'{name}: not reached ({result.status})')
+            continue
+        params, model = planner.params, planner.model
+        limits = JointLimits.from_parameters(model.velocity_limits, params.velocity_scaling,
+                                             params.acceleration_limit, args.jerk)
+        check, step = _checker(planner, args.check)
+        begin = time.perf_counter()
+        smooth = smooth_trajectory(result.path, limits, check, max_step=step,
+                                   max_deviation=args.max_deviation)
+        smoothing = time.perf_counter() - begin
+        reference = time_optimal_duration(result.path, smooth.blend_radii, limits)
+        ts = np.arange(0.0, smooth.duration + 0.05, 1e-3)
+        q, v, a = smooth.trajectory.sample_many(ts, smooth.start)
+        jerk = np.abs(np.diff(a, axis=0)).max(axis=0) / 1e-3
+        independent = planner.world.first_collision(q[::2], exact=True)
+        rest = result.trajectory.duration
+        print(f'{name}: {len(result.path)} waypoints, planning {result.planning_time * 1e3:.0f}'
+              f' ms, smoothing {smoothing * 1e3:.0f} ms ({smooth.attempts} verifications of '
+              f'{len(smooth.samples)} samples, check {args.check}, step {step:.4f} rad)')
+        print(f'  duration rest-to-rest {rest:.3f} s, smooth {smooth.duration:.3f} s '
+              f'({smooth.duration / rest:.2f} x), toppra {reference:.3f} s (smooth '
+              f'{smooth.duration / reference:.2f} x); {len(smooth.trajectory.times)} points')
+        print(f'  peak jerk / limit per joint {jerk / limits.jerk}; peak |a| / limit '
+              f'{np.abs(a).max(axis=0) / limits.acceleration}')
+        print(f'  interior stops {count_stops(v)} (rests at waypoints {list(smooth.rests)}), '
+              f'max deviation {smooth.max_deviation:.4f} rad, executed motion every 2 ms '
+              f'{"free" if independent < 0 else "IN CONTACT at %d" % independent}')
+
+
+if __name__ == '__main__':
+    main()

@@ -11,11 +11,13 @@ acceleration limits (a piecewise-constant path acceleration). toppra has no jerk
 ruckig cannot follow a given path, so the path position is averaged over a sliding window
 of width ``tau`` (``jerk_window``, a few a_max / j_max): the path acceleration becomes
 continuous and its rate is bounded by the largest step of acceleration over ``tau``, at a
-cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). The joint states at points ``point_spacing`` apart are then measured
-on the quintic splines the controller interpolates between them, and time is stretched
-locally where a limit is still exceeded (positions stay on the path).
+cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). The joint states
+at points ``point_spacing`` apart are then measured on the quintic splines the controller
+interpolates between them, and time is stretched locally where a limit is still exceeded
+(positions stay on the path).
 
-Verification: the published splines are sampled densely and given to the caller's check;
+Verification: the published splines are sampled densely; the samples off the verified
+segments (the blends and their surroundings) are given to the caller's check;
 where a blend fails, its radius shrinks, and after a few shrinks the arm rests at that
 waypoint (the path is split there, rest to rest). The worst case is the whole polyline, rest
 to rest, which is the verified path itself.

@@ -12,8 +12,9 @@ waypoint (``trajectory.time_parameterize``, what the node publishes today), smoo
 ``--jerk`` limits, verified as the controller interpolates it) and toppra's time-optimal on
 the smooth one's blended geometry without a jerk limit (the reference). Printed: the three
 durations, peak jerk per joint over its limit (finite differences of the executed spline at
-1 ms), interior stops, the largest joint-space deviation from the path, verifications run,
-an independent exact check of the executed motion every 2 ms, and the smoothing time.
+1 ms), interior stops, the largest joint-space deviation from the path, verifications run
+and samples checked, an independent exact check of the executed motion every 2 ms, and the
+smoothing time (with its verification, and the timing alone).
 
 ``--check samples`` verifies the exact meshes at configurations whose robot points move at
 most ``collision_resolution`` apart (joint step = resolution / sum of the lever arms);
@@ -101,8 +102,17 @@ def main():
         limits = JointLimits.from_parameters(model.velocity_limits, params.velocity_scaling,
                                              params.acceleration_limit, args.jerk)
         check, step = _checker(planner, args.check)
+        checked = []
+
+        def counted(Q):
+            checked.append(len(Q))
+            return check(Q)
         begin = time.perf_counter()
-        smooth = smooth_trajectory(result.path, limits, check, max_step=step,
+        smooth_trajectory(result.path, limits, lambda Q: -1, max_step=step,
+                          max_deviation=args.max_deviation)
+        timing_only = time.perf_counter() - begin
+        begin = time.perf_counter()
+        smooth = smooth_trajectory(result.path, limits, counted, max_step=step,
                                    max_deviation=args.max_deviation)
         smoothing = time.perf_counter() - begin
         reference = time_optimal_duration(result.path, smooth.blend_radii, limits)
@@ -112,8 +122,9 @@ def main():
         independent = planner.world.first_collision(q[::2], exact=True)
         rest = result.trajectory.duration
         print(f'{name}: {len(result.path)} waypoints, planning {result.planning_time * 1e3:.0f}'
-              f' ms, smoothing {smoothing * 1e3:.0f} ms ({smooth.attempts} verifications of '
-              f'{len(smooth.samples)} samples, check {args.check}, step {step:.4f} rad)')
+              f' ms, smoothing {smoothing * 1e3:.0f} ms (timing alone {timing_only * 1e3:.0f} ms;'
+              f' {smooth.attempts} verifications, {sum(checked)} of {len(smooth.samples)} '
+              f'samples off the path checked, check {args.check}, step {step:.4f} rad)')
         print(f'  duration rest-to-rest {rest:.3f} s, smooth {smooth.duration:.3f} s '
               f'({smooth.duration / rest:.2f} x), toppra {reference:.3f} s (smooth '
               f'{smooth.duration / reference:.2f} x); {len(smooth.trajectory.times)} points')

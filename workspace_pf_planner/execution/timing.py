@@ -70,7 +70,9 @@ class SmoothTrajectory:
     blend_radii: np.ndarray  # (K,) joint-space blend distance at each waypoint [rad]
     max_deviation: float  # largest joint-space distance of the motion from the path [rad]
     sample_times: np.ndarray  # (S,) times of the verified dense samples [s]
-    samples: np.ndarray  # (S, n) the verified configurations, at most max_step apart
+    # (S, n) the executed motion, at most max_step apart: those off the path passed the
+    # caller's check, the others lie on its verified segments.
+    samples: np.ndarray
     attempts: int  # verifications run
 
     @property
@@ -441,7 +443,8 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         first_collision: the caller's check of configurations ``Q`` (S, n) in motion order,
             at most ``max_step`` apart: the index of the first one in collision, or -1 (the
             planner's ``CollisionWorld.first_collision``, with whatever it checks between
-            consecutive configurations).
+            consecutive configurations). It is given each stretch of the motion that
+            leaves the path, with the on-path sample before and after.
         max_step: largest joint step between verified samples [rad].
         max_deviation: largest joint-space distance of a blend from its corner's segments
             [rad]; a blend also takes at most half of each segment beside it.

@@ -44,7 +44,9 @@ _TOPPRA_MARGIN = 0.97
 _STRETCH_TARGET = 0.98
 # Sub-samples per published segment where the limits are measured.
 _MEASURE_SAMPLES = 48
-# A blend that failed this many times becomes a rest at its waypoint.
+# A blend that fails verification shrinks by this factor; after this many shrinks, the arm
+# rests at its waypoint instead.
+_SHRINK = 0.4
 _MAX_SHRINKS = 4
 # The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
 # from +a_max to -a_max; more also softens the jerk of the path's changing curvature, which
@@ -53,7 +55,6 @@ _JERK_WINDOW = 3.0
 # ...and at least this many point spacings: the quintic through points on either side of a
 # step in acceleration overshoots it.
 _WINDOW_POINTS = 1.0
-_SHRINK = 0.4
 
 
 class TrajectoryVerificationError(PlannerError):

@@ -117,6 +117,14 @@ PARAMETERS: Dict[str, ParameterSpec] = {
         _F, 1.0, 'fraction of the URDF velocity limits used by the trajectory', 1e-3, 1.0),
     'acceleration_limit': ParameterSpec(
         _F, 2.0, 'joint acceleration limit of the trajectory [rad/s² or m/s²]', 1e-3, 1e4),
+    'acceleration_limits': ParameterSpec(
+        _L, (), 'per-joint acceleration limits of the trajectory, one per planned joint; '
+        'empty: acceleration_limit for all [rad/s² or m/s²]', element=float),
+    'jerk_limit': ParameterSpec(
+        _F, 20.0, 'joint jerk limit of the trajectory [rad/s³ or m/s³]', 1e-3, 1e6),
+    'jerk_limits': ParameterSpec(
+        _L, (), 'per-joint jerk limits, one per planned joint; empty: jerk_limit for all '
+        '[rad/s³ or m/s³]', element=float),
     'trajectory_sample_time': ParameterSpec(
         _F, 0.05, 'time between published trajectory points [s]', 1e-3, 10.0),
     'random_seed': ParameterSpec(
@@ -164,6 +172,9 @@ class PlannerParameters:
     shortcut_clearance: float = PARAMETERS['shortcut_clearance'].default
     velocity_scaling: float = PARAMETERS['velocity_scaling'].default
     acceleration_limit: float = PARAMETERS['acceleration_limit'].default
+    acceleration_limits: Tuple[float, ...] = ()
+    jerk_limit: float = PARAMETERS['jerk_limit'].default
+    jerk_limits: Tuple[float, ...] = ()
     trajectory_sample_time: float = PARAMETERS['trajectory_sample_time'].default
     random_seed: int = PARAMETERS['random_seed'].default
     urdf_path: str = ''
@@ -190,6 +201,10 @@ class PlannerParameters:
                                  'must have the same length')
         if any(not d > 0 for d in self.influence_override_distances):
             raise ParameterError('influence_override_distances must be positive')
+        for name in ('acceleration_limits', 'jerk_limits'):
+            if any(not (v > 0 and math.isfinite(v)) for v in getattr(self, name)):
+                raise ParameterError(f'{name} must be finite and positive, one per planned '
+                                     f'joint (or empty)')
 
     def replace(self, **changes) -> 'PlannerParameters':
         """A copy with some parameters changed (validated again)."""

@@ -19,6 +19,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ..exceptions import InputError
 from ..geometry import pose_matrix
+from ..execution.interpolation import PointTrajectory
 from ..supervisor.goal_state import GoalState
 
 # Upper bound that keeps one joint state from exhausting the node [count].
@@ -27,9 +28,11 @@ MAX_JOINTS = 1000
 # Diagnostic levels per goal state.
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, \
     DiagnosticStatus.ERROR
-_OK_STATES = (GoalState.ACCEPTED, GoalState.PLANNING, GoalState.REACHED)
+_OK_STATES = (GoalState.ACCEPTED, GoalState.PLANNING, GoalState.REACHED,
+              GoalState.EXECUTING, GoalState.SUCCEEDED)
 _WARN_STATES = (GoalState.FAILED, GoalState.PREEMPTED, GoalState.BLOCKED,
                 GoalState.REPLANNING, GoalState.STOPPED)
+# Every other state (aborted) is an error.
 
 
 # --- time -------------------------------------------------------------------------------
@@ -70,6 +73,13 @@ def joint_state_positions(msg, what: str = 'joint state') -> Dict[str, float]:
     if bad:
         raise InputError(f'{what} has non-finite positions for {bad}')
     return {n: float(p) for n, p in zip(names, positions)}
+
+
+def joint_state_velocities(msg) -> Dict[str, float]:
+    """Return a JointState's finite velocities by name (empty when it has none per name)."""
+    if len(msg.velocity) != len(msg.name):
+        return {}
+    return {n: float(v) for n, v in zip(msg.name, msg.velocity) if math.isfinite(v)}
 
 
 def merge_joint_state(current: Mapping[str, float], msg) -> Dict[str, float]:
@@ -152,52 +162,62 @@ def matrix_to_pose(T: np.ndarray) -> Pose:
 
 # --- results to messages ----------------------------------------------------------------
 
-def trajectory_to_msg(result, stamp: Optional[TimeMsg] = None, frame_id: str = ''
-                      ) -> JointTrajectory:
-    """Return a trajectory_msgs/JointTrajectory of a reached PlanResult.
+def trajectory_to_msg(trajectory: PointTrajectory, joint_names: Sequence[str],
+                      stamp: Optional[TimeMsg] = None, frame_id: str = '') -> JointTrajectory:
+    """Return the trajectory_msgs/JointTrajectory of a point trajectory.
+
+    Positions, and velocities and accelerations where the trajectory has them (a
+    joint_trajectory_controller then interpolates cubics or quintics). ``stamp`` None is
+    stamp 0: the controller starts the trajectory when it receives it.
 
     Raises:
-        InputError: the result did not reach its goal, has no trajectory, or its times are
-            not strictly increasing after rounding to nanoseconds.
+        InputError: no points, or times that are not strictly increasing after rounding to
+            nanoseconds.
     """
-    trajectory = result.trajectory
-    if not result.reached or trajectory is None or len(trajectory.times) < 1:
-        raise InputError(f'only a reached plan has a trajectory (status {result.status!r})')
+    if len(trajectory.times) < 1:
+        raise InputError('a trajectory needs at least one point')
     msg = JointTrajectory()
     msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
-    msg.joint_names = list(result.joint_names)
+    msg.joint_names = list(joint_names)
     previous = -1
-    for t, q, v in zip(trajectory.times, trajectory.positions, trajectory.velocities):
+    for k, t in enumerate(trajectory.times):
         duration = seconds_to_duration(t)
         nanoseconds = duration.sec * 1_000_000_000 + duration.nanosec
         if nanoseconds <= previous:
             raise InputError('trajectory times are not strictly increasing')
         previous = nanoseconds
-        msg.points.append(JointTrajectoryPoint(
-            positions=[float(x) for x in q], velocities=[float(x) for x in v],
-            time_from_start=duration))
+        point = JointTrajectoryPoint(positions=[float(x) for x in trajectory.positions[k]],
+                                     time_from_start=duration)
+        if trajectory.velocities is not None:
+            point.velocities = [float(x) for x in trajectory.velocities[k]]
+        if trajectory.accelerations is not None:
+            point.accelerations = [float(x) for x in trajectory.accelerations[k]]
+        msg.points.append(point)
     return msg
 
 
-def hold_trajectory_msg(joint_names: Sequence[str], positions: np.ndarray,
-                        stamp: Optional[TimeMsg] = None, frame_id: str = '') -> JointTrajectory:
-    """Return a one-point JointTrajectory that holds ``positions`` (n,) at rest: a stop."""
-    msg = JointTrajectory()
-    msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
-    msg.joint_names = list(joint_names)
-    msg.points = [JointTrajectoryPoint(positions=[float(x) for x in positions],
-                                       velocities=[0.0] * len(joint_names),
-                                       time_from_start=DurationMsg())]
-    return msg
+def msg_to_trajectory(msg: JointTrajectory) -> PointTrajectory:
+    """Return the point trajectory of a JointTrajectory (fields every point carries).
 
+    Raises:
+        InputError: no points, or points of different sizes.
+    """
+    if not msg.points:
+        raise InputError('the trajectory has no points')
+    n = len(msg.joint_names)
 
-def stop_trajectory_msg(joint_names: Sequence[str], stamp: Optional[TimeMsg] = None,
-                        frame_id: str = '') -> JointTrajectory:
-    """Return an empty JointTrajectory: controllers cancel what they run and hold position."""
-    msg = JointTrajectory()
-    msg.header = Header(stamp=stamp or TimeMsg(), frame_id=frame_id)
-    msg.joint_names = list(joint_names)
-    return msg
+    def field(name):
+        rows = [list(getattr(p, name)) for p in msg.points]
+        if not all(len(r) == n for r in rows):
+            return None
+        return np.array(rows, dtype=float).reshape(len(rows), n)
+    positions = field('positions')
+    if positions is None:
+        raise InputError('every point needs one position per joint')
+    velocities = field('velocities')
+    accelerations = field('accelerations') if velocities is not None else None
+    times = np.array([duration_to_seconds(p.time_from_start) for p in msg.points])
+    return PointTrajectory(times, positions, velocities, accelerations)
 
 
 def status_to_msg(state: str, goal_id: int, *, name: str, hardware_id: str,

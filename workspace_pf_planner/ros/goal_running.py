@@ -16,8 +16,9 @@ import numpy as np
 from ..exceptions import PlannerError
 from ..geometry import CollisionWorld, RobotGeometry
 from ..planner import load_compiled_kernels, Planner, PREEMPTED
+from ..execution.commanded import CommandedMotion
 from ..robot_model import RobotModel
-from ..supervisor import descriptions, goals
+from ..supervisor import descriptions, execution, goals
 from ..supervisor.goal_state import GoalState
 from ..supervisor.goals import Goal
 from ..supervisor.rate_limited_log import log_cause
@@ -176,7 +177,9 @@ class GoalRunning:
             model, geometry = self._planning_world(goal)
             q_goal = conv.goal_configuration(goal.positions, model.joint_names,
                                              model.variable_names)
-            start = goals.start_configuration(goal, model.joint_names)
+            limits = execution.joint_limits(model, goal.params)
+            start = self._plan_start(model, limits,
+                                     goals.start_configuration(goal, model.joint_names))
             world = CollisionWorld(geometry, goal.obstacles)
             planner = Planner(world, goal.params)
         except PlannerError as error:
@@ -190,38 +193,84 @@ class GoalRunning:
         if result.reached:
             self._publish_reached(goal, model, planner, result)
         else:
-            self._publish_unreached(goal, model, start, result)
+            self._publish_unreached(goal, result)
         if self._settings.publish_markers:
             self._markers_pub.publish(result_markers(world, goal.params, start, q_goal, result,
                                                      self.get_clock().now().to_msg()))
 
-    def _publish_reached(self, goal: Goal, model: RobotModel, planner: Planner, result) -> None:
-        trajectory = conv.trajectory_to_msg(result, self.get_clock().now().to_msg(),
-                                            model.root_link)
+    def _now(self) -> float:
+        """Return the node's clock [s]: the clock of every commanded motion and joint state."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _plan_start(self, model: RobotModel, limits, measured: np.ndarray) -> np.ndarray:
+        """Return where a plan starts: the measured state, or where a moving arm is braked to.
+
+        A moving arm is stopped first, along its motion within the limits, and the plan
+        starts at the stop point (its trajectory is published behind the brake's rest).
+        """
         with self._lock:
-            self._published = Published(
-                goal, model, np.asarray(result.trajectory.times),
-                np.asarray(result.trajectory.positions), time.monotonic(),
-                obstacles_fingerprint(goal.obstacles))
+            motion, brake = self._commanded, self._brake
+            same_joints = self._commanded_joints == tuple(model.joint_names)
+        if brake is not None and same_joints:
+            return brake.stop.state.positions.copy()
+        if not same_joints:
+            return measured
+        brake = execution.brake(motion, limits, self._now())
+        if brake is None:
+            return measured
+        self._send_brake(brake, model)
+        return brake.stop.state.positions.copy()
+
+    def _send_brake(self, brake: execution.Brake, model: RobotModel) -> None:
+        """Publish a stop along the commanded motion; the arm comes to rest at its point."""
+        msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
+                                     self._stamp(), model.root_link)
+        with self._lock:
+            self._commanded, self._brake = brake.motion, brake
+            self._commanded_joints = tuple(model.joint_names)
+            self._published = self._execution = None
+        self._trajectory_pub.publish(msg)
+
+    def _stamp(self):
+        """Return the header stamp of a trajectory: 0 (start on receipt) or the node's clock."""
+        if self._execution_settings.stamp_on_node_clock:
+            return self.get_clock().now().to_msg()
+        return None
+
+    def _publish_reached(self, goal: Goal, model: RobotModel, planner: Planner, result) -> None:
+        now = self._now()
+        with self._lock:
+            brake, motion = self._brake, self._commanded
+        trajectory = execution.after_brake(brake, result.trajectory, now)
+        start = execution.controller_start(motion, result.path[0], now)
+        msg = conv.trajectory_to_msg(trajectory, model.joint_names, self._stamp(),
+                                     model.root_link)
+        commanded = CommandedMotion(trajectory, start, now)
+        monitor = execution.monitor(commanded, self._execution_settings)
+        with self._lock:
+            previous = self._execution
+            self._commanded, self._brake = commanded, None
+            self._commanded_joints = tuple(model.joint_names)
+            self._published = Published(goal, model, commanded,
+                                        obstacles_fingerprint(goal.obstacles))
+            self._execution = execution.Following(goal.seq, model.joint_names, monitor)
+            self._published_model = model
             self._lock.notify_all()
-        self._trajectory_pub.publish(trajectory)
+        self._trajectory_pub.publish(msg)
+        if previous is not None and previous.seq != goal.seq:
+            self._publish_status(GoalState.PREEMPTED, previous.seq, PREEMPTED,
+                                 f'execution pre-empted by goal {goal.seq}')
         # Measured once the trajectory is out: the status reports it, the robot need not
         # wait for it.
         result = dataclasses.replace(result, min_clearance=planner.path_clearance(
             result.trajectory.positions))
-        stamp = trajectory.header.stamp
-        announcement, extra = goals.reached(goal, result, (stamp.sec, stamp.nanosec))
+        stamp = msg.header.stamp
+        announcement, extra = goals.reached(goal, result, (stamp.sec, stamp.nanosec), now)
         self._say(goal.seq, announcement, result, extra)
         self.get_logger().info(goals.reached_summary(goal, result))
 
-    def _publish_unreached(self, goal: Goal, model: RobotModel, start: np.ndarray,
-                           result) -> None:
+    def _publish_unreached(self, goal: Goal, result) -> None:
         outcome = goals.unreached(goal, result)
-        if outcome.hold:
-            self._trajectory_pub.publish(conv.hold_trajectory_msg(
-                model.joint_names, start, self.get_clock().now().to_msg(), model.root_link))
-            with self._lock:
-                self._published = None
         self._say(goal.seq, outcome.announcement, result)
         self.get_logger().warning(outcome.log)
 
@@ -250,11 +299,10 @@ class GoalRunning:
             published = self._published
             if published is None or not self._settings.recheck_interval:
                 return
-            now = time.monotonic()
-            obstacles, _ = self._store.snapshot(now, self._resolver())
+            obstacles, _ = self._store.snapshot(time.monotonic(), self._resolver())
             fingerprint = obstacles_fingerprint(obstacles)
-        elapsed = now - published.start
-        verdict = first_look(published, fingerprint, elapsed)
+        now = self._now()
+        verdict = first_look(published, fingerprint, now)
         if verdict is Verdict.FINISHED:
             with self._lock:  # Done: the trajectory has nothing left to check.
                 if self._published is published:
@@ -262,7 +310,7 @@ class GoalRunning:
             return
         if verdict is Verdict.UNCHANGED:
             return
-        free = self._remainder.check(published, obstacles, elapsed, self.get_logger().warning)
+        free = self._remainder.check(published, obstacles, now, self.get_logger().warning)
         goal = published.goal
         with self._lock:
             if self._published is not published:
@@ -270,18 +318,50 @@ class GoalRunning:
             stale = self._latest_accepted != goal.seq or self._pending is not None
             # A replan needs a fresh state to start from, as a new goal does.
             refusal = None if free or stale else self._refusal()
-            decision = decide(published, free, stale, refusal, elapsed)
+            decision = decide(published, free, stale, refusal, now)
             if decision.verdict is Verdict.CLEAR:
                 self._published = published._replace(fingerprint=fingerprint)
                 return
             self._published = None
-            if decision.verdict is Verdict.REPLAN:
+        if decision.verdict in (Verdict.REPLAN, Verdict.STOP):
+            # The brake goes out before anything else: the arm must not drive on while the
+            # replan runs.
+            brake = execution.brake(published.motion,
+                                    execution.joint_limits(published.model, goal.params),
+                                    self._now())
+            if brake is not None:
+                self._send_brake(brake, published.model)
+        if decision.verdict is Verdict.REPLAN:
+            with self._lock:
                 self._pending = goal._replace(state=dict(self._positions),
                                               obstacles=tuple(obstacles), replan=True)
                 self._lock.notify_all()
-        if decision.verdict is Verdict.STOP:
-            self._trajectory_pub.publish(conv.stop_trajectory_msg(
-                published.model.joint_names, self.get_clock().now().to_msg(),
-                published.model.root_link))
         if decision.state is not None:
             self._publish_status(decision.state, goal.seq, decision.status, decision.message)
+
+    # --- execution monitoring -----------------------------------------------------------
+
+    def _follow_execution(self, positions, velocities, when: float) -> None:
+        """Feed one joint state to the execution monitor; say when its state changes.
+
+        Args:
+            positions: joint positions by name.
+            velocities: joint velocities by name (may lack joints).
+            when: the state's time on the node's clock [s].
+        """
+        with self._lock:
+            following = self._execution
+            if following is None:
+                return
+            news = following.update(when, positions, velocities)
+            if news is not None and news.done and self._execution is following:
+                self._execution = None
+            model, params, motion = self._published_model, self._params, self._commanded
+        if news is None:
+            return
+        self._say(following.seq, goals.execution(following.seq, news))
+        if news.state == GoalState.ABORTED:
+            self.get_logger().warning(f'goal {following.seq}: execution aborted: {news.reason}')
+            brake = execution.brake(motion, execution.joint_limits(model, params), self._now())
+            if brake is not None:
+                self._send_brake(brake, model)

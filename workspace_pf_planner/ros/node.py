@@ -27,7 +27,8 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..exceptions import InputError, PlannerError
-from ..supervisor import descriptions, goals
+from ..execution.commanded import CommandedMotion
+from ..supervisor import descriptions, execution, goals
 from ..supervisor.geometry_cache import GeometryCache
 from ..supervisor.goals import Goal, Refusal
 from ..supervisor.rate_limited_log import log_cause, RateLimitedLog
@@ -36,7 +37,8 @@ from . import conversions as conv
 from .goal_running import GoalRunning
 from .message_taker import MessageTaker
 from .obstacle_store import frame_resolver, FrameResolver, ObstacleStore
-from .parameters import declare_parameters, read_planner_parameters, read_settings, validate
+from .parameters import (declare_parameters, read_execution_settings, read_planner_parameters,
+                         read_settings, validate)
 
 NODE_NAME = 'workspace_pf_planner'
 NO_MODEL = ('no robot description received yet (robot_description topic, robot_description '
@@ -69,6 +71,7 @@ class PlannerNode(GoalRunning, Node):
         declare_parameters(self)
         self._params = read_planner_parameters(self)
         self._settings = read_settings(self)
+        self._execution_settings = read_execution_settings(self)
         self.add_on_set_parameters_callback(lambda p: validate(self._current_params(), p))
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._model, self._model_version, self._model_error = None, 0, NO_MODEL
@@ -83,6 +86,13 @@ class PlannerNode(GoalRunning, Node):
         self._disabled_pairs = frozenset()  # an SRDF's disable_collisions: never checked
         self._description_version = self._obstacle_version = 0
         self._published: Optional[Published] = None
+        # What the controller runs now (the last message sent), the brake among them that a
+        # plan must follow, and the trajectory whose execution is followed.
+        self._commanded: Optional[CommandedMotion] = None
+        self._commanded_joints: Optional[Tuple[str, ...]] = None
+        self._brake: Optional[execution.Brake] = None
+        self._execution: Optional[execution.Following] = None
+        self._published_model = None
         # Received and refused messages, reported in each 'accepted' status [count].
         self._counts = dict.fromkeys(('joint_states_received', 'joint_states_refused',
                                       'obstacle_messages_received', 'markers_refused'), 0)
@@ -138,8 +148,10 @@ class PlannerNode(GoalRunning, Node):
     def _apply_parameters(self, parameters) -> None:
         """Take validated changes; the next goal plans with them."""
         params, settings = read_planner_parameters(self), read_settings(self)
+        execution_settings = read_execution_settings(self)
         with self._lock:
             self._params, self._settings = params, settings
+            self._execution_settings = execution_settings
             self._store.package_paths = settings.package_paths
             self._store.limits = settings.mesh_limits
         self.get_logger().info('parameters changed: ' + ', '.join(
@@ -200,6 +212,12 @@ class PlannerNode(GoalRunning, Node):
             self._positions.update(positions)
             self._state_time = time.monotonic()
             self._counts['joint_states_received'] += 1
+            following = self._execution is not None
+        if following:
+            stamp = msg.header.stamp
+            when = stamp.sec + stamp.nanosec * 1e-9 if stamp.sec or stamp.nanosec else \
+                self._now()
+            self._follow_execution(positions, conv.joint_state_velocities(msg), when)
 
     def _on_raw_markers(self, data: bytes) -> None:
         with self._lock:

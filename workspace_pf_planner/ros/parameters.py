@@ -16,6 +16,7 @@ from rclpy.parameter import Parameter
 
 from ..exceptions import PlannerError
 from ..params import PARAMETERS, ParameterSpec, PlannerParameters
+from ..supervisor.execution import ExecutionSettings
 from .mesh_policy import MAX_MESH_FILE_SIZE, MAX_TRIANGLES, MeshLimits
 
 # Parameters of the node itself, declared beside the core ones in the same form.
@@ -48,6 +49,24 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
         tuple, (), 'directories MESH_RESOURCE files must lie below (symbolic links resolved); '
         'empty: file:// meshes are refused and package:// ones come only from the ament '
         'index and package_paths', element=str),
+    'trajectory_stamp': ParameterSpec(
+        str, 'zero', 'header.stamp of published trajectories: zero (the controller starts them '
+        'on receipt, whatever its clock) or node_clock (the node\'s time of publication; only '
+        'for a controller on the same clock)'),
+    'path_tolerance': ParameterSpec(
+        float, 0.1, 'largest deviation of a joint state from the commanded trajectory while '
+        'it runs; beyond it the execution is aborted and the arm braked [rad or m]',
+        1e-6, 100.0),
+    'execution_goal_tolerance': ParameterSpec(
+        float, 0.01, 'largest distance of every joint from the last point for the execution '
+        'to succeed [rad or m]', 1e-6, 100.0),
+    'goal_time_tolerance': ParameterSpec(
+        float, 2.0, 'time after the trajectory\'s end within which the arm must be at rest '
+        'within execution_goal_tolerance, else the execution is aborted; 0: no limit [s]',
+        0.0, 3600.0),
+    'stopped_velocity_tolerance': ParameterSpec(
+        float, 0.01, 'the arm is at rest when every joint is slower than this [rad/s or m/s]',
+        1e-6, 100.0),
     'recheck_interval': ParameterSpec(
         float, 0.05, 'shortest time between two re-checks of the executing trajectory '
         'against changed obstacles; 0 disables the re-check [s]', 0.0, 60.0),
@@ -115,6 +134,19 @@ class NodeSettings(NamedTuple):
     mesh_limits: MeshLimits
 
 
+STAMP_CHOICES = ('zero', 'node_clock')
+
+
+def read_execution_settings(node: Node) -> ExecutionSettings:
+    """Return the execution parameters as ``node`` holds them now."""
+    def value(name):
+        return node.get_parameter(name).value
+    return ExecutionSettings(
+        float(value('path_tolerance')), float(value('execution_goal_tolerance')),
+        float(value('goal_time_tolerance')), float(value('stopped_velocity_tolerance')),
+        value('trajectory_stamp') == 'node_clock')
+
+
 def read_settings(node: Node) -> NodeSettings:
     """Return the node's own settings as ``node`` holds them now."""
     def value(name):
@@ -132,6 +164,10 @@ def validate(current: PlannerParameters, parameters: List[Parameter]) -> SetPara
     for parameter in parameters:
         if parameter.name in PARAMETERS:
             values[parameter.name] = parameter_value(parameter)
+        elif parameter.name == 'trajectory_stamp' and parameter.value not in STAMP_CHOICES:
+            return SetParametersResult(
+                successful=False, reason=f'trajectory_stamp must be one of {STAMP_CHOICES}, '
+                f'got {parameter.value!r}')
         elif parameter.name in _DIRECTORY_LISTS:
             paths = parameter_value(parameter)
             if not all(isinstance(p, str) and p for p in paths):

@@ -16,9 +16,14 @@ class GoalState(StrEnum):
     REJECTED = 'rejected'  # refused before planning (bad goal, no robot, no fresh state)
     PREEMPTED = 'preempted'  # a newer goal, a new robot or shutdown made it moot
     BLOCKED = 'blocked'  # changed obstacles collide with the rest of its trajectory
-    STOPPED = 'stopped'  # blocked and not replanned: the robot is told to hold
+    STOPPED = 'stopped'  # blocked and not replanned: the arm is braked to rest
+    EXECUTING = 'executing'  # the joint states follow the published trajectory
+    SUCCEEDED = 'succeeded'  # the arm is at rest within the goal tolerance
+    ABORTED = 'aborted'  # the arm left the path tolerance or missed the goal time
 
 
-# States after which a goal says nothing more.
+# States after which the planning of a goal says nothing more (execution may follow).
 FINAL_STATES = (GoalState.REACHED, GoalState.FAILED, GoalState.REJECTED, GoalState.PREEMPTED,
                 GoalState.STOPPED)
+# States after which the execution of a goal says nothing more.
+EXECUTION_FINAL_STATES = (GoalState.SUCCEEDED, GoalState.ABORTED)

@@ -121,34 +121,40 @@ def start_configuration(goal: Goal, joint_names: Sequence[str]) -> np.ndarray:
 
 
 class Unreached(NamedTuple):
-    """What a plan that did not reach its goal makes the node do."""
+    """What a plan that did not reach its goal makes the node say."""
 
     announcement: Announcement
-    hold: bool  # publish a trajectory that holds the start: a replan found no way
     log: str  # the warning logged
 
 
 def unreached(goal: Goal, result) -> Unreached:
-    """Return the status of a plan that did not reach, and whether the robot must hold."""
+    """Return the status of a plan that did not reach its goal.
+
+    A replan starts where the brake brings the arm to rest, so a failed one leaves it
+    there: nothing more is published.
+    """
     if goal.replan:
         message = (f'goal {goal.seq}: the changed obstacles block the trajectory and no new '
-                   f'plan was found ({result.status}: {result.message}); holding the current '
-                   f'position')
-        return Unreached(Announcement(GoalState.STOPPED, result.status, message), True, message)
-    return Unreached(Announcement(GoalState.FAILED, result.status, result.message), False,
+                   f'plan was found ({result.status}: {result.message}); the arm stays where '
+                   f'the brake brings it to rest')
+        return Unreached(Announcement(GoalState.STOPPED, result.status, message), message)
+    return Unreached(Announcement(GoalState.FAILED, result.status, result.message),
                      f'goal {goal.seq}: {result.status}: {result.message}')
 
 
-def reached(goal: Goal, result, stamp: Tuple[int, int]) -> Tuple[Announcement, Dict[str, str]]:
+def reached(goal: Goal, result, stamp: Tuple[int, int], published_at: float
+            ) -> Tuple[Announcement, Dict[str, str]]:
     """Return the status of a reached plan and its extra values.
 
     Args:
         goal: the goal.
         result: its PlanResult, with the clearance measured.
-        stamp: (sec, nanosec) of the published trajectory's header.
+        stamp: (sec, nanosec) of the published trajectory's header (0: start on receipt).
+        published_at: when it was published, on the node's clock [s].
     """
     message = result.message
-    extra = {'trajectory_stamp': f'{stamp[0]}.{stamp[1]:09d}'}
+    extra = {'trajectory_stamp': f'{stamp[0]}.{stamp[1]:09d}',
+             'published_at': f'{published_at:.9f}'}
     if goal.replan:
         message = f'replanned around the changed obstacles: {message}'
         extra['replanned'] = 'true'
@@ -161,3 +167,12 @@ def reached_summary(goal: Goal, result) -> str:
             f'{result.planning_time * 1e3:.1f} ms, {result.trajectory.duration:.2f} s '
             f'trajectory of {len(result.trajectory.times)} points, min clearance '
             f'{result.min_clearance:.3f} m')
+
+
+def execution(seq: int, status) -> Announcement:
+    """Return the status of an execution step (``execution.monitor.ExecutionStatus``)."""
+    state = GoalState(status.state)
+    words = {GoalState.EXECUTING: f'goal {seq}: the arm follows the trajectory',
+             GoalState.SUCCEEDED: f'goal {seq}: {status.reason}',
+             GoalState.ABORTED: f'goal {seq}: {status.reason}'}
+    return Announcement(state, status.state, words[state])

@@ -3,31 +3,32 @@
 """The re-check of a published trajectory against changed obstacles, and its verdict.
 
 ``decide`` is the one place that says what the node publishes after a re-check: nothing
-(the rest of the trajectory is clear, or a newer goal is on its way), a replan from the
-current state, or a stop when no trustworthy state is there to replan from.
+(the rest of the trajectory is clear, or a newer goal is on its way), a stop along the
+motion followed by a replan from where the arm comes to rest, or the stop alone when no
+trustworthy state is there to replan from.
 """
 
 import enum
 from typing import NamedTuple, Optional, Sequence
 
-import numpy as np
-
 from ..exceptions import PlannerError
+from ..execution.commanded import CommandedMotion
 from ..geometry import CollisionWorld, Obstacle, RobotGeometry
 from ..planner import Planner
 from ..robot_model import RobotModel
 from .goal_state import GoalState
 from .goals import Goal, Refusal
 
+# Largest joint step between the re-checked samples of the controller's spline [rad or m].
+REMAINDER_STEP = 0.01
+
 
 class Published(NamedTuple):
-    """The trajectory last published, as the re-check needs it."""
+    """The trajectory last published for a goal, as the re-check needs it."""
 
     goal: Goal
     model: RobotModel  # the planning model (planned and held joints)
-    times: np.ndarray  # (M,) [s]
-    positions: np.ndarray  # (M, n)
-    start: float  # time.monotonic() of publication [s]
+    motion: CommandedMotion  # the trajectory as the controller runs it
     fingerprint: int  # of the obstacles it was last checked against
 
 
@@ -36,21 +37,6 @@ def obstacles_fingerprint(obstacles: Sequence[Obstacle]) -> int:
     return hash(tuple((o.name, o.kind, o.T_world_obstacle.tobytes(), tuple(o.size),
                        o.radius, o.length, o.mesh_path, tuple(o.mesh_scale))
                       for o in obstacles))
-
-
-def remaining_path(times: np.ndarray, positions: np.ndarray, elapsed: float) -> np.ndarray:
-    """Return the configurations (K, n) of a trajectory from time ``elapsed`` [s] to its end.
-
-    The first row is the trajectory interpolated at ``elapsed``; then the later points.
-    """
-    times = np.asarray(times, dtype=float)
-    positions = np.asarray(positions, dtype=float).reshape(len(times), -1)
-    if elapsed >= times[-1]:
-        return positions[-1:].copy()
-    elapsed = max(float(elapsed), float(times[0]))
-    now = np.array([np.interp(elapsed, times, positions[:, j])
-                    for j in range(positions.shape[1])])
-    return np.vstack([now[None], positions[times > elapsed]])
 
 
 class Verdict(enum.Enum):
@@ -64,15 +50,15 @@ class Verdict(enum.Enum):
     STOP = 'stop'  # blocked and no state to replan from: stop the robot
 
 
-def first_look(published: Published, fingerprint: int, elapsed: float) -> Optional[Verdict]:
+def first_look(published: Published, fingerprint: int, now: float) -> Optional[Verdict]:
     """Return the verdict that needs no collision check, or None when one must be made.
 
     Args:
         published: the trajectory last published.
         fingerprint: of the obstacles now known.
-        elapsed: time since its publication [s].
+        now: the time, on the clock of ``published.motion`` [s].
     """
-    if elapsed > published.times[-1]:
+    if now > published.motion.end_time:
         return Verdict.FINISHED
     if fingerprint == published.fingerprint:
         return Verdict.UNCHANGED
@@ -91,16 +77,18 @@ class RemainderCheck:
         self._model: Optional[RobotModel] = None
         self._geometry: Optional[RobotGeometry] = None
 
-    def check(self, published: Published, obstacles: Sequence[Obstacle], elapsed: float,
+    def check(self, published: Published, obstacles: Sequence[Obstacle], now: float,
               warn) -> bool:
-        """Return whether the trajectory from ``elapsed`` [s] to its end misses the obstacles.
+        """Return whether the motion from ``now`` [s] to its end misses the obstacles.
 
+        The motion is the controller's spline, sampled at most ``REMAINDER_STEP`` apart in
+        every joint; the verification checks the straight moves between the samples.
         Obstacles that cannot be checked count as blocking; ``warn`` is told why.
         """
         if self._model is not published.model:
             self._geometry = RobotGeometry(published.model, (), self_collision=False)
             self._model = published.model
-        remaining = remaining_path(published.times, published.positions, elapsed)
+        remaining = published.motion.samples_from(now, REMAINDER_STEP)
         try:
             world = CollisionWorld(self._geometry, obstacles)
             valid, _ = Planner(world, published.goal.params).path_valid(remaining)
@@ -120,7 +108,7 @@ class Decision(NamedTuple):
 
 
 def decide(published: Published, free: bool, stale: bool, refusal: Optional[Refusal],
-           elapsed: float) -> Decision:
+           now: float) -> Decision:
     """Return what a re-check makes the node publish.
 
     Args:
@@ -128,7 +116,7 @@ def decide(published: Published, free: bool, stale: bool, refusal: Optional[Refu
         free: whether the rest of it misses the obstacles now known.
         stale: whether a newer goal was accepted or waits.
         refusal: why a replan could not start now (no fresh state), or None.
-        elapsed: time since its publication [s].
+        now: the time, on the clock of ``published.motion`` [s].
     """
     seq = published.goal.seq
     if free:
@@ -136,13 +124,14 @@ def decide(published: Published, free: bool, stale: bool, refusal: Optional[Refu
     if stale:
         return Decision(Verdict.SUPERSEDED)
     if refusal is not None:
-        # No trustworthy state to hold or replan from: an empty trajectory, which trajectory
-        # controllers take as "stop and hold where you are".
+        # No trustworthy state to replan from: the arm is braked to rest along its motion.
         return Decision(Verdict.STOP, GoalState.STOPPED, refusal.status,
                         f'goal {seq}: the obstacles changed and now collide with the rest of '
                         f'its trajectory, and it cannot be replanned: {refusal.message}; '
-                        f'published an empty trajectory (stop)')
+                        f'braking to rest along its motion')
+    motion = published.motion
     return Decision(Verdict.REPLAN, GoalState.BLOCKED, 'obstacles_changed',
                     f'goal {seq}: the obstacles changed and now collide with the rest of its '
-                    f'trajectory (at {elapsed:.2f} s of {published.times[-1]:.2f} s); '
-                    f'replanning from the current state')
+                    f'trajectory (at {now - motion.took_effect:.2f} s of '
+                    f'{motion.trajectory.duration:.2f} s); braking to rest along its motion, '
+                    f'then replanning from there')

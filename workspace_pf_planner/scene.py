@@ -242,6 +242,7 @@ def result_to_dict(result: PlanResult) -> Dict[str, Any]:
             'time_from_start': result.trajectory.times.tolist(),
             'positions': result.trajectory.positions.tolist(),
             'velocities': result.trajectory.velocities.tolist(),
+            'accelerations': result.trajectory.accelerations.tolist(),
         }
         document['path_length'] = float(result.path_length)
         document['duration'] = result.trajectory.duration

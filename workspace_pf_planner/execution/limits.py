@@ -68,3 +68,16 @@ class JointLimits:
     def dof(self) -> int:
         """Return the number of joints."""
         return int(self.velocity.size)
+
+
+def joint_limits(model, params) -> JointLimits:
+    """Return the limits of a planning model's trajectories under a parameter set.
+
+    Args:
+        model: a RobotModel (its planned joints' URDF velocity limits).
+        params: PlannerParameters (velocity_scaling, acceleration and jerk limits).
+    """
+    return JointLimits.from_parameters(
+        model.velocity_limits, params.velocity_scaling,
+        params.acceleration_limits or params.acceleration_limit,
+        params.jerk_limits or params.jerk_limit)

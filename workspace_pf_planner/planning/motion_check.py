@@ -103,6 +103,43 @@ class MotionChecker:
             return float('inf')
         return self.world.clearance(np.asarray(path), exact=False)
 
+    def first_unverified(self, configurations: np.ndarray) -> int:
+        """Return the first of consecutive configurations the verification refuses, or -1.
+
+        Row 0 is taken as verified; row i is refused when it leaves the joint limits or when
+        the straight motion to it from row i - 1 is not proven free by conservative
+        advancement (the verification of returned paths). The executed spline, sampled
+        densely, is checked so.
+        """
+        Q = np.asarray(configurations, float)
+        resolution = self.params.collision_resolution
+        for i in range(1, len(Q)):
+            if not self.model.within_limits(Q[i]) or \
+                    not self.verified_motion_valid(Q[i - 1], Q[i], resolution):
+                return i
+        return -1
+
+    def motion_clearance(self, configurations: np.ndarray) -> float:
+        """Return a lower bound of the clearance along straight motions between rows [m].
+
+        The rows are refined until no robot point travels more than
+        ``collision_resolution`` between two; a point between two rows lies within half of
+        that of one of them, so the smallest distance at the rows, less that half, bounds the
+        distance along the whole motion from below (on the convex hulls, which contain the
+        exact meshes).
+        """
+        if not len(self.world.obstacles):
+            return float('inf')
+        Q = np.asarray(configurations, float)
+        resolution = self.params.collision_resolution
+        rows = [Q[:1]]
+        for q_a, q_b in zip(Q[:-1], Q[1:]):
+            delta, total = self._travel(q_a, q_b)
+            steps = max(1, int(math.ceil(total / resolution)))
+            rows.append(q_a + np.outer(np.arange(1, steps + 1) / steps, delta))
+        dense = np.vstack(rows)
+        return self.world.clearance(dense, exact=False) - 0.5 * resolution
+
 
 def bisection_order(steps: int) -> List[int]:
     """Return 1..steps with the end first, then midpoints of ever finer halvings."""

@@ -14,6 +14,8 @@ from typing import Optional, Tuple
 import numpy as np
 
 from ..geometry import CollisionWorld
+from ..execution.limits import joint_limits
+from ..execution.timing import smooth_trajectory
 from ..params import PlannerParameters
 from .budget import Budget
 from .control_points import tool_control_points
@@ -23,7 +25,9 @@ from .finish import finish_path
 from .motion_check import MotionChecker
 from .result import PlanResult, Status
 from .search import Search
-from .timing import time_parameterize
+
+# Largest joint step between the verified samples of the executed spline [rad or m].
+EXECUTED_STEP = 0.01
 
 
 class Planner:
@@ -92,10 +96,13 @@ class Planner:
         path = np.array(path)
         if reason != Status.REACHED:
             return self._failure(reason, path, goal, budget, stats)
-        velocity = model.velocity_limits * params.velocity_scaling
-        trajectory = time_parameterize(path, velocity, params.acceleration_limit,
-                                       params.trajectory_sample_time)
-        clearance = self.motion.path_clearance(trajectory.positions) if measure_clearance else \
+        # Timed as the controller will run it, and the spline verified as the path was.
+        smooth = smooth_trajectory(path, joint_limits(model, params),
+                                   self.motion.first_unverified, max_step=EXECUTED_STEP,
+                                   point_spacing=params.trajectory_sample_time)
+        trajectory = smooth.trajectory
+        planning_time = budget.elapsed()
+        clearance = self.motion.motion_clearance(smooth.samples) if measure_clearance else \
             float('nan')
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         route = 'by the straight joint-space motion, which is free (0 iterations)' \
@@ -105,7 +112,7 @@ class Planner:
         return PlanResult(
             Status.REACHED, f'goal reached {route}; path of {len(path)} waypoints, '
             f'{length:.3f} rad, {trajectory.duration:.2f} s',
-            names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
+            names, path, budget.iterations, planning_time, clearance, trajectory, length,
             stats)
 
     def _check_endpoints(self, start: np.ndarray, goal: np.ndarray

@@ -8,7 +8,7 @@ from typing import Dict, Optional, Tuple
 
 import numpy as np
 
-from .timing import Trajectory
+from ..execution.interpolation import PointTrajectory
 
 
 class Status(enum.StrEnum):
@@ -41,7 +41,8 @@ class PlanResult:
     iterations: int = 0
     planning_time: float = 0.0  # [s]
     min_clearance: float = float('nan')  # [m]
-    trajectory: Optional[Trajectory] = None
+    # The points published, after the start at rest at path[0] (time 0).
+    trajectory: Optional[PointTrajectory] = None
     path_length: float = 0.0  # joint space [rad]
     stats: Dict[str, float] = field(default_factory=dict)
 

@@ -15,10 +15,8 @@ import numpy as np
 from ..execution.braking import stop_point, StopPoint
 from ..execution.commanded import CommandedMotion
 from ..execution.interpolation import KinematicState, PointTrajectory
-from ..execution.limits import JointLimits
+from ..execution.limits import joint_limits, JointLimits  # noqa: F401 (the node's one way)
 from ..execution.monitor import ExecutionMonitor
-from ..params import PlannerParameters
-from ..robot_model import RobotModel
 
 # A command slower than this in every joint is at rest: it needs no brake [rad/s].
 AT_REST_SPEED = 1e-4
@@ -32,14 +30,6 @@ class ExecutionSettings(NamedTuple):
     goal_time_tolerance: float  # time after the end to come to rest there; 0: no limit [s]
     stopped_velocity_tolerance: float  # at rest below this speed [rad/s or m/s]
     stamp_on_node_clock: bool  # header.stamp: the node's clock, else 0 (start on receipt)
-
-
-def joint_limits(model: RobotModel, params: PlannerParameters) -> JointLimits:
-    """Return the executed trajectories' per-joint limits of a model and parameter set."""
-    return JointLimits.from_parameters(
-        model.velocity_limits, params.velocity_scaling,
-        params.acceleration_limits or params.acceleration_limit,
-        params.jerk_limits or params.jerk_limit)
 
 
 def controller_start(motion: Optional[CommandedMotion], positions: np.ndarray,

@@ -39,23 +39,25 @@ def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Bu
     allowed = max(min(limit, budget.max_iterations - budget.iterations), 0)
     path = np.empty((min(allowed, DESCENT_CHUNK) + 1, n))  # grown as the steps need
     path[0] = q0
-    counters = np.array([1, 0, 0, 0], dtype=np.int64)  # see kernels.descend
+    counters = np.array([1, 0, 0, 0], dtype=np.int64)
+    slot = kernels.Counter  # the counters' slots
     q = np.array(q0, dtype=float)
     tau, _, metric, _ = field_.evaluate(q)
-    state = (q, np.ascontiguousarray(tau), np.ascontiguousarray(metric), np.empty(n),
-             np.empty(n), np.empty((n, n)), np.empty(n))
-    candidate = state[3]
+    state = kernels.DescentState(q, np.ascontiguousarray(tau), np.ascontiguousarray(metric),
+                                 np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n))
+    candidate = state.candidate
 
     def taken():
         """Return the accepted configurations, apart from the buffer."""
-        return list(path[:counters[0]].copy())
+        return list(path[:counters[slot.FILLED]].copy())
 
     def settings(connect_below):
         """Return kernels.descend's settings; a failed straight move is retried 30 % closer."""
-        return (model.lower_limits, model.upper_limits, float(params.step_size),
-                bool(params.use_metric), float(params.metric_damping),
-                float(params.goal_tolerance), float(params.goal_connect_distance),
-                connect_below, int(params.stall_window), world.has_mesh_obstacles)
+        return kernels.Settings(
+            model.lower_limits, model.upper_limits, float(params.step_size),
+            bool(params.use_metric), float(params.metric_damping),
+            float(params.goal_tolerance), float(params.goal_connect_distance),
+            connect_below, int(params.stall_window), world.has_mesh_obstacles)
 
     current = settings(np.inf)
     extra = NO_ROWS
@@ -64,16 +66,16 @@ def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Bu
         if resume == kernels.FROM_Q:
             if budget.spent():
                 return taken(), Status.PREEMPTED if budget.preempted() else Status.TIMEOUT
-            if counters[2] >= allowed:
+            if counters[slot.STEPS] >= allowed:
                 return taken(), Status.MAX_ITERATIONS
-            counters[3] = min(counters[2] + DESCENT_CHUNK, allowed)
-            if counters[0] + DESCENT_CHUNK > len(path):
+            counters[slot.STEP_LIMIT] = min(counters[slot.STEPS] + DESCENT_CHUNK, allowed)
+            if counters[slot.FILLED] + DESCENT_CHUNK > len(path):
                 path = np.concatenate([path, np.empty((len(path), n))])
-        steps = int(counters[2])
+        steps = int(counters[slot.STEPS])
         event, elements, columns, self_pairs = kernels.descend(
             resume, state, path, counters, goal, current, model.kernel_kinematics,
             field_.kernel_field, extra)
-        budget.iterations += int(counters[2]) - steps
+        budget.iterations += int(counters[slot.STEPS]) - steps
         resume = kernels.FROM_Q
         if event == kernels.AT_GOAL:
             return taken() + [goal.copy()], Status.REACHED

@@ -20,8 +20,8 @@ from .control_points import attractive_control_points, repulsive_control_points
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 MIN_DISTANCE = 1e-4
 # No extra repulsive rows (see PotentialField.evaluate).
-NO_ROWS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
-           np.zeros(0), np.zeros(0))
+NO_ROWS = kernels.RepulsiveRows(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0),
+                                np.zeros((0, 3)), np.zeros(0), np.zeros(0))
 
 
 class FieldValue(NamedTuple):
@@ -84,10 +84,11 @@ class PotentialField:
         # columns), the self-proximities' ρ0 and η.
         points = self.attractive_points
         model = self.model
-        attractive = (points.links.astype(np.int64), np.ascontiguousarray(points.points),
-                      np.ascontiguousarray(points.gains, dtype=float),
-                      np.ascontiguousarray(self.goal_positions))
-        self.kernel_field = (
+        attractive = kernels.AttractivePoints(
+            points.links.astype(np.int64), np.ascontiguousarray(points.points),
+            np.ascontiguousarray(points.gains, dtype=float),
+            np.ascontiguousarray(self.goal_positions))
+        self.kernel_field = kernels.Field(
             self.q_goal, *model.kernel_jacobians, attractive, float(params.switch_distance),
             world.kernel_spheres, world.kernel_obstacles,
             np.ascontiguousarray(influence[world.active_obstacles]),
@@ -145,4 +146,5 @@ class PotentialField:
                                  self.obstacle_gain[k:k + 1], self.influence[k:k + 1]))
         if not rows:
             return NO_ROWS, touching
-        return tuple(np.concatenate(column) for column in zip(*rows)), touching
+        return kernels.RepulsiveRows(*(np.concatenate(column) for column in zip(*rows))), \
+            touching

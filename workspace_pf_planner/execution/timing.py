@@ -43,7 +43,7 @@ _TOPPRA_MARGIN = 0.97
 # Stretch to this fraction of the limit: the measured peaks are slightly under the true ones.
 _STRETCH_TARGET = 0.98
 # Sub-samples per published segment where the limits are measured.
-_MEASURE_SAMPLES = 48
+_MEASURE_SAMPLES = 24
 # A blend that fails verification shrinks by this factor; after this many shrinks, the arm
 # rests at its waypoint instead.
 _SHRINK = 0.4
@@ -433,7 +433,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
 def smooth_trajectory(path: np.ndarray, limits: JointLimits,
                       first_collision: Callable[[np.ndarray], int],
                       max_step: float = 0.01, max_deviation: float = 0.1,
-                      point_spacing: float = 0.05, grid_step: float = 0.01,
+                      point_spacing: float = 0.05, grid_step: float = 0.02,
                       max_attempts: Optional[int] = None,
                       on_path_tolerance: float = 1e-9) -> SmoothTrajectory:
     """Return a smooth trajectory along a verified polyline, verified as the controller runs it.

@@ -3,6 +3,8 @@
 """Rest-to-rest timing against the smooth, jerk-limited, verified one, on the planner's paths.
 
     python benchmarks/trajectory_timing.py [--jerk 40] [--max-deviation 0.1] [--check samples]
+    python benchmarks/mbm_to_scenes.py --out benchmarks/out/mbm_scenes --per-type 3
+    python benchmarks/trajectory_timing.py --mbm benchmarks/out/mbm_scenes --per-type 3
 
 For each scene (the Panda scene of config/ and the MotionBenchMaker cage of test/data, both
 with config/panda.yaml; the two-link scene with config/two_link.yaml) the planner plans as the
@@ -23,6 +25,7 @@ consecutive samples 0.01 rad apart.
 """
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -83,56 +86,101 @@ def _checker(planner, mode):
     return motions, 0.01
 
 
+def measure(name, planner, problem, args, quiet=False):
+    """Plan one problem, time its path both ways; print and return the figures (or None)."""
+    result = planner.plan(problem.start, problem.goal)
+    if not result.reached:
+        print(f'{name}: not reached ({result.status})')
+        return None
+    params, model = planner.params, planner.model
+    limits = JointLimits.from_parameters(model.velocity_limits, params.velocity_scaling,
+                                         params.acceleration_limit, args.jerk)
+    check, step = _checker(planner, args.check)
+    checked = []
+
+    def counted(Q):
+        checked.append(len(Q))
+        return check(Q)
+    begin = time.perf_counter()
+    smooth_trajectory(result.path, limits, lambda Q: -1, max_step=step,
+                      max_deviation=args.max_deviation)
+    timing_only = time.perf_counter() - begin
+    begin = time.perf_counter()
+    smooth = smooth_trajectory(result.path, limits, counted, max_step=step,
+                               max_deviation=args.max_deviation)
+    smoothing = time.perf_counter() - begin
+    reference = time_optimal_duration(result.path, smooth.blend_radii, limits)
+    ts = np.arange(0.0, smooth.duration + 0.05, 1e-3)
+    q, v, a = smooth.trajectory.sample_many(ts, smooth.start)
+    jerk = np.abs(np.diff(a, axis=0)).max(axis=0) / 1e-3
+    independent = planner.world.first_collision(q[::2], exact=True)
+    rest = result.trajectory.duration
+    figures = dict(rest=rest, smooth=smooth.duration, toppra=reference,
+                   jerk=float((jerk / limits.jerk).max()), stops=count_stops(v),
+                   rests=len(smooth.rests), free=independent < 0,
+                   planning=result.planning_time, smoothing=smoothing, timing=timing_only,
+                   deviation=smooth.max_deviation, waypoints=len(result.path))
+    if quiet:
+        return figures
+    print(f'{name}: {len(result.path)} waypoints, planning {result.planning_time * 1e3:.0f}'
+          f' ms, smoothing {smoothing * 1e3:.0f} ms (timing alone {timing_only * 1e3:.0f} ms;'
+          f' {smooth.attempts} verifications, {sum(checked)} of {len(smooth.samples)} '
+          f'samples off the path checked, check {args.check}, step {step:.4f} rad)')
+    print(f'  duration rest-to-rest {rest:.3f} s, smooth {smooth.duration:.3f} s '
+          f'({smooth.duration / rest:.2f} x), toppra {reference:.3f} s (smooth '
+          f'{smooth.duration / reference:.2f} x); {len(smooth.trajectory.times)} points')
+    print(f'  peak jerk / limit per joint {jerk / limits.jerk}; peak |a| / limit '
+          f'{np.abs(a).max(axis=0) / limits.acceleration}')
+    print(f'  interior stops {count_stops(v)} (rests at waypoints {list(smooth.rests)}), '
+          f'max deviation {smooth.max_deviation:.4f} rad, executed motion every 2 ms '
+          f'{"free" if independent < 0 else "IN CONTACT at %d" % independent}')
+    return figures
+
+
+def _summary(rows):
+    """Print medians and 95th percentiles over the problems."""
+    def stat(values):
+        return f'median {np.median(values):.3f}, p95 {np.percentile(values, 95):.3f}'
+    rows = [row for row in rows if row is not None]
+    print(f'{len(rows)} reached')
+    print(f'  smooth / rest-to-rest: {stat([r["smooth"] / r["rest"] for r in rows])}')
+    print(f'  smooth / toppra: {stat([r["smooth"] / r["toppra"] for r in rows])}')
+    print(f'  peak jerk / limit (worst joint): {stat([r["jerk"] for r in rows])}, max '
+          f'{max(r["jerk"] for r in rows):.3f}')
+    print(f'  interior stops {sum(r["stops"] for r in rows)}, rests at waypoints '
+          f'{sum(r["rests"] for r in rows)}, executed motions in contact '
+          f'{sum(not r["free"] for r in rows)}')
+    print(f'  planning [ms]: {stat([r["planning"] * 1e3 for r in rows])}; smoothing with '
+          f'verification [ms]: {stat([r["smoothing"] * 1e3 for r in rows])}; timing alone '
+          f'[ms]: {stat([r["timing"] * 1e3 for r in rows])}')
+
+
 def main():
     """Plan each scene and print the timing comparison."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--jerk', type=float, default=40.0, help='jerk limit [rad/s^3]')
     parser.add_argument('--max-deviation', type=float, default=0.1, help='blend bound [rad]')
     parser.add_argument('--check', choices=('samples', 'motions'), default='samples')
+    parser.add_argument('--mbm', help='directory of benchmarks/mbm_to_scenes.py output: '
+                        'time its problems (with config/panda.yaml) and print a summary')
+    parser.add_argument('--per-type', type=int, default=3, help='problems per MBM scene type')
     args = parser.parse_args()
     np.set_printoptions(precision=2, suppress=True, linewidth=120)
     load_compiled_kernels()  # compiling inside the first plan would use up its budget
+    if args.mbm:
+        with open(os.path.join(args.mbm, 'index.json'), encoding='utf-8') as stream:
+            index = json.load(stream)
+        rows = []
+        for scene_type, scenes in index.items():
+            for relative in scenes[:args.per_type]:
+                planner, problem = _planner(os.path.join(args.mbm, relative),
+                                            os.path.join(CONFIG, 'panda.yaml'))
+                rows.append(measure(relative, planner, problem, args, quiet=True))
+        _summary(rows)
+        return
     for name, scene_path, params_path in SCENES:
         planner, problem = _planner(scene_path, params_path)
-        result = planner.plan(problem.start, problem.goal)
-        if not result.reached:
-            print(f'{name}: not reached ({result.status})')
-            continue
-        params, model = planner.params, planner.model
-        limits = JointLimits.from_parameters(model.velocity_limits, params.velocity_scaling,
-                                             params.acceleration_limit, args.jerk)
-        check, step = _checker(planner, args.check)
-        checked = []
-
-        def counted(Q):
-            checked.append(len(Q))
-            return check(Q)
-        begin = time.perf_counter()
-        smooth_trajectory(result.path, limits, lambda Q: -1, max_step=step,
-                          max_deviation=args.max_deviation)
-        timing_only = time.perf_counter() - begin
-        begin = time.perf_counter()
-        smooth = smooth_trajectory(result.path, limits, counted, max_step=step,
-                                   max_deviation=args.max_deviation)
-        smoothing = time.perf_counter() - begin
-        reference = time_optimal_duration(result.path, smooth.blend_radii, limits)
-        ts = np.arange(0.0, smooth.duration + 0.05, 1e-3)
-        q, v, a = smooth.trajectory.sample_many(ts, smooth.start)
-        jerk = np.abs(np.diff(a, axis=0)).max(axis=0) / 1e-3
-        independent = planner.world.first_collision(q[::2], exact=True)
-        rest = result.trajectory.duration
-        print(f'{name}: {len(result.path)} waypoints, planning {result.planning_time * 1e3:.0f}'
-              f' ms, smoothing {smoothing * 1e3:.0f} ms (timing alone {timing_only * 1e3:.0f} ms;'
-              f' {smooth.attempts} verifications, {sum(checked)} of {len(smooth.samples)} '
-              f'samples off the path checked, check {args.check}, step {step:.4f} rad)')
-        print(f'  duration rest-to-rest {rest:.3f} s, smooth {smooth.duration:.3f} s '
-              f'({smooth.duration / rest:.2f} x), toppra {reference:.3f} s (smooth '
-              f'{smooth.duration / reference:.2f} x); {len(smooth.trajectory.times)} points')
-        print(f'  peak jerk / limit per joint {jerk / limits.jerk}; peak |a| / limit '
-              f'{np.abs(a).max(axis=0) / limits.acceleration}')
-        print(f'  interior stops {count_stops(v)} (rests at waypoints {list(smooth.rests)}), '
-              f'max deviation {smooth.max_deviation:.4f} rad, executed motion every 2 ms '
-              f'{"free" if independent < 0 else "IN CONTACT at %d" % independent}')
+        measure(name, planner, problem, args)
 
 
 if __name__ == '__main__':

@@ -40,8 +40,10 @@ from .limits import JointLimits
 # toppra works at this fraction of the limits: between its grid points and after the jerk
 # window the motion may exceed them slightly, and the local stretch then has little to do.
 _TOPPRA_MARGIN = 0.97
-# Stretch to this fraction of the limit: the measured peaks are slightly under the true ones.
+# Stretch to this fraction of the limit, and accept up to _ACCEPT: the peaks of a segment
+# may fall between its measured instants.
 _STRETCH_TARGET = 0.98
+_ACCEPT = 0.995
 # Sub-samples per published segment where the limits are measured.
 _MEASURE_SAMPLES = 24
 # A blend that fails verification shrinks by this factor; after this many shrinks, the arm
@@ -49,9 +51,10 @@ _MEASURE_SAMPLES = 24
 _SHRINK = 0.4
 _MAX_SHRINKS = 4
 # The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
-# from +a_max to -a_max; more also softens the jerk of the path's changing curvature, which
-# otherwise the local stretch pays for (on planner paths: closer to toppra's duration).
-_JERK_WINDOW = 3.0
+# from +a_max to -a_max (enough on a straight piece); more, through blends, also softens the
+# jerk of the path's changing curvature, which the local stretch otherwise pays for.
+_JERK_WINDOW = 2.0
+_JERK_WINDOW_BLENDED = 3.0
 # ...and at least this many point spacings: the quintic through points on either side of a
 # step in acceleration overshoots it.
 _WINDOW_POINTS = 1.0
@@ -266,13 +269,14 @@ def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
     return _TimeLaw(grid, sd)
 
 
-def jerk_window(limits: JointLimits, spacing: float = 0.0) -> float:
+def jerk_window(limits: JointLimits, spacing: float = 0.0, blended: bool = True) -> float:
     """Return the averaging window [s] that bounds the jerk of a bang-bang acceleration.
 
     At least ``_WINDOW_POINTS`` point spacings: the quintic through points on either side
-    of a step in acceleration overshoots it.
+    of a step in acceleration overshoots it. ``blended``: the piece has blends.
     """
-    return float(max(np.max(_JERK_WINDOW * limits.acceleration / limits.jerk),
+    factor = _JERK_WINDOW_BLENDED if blended else _JERK_WINDOW
+    return float(max(np.max(factor * limits.acceleration / limits.jerk),
                      _WINDOW_POINTS * spacing))
 
 
@@ -297,19 +301,25 @@ def limit_ratios(trajectory: PointTrajectory, start: KinematicState, limits: Joi
     """Return, per published segment, how far the controller's spline uses its limits.
 
     The ratio is the largest of |v| / v_max, sqrt(|a| / a_max) and cbrt(|j| / j_max) over
-    the joints and over ``samples`` sub-samples of the segment (jerk by differences of the
-    acceleration): stretching a segment's time by that factor brings it within the limits.
+    the joints and over ``samples`` + 1 instants of the segment (jerk by a central difference
+    of the acceleration over a small fraction of the segment): stretching a segment's time
+    by that factor brings it within the limits.
 
     Returns:
         (M,) ratios, one per segment from the start state to point 1, then between points.
     """
     knots = np.concatenate(([0.0], trajectory.times))
-    fractions = np.linspace(0.0, 1.0, samples + 1)
-    ts = (knots[:-1, None] + np.diff(knots)[:, None] * fractions).reshape(-1)
+    durations = np.diff(knots)[:, None]
+    # Inside each segment, so that the differences never straddle a point.
+    fractions = np.linspace(2e-4, 1.0 - 2e-4, samples + 1)
+    ts = (knots[:-1, None] + durations * fractions).reshape(-1)
+    delta = (1e-4 * np.repeat(durations, samples + 1, axis=1)).reshape(-1)
     _, v, a = trajectory.sample_many(ts, start)
+    _, _, a_after = trajectory.sample_many(ts + delta, start)
+    _, _, a_before = trajectory.sample_many(ts - delta, start)
     M, n = len(knots) - 1, v.shape[1]
-    v, a = v.reshape(M, samples + 1, n), a.reshape(M, samples + 1, n)
-    j = np.diff(a, axis=1) / (np.diff(knots)[:, None, None] / samples)
+    j = (a_after - a_before) / (2.0 * delta[:, None])
+    v, a, j = (x.reshape(M, samples + 1, n) for x in (v, a, j))
     ratio_v = np.max(np.abs(v) / limits.velocity, axis=(1, 2))
     ratio_a = np.sqrt(np.max(np.abs(a) / limits.acceleration, axis=(1, 2)))
     ratio_j = np.cbrt(np.max(np.abs(j) / limits.jerk, axis=(1, 2)))
@@ -349,7 +359,7 @@ def _retime(t, q, v, a, limits: JointLimits, start: KinematicState, spread: int,
     """Stretch time where the controller's splines exceed a limit; uniformly at worst."""
     for _ in range(iterations):
         ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
-        if ratios.max() <= 1.0:
+        if ratios.max() <= _ACCEPT:
             return t, q, v, a
         t, q, v, a = _stretch(t, q, v, a, ratios / _STRETCH_TARGET, spread)
     ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
@@ -400,7 +410,6 @@ def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
 
 def _build(path, radii, limits, spacing, grid_step, max_step):
     """Time every piece, join them at their rests, stretch where over a limit."""
-    window = jerk_window(limits, spacing)
     times, s_all, qs, vs, as_ = [np.zeros(1)], [np.zeros(1)], [path[:1]], [], []
     vs.append(np.zeros((1, path.shape[1])))
     as_.append(np.zeros((1, path.shape[1])))
@@ -411,6 +420,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
         law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step))
+        window = jerk_window(limits, spacing, bool(geometry.blend_intervals))
         t, s, q, v, a = _piece_points(geometry, law, window, spacing)
         times.append(t0 + t[1:])
         s_all.append(s0 + s[1:])
@@ -423,7 +433,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
     t, s = np.concatenate(times), np.concatenate(s_all)
     q, v, a = np.vstack(qs), np.vstack(vs), np.vstack(as_)
     start = KinematicState.at_rest(path[0])
-    spread = max(2, int(math.ceil(2.0 * window / spacing)))
+    spread = max(2, int(math.ceil(2.0 * jerk_window(limits, spacing) / spacing)))
     t, q, v, a = _retime(t, q, v, a, limits, start, spread)
     trajectory = PointTrajectory(t[1:], q[1:], v[1:], a[1:])
     ts, Q = dense_samples(trajectory, start, max_step, float(limits.velocity.max()))

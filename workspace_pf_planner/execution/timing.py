@@ -58,6 +58,9 @@ _JERK_WINDOW_BLENDED = 3.0
 # ...and at least this many point spacings: the quintic through points on either side of a
 # step in acceleration overshoots it.
 _WINDOW_POINTS = 1.0
+# Share of the jerk limit the path velocity cap at the blends leaves to the curvature term
+# (the rest is for the path acceleration's own terms and the window).
+_CURVATURE_JERK = 0.5
 
 
 class TrajectoryVerificationError(PlannerError):
@@ -253,12 +256,31 @@ def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
 
 
 def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
-                  margin: float = _TOPPRA_MARGIN) -> _TimeLaw:
-    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``."""
-    constraints = [toppra.constraint.JointVelocityConstraint(margin * limits.velocity),
-                   toppra.constraint.JointAccelerationConstraint(
-                       np.column_stack((-margin * limits.acceleration,
-                                        margin * limits.acceleration)))]
+                  margin: float = _TOPPRA_MARGIN, jerk_aware: bool = True) -> _TimeLaw:
+    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``.
+
+    ``jerk_aware``: also bound the path velocity where the path's curvature changes (the
+    blends), so that the dominant jerk term there, the third path derivative times s-dot
+    cubed, stays within ``_CURVATURE_JERK`` of the jerk limit: toppra then slows down before
+    the blend within the acceleration limits, instead of the stretch doing it afterwards.
+    """
+    velocity = margin * limits.velocity
+    constraints = [toppra.constraint.JointAccelerationConstraint(
+        np.column_stack((-margin * limits.acceleration, margin * limits.acceleration)))]
+    third = np.abs(np.gradient(path(grid, 2), grid, axis=0)) if jerk_aware and \
+        path.blend_intervals else None
+    if third is None or not np.any(third > 1e-9):
+        constraints.append(toppra.constraint.JointVelocityConstraint(velocity))
+    else:
+        with np.errstate(divide='ignore'):
+            cap = np.min(np.cbrt(_CURVATURE_JERK * limits.jerk / third), axis=1)
+        cap = np.minimum(cap, 1e9)  # finite where the path is straight: 0 x inf is no bound
+        bound = np.minimum(velocity, np.maximum(np.abs(path(grid, 1)) * cap[:, None], 1e-9))
+
+        def limit(s):
+            row = bound[min(int(np.searchsorted(grid, s)), len(grid) - 1)]
+            return np.column_stack((-row, row))
+        constraints.append(toppra.constraint.JointVelocityConstraintVarying(limit))
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid,
                                        solver_wrapper='seidel')
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
@@ -541,6 +563,7 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
         piece_radii = radii[first:last + 1].copy()
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
-        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0)
+        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0,
+                            jerk_aware=False)
         total += law.duration
     return total

@@ -40,21 +40,27 @@ from .limits import JointLimits
 # toppra works at this fraction of the limits: between its grid points and after the jerk
 # window the motion may exceed them slightly, and the local stretch then has little to do.
 _TOPPRA_MARGIN = 0.97
-# Stretch to this fraction of the limit: the measured peaks are slightly under the true ones.
+# Stretch to this fraction of the limit, and accept up to _ACCEPT: the peaks of a segment
+# may fall between its measured instants.
 _STRETCH_TARGET = 0.98
+_ACCEPT = 0.995
 # Sub-samples per published segment where the limits are measured.
-_MEASURE_SAMPLES = 48
+_MEASURE_SAMPLES = 24
 # A blend that fails verification shrinks by this factor; after this many shrinks, the arm
 # rests at its waypoint instead.
 _SHRINK = 0.4
 _MAX_SHRINKS = 4
 # The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
-# from +a_max to -a_max; more also softens the jerk of the path's changing curvature, which
-# otherwise the local stretch pays for (on planner paths: closer to toppra's duration).
-_JERK_WINDOW = 3.0
+# from +a_max to -a_max (enough on a straight piece); more, through blends, also softens the
+# jerk of the path's changing curvature, which the local stretch otherwise pays for.
+_JERK_WINDOW = 2.0
+_JERK_WINDOW_BLENDED = 3.0
 # ...and at least this many point spacings: the quintic through points on either side of a
 # step in acceleration overshoots it.
 _WINDOW_POINTS = 1.0
+# Share of the jerk limit the path velocity cap at the blends leaves to the curvature term
+# (the rest is for the path acceleration's own terms and the window).
+_CURVATURE_JERK = 0.5
 
 
 class TrajectoryVerificationError(PlannerError):
@@ -250,12 +256,31 @@ def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
 
 
 def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
-                  margin: float = _TOPPRA_MARGIN) -> _TimeLaw:
-    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``."""
-    constraints = [toppra.constraint.JointVelocityConstraint(margin * limits.velocity),
-                   toppra.constraint.JointAccelerationConstraint(
-                       np.column_stack((-margin * limits.acceleration,
-                                        margin * limits.acceleration)))]
+                  margin: float = _TOPPRA_MARGIN, jerk_aware: bool = True) -> _TimeLaw:
+    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``.
+
+    ``jerk_aware``: also bound the path velocity where the path's curvature changes (the
+    blends), so that the dominant jerk term there, the third path derivative times s-dot
+    cubed, stays within ``_CURVATURE_JERK`` of the jerk limit: toppra then slows down before
+    the blend within the acceleration limits, instead of the stretch doing it afterwards.
+    """
+    velocity = margin * limits.velocity
+    constraints = [toppra.constraint.JointAccelerationConstraint(
+        np.column_stack((-margin * limits.acceleration, margin * limits.acceleration)))]
+    third = np.abs(np.gradient(path(grid, 2), grid, axis=0)) if jerk_aware and \
+        path.blend_intervals else None
+    if third is None or not np.any(third > 1e-9):
+        constraints.append(toppra.constraint.JointVelocityConstraint(velocity))
+    else:
+        with np.errstate(divide='ignore'):
+            cap = np.min(np.cbrt(_CURVATURE_JERK * limits.jerk / third), axis=1)
+        cap = np.minimum(cap, 1e9)  # finite where the path is straight: 0 x inf is no bound
+        bound = np.minimum(velocity, np.maximum(np.abs(path(grid, 1)) * cap[:, None], 1e-9))
+
+        def limit(s):
+            row = bound[min(int(np.searchsorted(grid, s)), len(grid) - 1)]
+            return np.column_stack((-row, row))
+        constraints.append(toppra.constraint.JointVelocityConstraintVarying(limit))
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid,
                                        solver_wrapper='seidel')
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
@@ -266,13 +291,14 @@ def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
     return _TimeLaw(grid, sd)
 
 
-def jerk_window(limits: JointLimits, spacing: float = 0.0) -> float:
+def jerk_window(limits: JointLimits, spacing: float = 0.0, blended: bool = True) -> float:
     """Return the averaging window [s] that bounds the jerk of a bang-bang acceleration.
 
     At least ``_WINDOW_POINTS`` point spacings: the quintic through points on either side
-    of a step in acceleration overshoots it.
+    of a step in acceleration overshoots it. ``blended``: the piece has blends.
     """
-    return float(max(np.max(_JERK_WINDOW * limits.acceleration / limits.jerk),
+    factor = _JERK_WINDOW_BLENDED if blended else _JERK_WINDOW
+    return float(max(np.max(factor * limits.acceleration / limits.jerk),
                      _WINDOW_POINTS * spacing))
 
 
@@ -297,19 +323,25 @@ def limit_ratios(trajectory: PointTrajectory, start: KinematicState, limits: Joi
     """Return, per published segment, how far the controller's spline uses its limits.
 
     The ratio is the largest of |v| / v_max, sqrt(|a| / a_max) and cbrt(|j| / j_max) over
-    the joints and over ``samples`` sub-samples of the segment (jerk by differences of the
-    acceleration): stretching a segment's time by that factor brings it within the limits.
+    the joints and over ``samples`` + 1 instants of the segment (jerk by a central difference
+    of the acceleration over a small fraction of the segment): stretching a segment's time
+    by that factor brings it within the limits.
 
     Returns:
         (M,) ratios, one per segment from the start state to point 1, then between points.
     """
     knots = np.concatenate(([0.0], trajectory.times))
-    fractions = np.linspace(0.0, 1.0, samples + 1)
-    ts = (knots[:-1, None] + np.diff(knots)[:, None] * fractions).reshape(-1)
+    durations = np.diff(knots)[:, None]
+    # Inside each segment, so that the differences never straddle a point.
+    fractions = np.linspace(2e-4, 1.0 - 2e-4, samples + 1)
+    ts = (knots[:-1, None] + durations * fractions).reshape(-1)
+    delta = (1e-4 * np.repeat(durations, samples + 1, axis=1)).reshape(-1)
     _, v, a = trajectory.sample_many(ts, start)
+    _, _, a_after = trajectory.sample_many(ts + delta, start)
+    _, _, a_before = trajectory.sample_many(ts - delta, start)
     M, n = len(knots) - 1, v.shape[1]
-    v, a = v.reshape(M, samples + 1, n), a.reshape(M, samples + 1, n)
-    j = np.diff(a, axis=1) / (np.diff(knots)[:, None, None] / samples)
+    j = (a_after - a_before) / (2.0 * delta[:, None])
+    v, a, j = (x.reshape(M, samples + 1, n) for x in (v, a, j))
     ratio_v = np.max(np.abs(v) / limits.velocity, axis=(1, 2))
     ratio_a = np.sqrt(np.max(np.abs(a) / limits.acceleration, axis=(1, 2)))
     ratio_j = np.cbrt(np.max(np.abs(j) / limits.jerk, axis=(1, 2)))
@@ -349,7 +381,7 @@ def _retime(t, q, v, a, limits: JointLimits, start: KinematicState, spread: int,
     """Stretch time where the controller's splines exceed a limit; uniformly at worst."""
     for _ in range(iterations):
         ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
-        if ratios.max() <= 1.0:
+        if ratios.max() <= _ACCEPT:
             return t, q, v, a
         t, q, v, a = _stretch(t, q, v, a, ratios / _STRETCH_TARGET, spread)
     ratios = limit_ratios(PointTrajectory(t[1:], q[1:], v[1:], a[1:]), start, limits)
@@ -400,7 +432,6 @@ def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
 
 def _build(path, radii, limits, spacing, grid_step, max_step):
     """Time every piece, join them at their rests, stretch where over a limit."""
-    window = jerk_window(limits, spacing)
     times, s_all, qs, vs, as_ = [np.zeros(1)], [np.zeros(1)], [path[:1]], [], []
     vs.append(np.zeros((1, path.shape[1])))
     as_.append(np.zeros((1, path.shape[1])))
@@ -411,6 +442,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
         law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step))
+        window = jerk_window(limits, spacing, bool(geometry.blend_intervals))
         t, s, q, v, a = _piece_points(geometry, law, window, spacing)
         times.append(t0 + t[1:])
         s_all.append(s0 + s[1:])
@@ -423,7 +455,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
     t, s = np.concatenate(times), np.concatenate(s_all)
     q, v, a = np.vstack(qs), np.vstack(vs), np.vstack(as_)
     start = KinematicState.at_rest(path[0])
-    spread = max(2, int(math.ceil(2.0 * window / spacing)))
+    spread = max(2, int(math.ceil(2.0 * jerk_window(limits, spacing) / spacing)))
     t, q, v, a = _retime(t, q, v, a, limits, start, spread)
     trajectory = PointTrajectory(t[1:], q[1:], v[1:], a[1:])
     ts, Q = dense_samples(trajectory, start, max_step, float(limits.velocity.max()))
@@ -433,7 +465,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
 def smooth_trajectory(path: np.ndarray, limits: JointLimits,
                       first_collision: Callable[[np.ndarray], int],
                       max_step: float = 0.01, max_deviation: float = 0.1,
-                      point_spacing: float = 0.05, grid_step: float = 0.01,
+                      point_spacing: float = 0.05, grid_step: float = 0.02,
                       max_attempts: Optional[int] = None,
                       on_path_tolerance: float = 1e-9) -> SmoothTrajectory:
     """Return a smooth trajectory along a verified polyline, verified as the controller runs it.
@@ -531,6 +563,7 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
         piece_radii = radii[first:last + 1].copy()
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
-        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0)
+        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0,
+                            jerk_aware=False)
         total += law.duration
     return total

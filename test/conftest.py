@@ -94,3 +94,20 @@ def two_link_model() -> RobotModel:
 def polygon_model() -> RobotModel:
     """Load the planar polygonal robot of Example 5.3, q = (x, y, θ)."""
     return RobotModel.from_urdf_file(POLYGON_URDF)
+
+
+def legacy_stop_messages(joint_names, positions, stamp):
+    """Return the two stops the node published up to version 0.1.0, which a JTC refuses.
+
+    An empty trajectory, and a one-point hold at ``positions`` with time_from_start 0 and
+    header.stamp ``stamp``; kept so that the emulator's tests show both are refused.
+    """
+    from std_msgs.msg import Header
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    empty = JointTrajectory(header=Header(stamp=stamp, frame_id='base'),
+                            joint_names=list(joint_names))
+    hold = JointTrajectory(header=Header(stamp=stamp, frame_id='base'),
+                           joint_names=list(joint_names))
+    hold.points = [JointTrajectoryPoint(positions=[float(x) for x in positions],
+                                        velocities=[0.0] * len(joint_names))]
+    return empty, hold

@@ -17,7 +17,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from workspace_pf_planner import ros_conversions as conv
+from conftest import legacy_stop_messages
+from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
 from workspace_pf_planner.execution.interpolation import segment_state
 from workspace_pf_planner.processes import stop_process
@@ -151,8 +152,8 @@ def test_follows_a_trajectory_as_the_controller_interpolates_it(client):
     np.testing.assert_allclose(v[-1], [0.0, 0.0])
 
 
-def test_todays_stops_show_on_refusals_and_the_arm_drives_on(client):
-    """Refuse planner_node's empty stop and hold stamped now; the motion continues."""
+def test_the_old_stops_show_on_refusals_and_the_arm_drives_on(client):
+    """Refuse the node's old empty stop and hold stamped now; the motion continues."""
     goal = np.array(START)
     client.trajectory.publish(_cubic(goal, 2.0))
     time.sleep(0.5)
@@ -160,8 +161,9 @@ def test_todays_stops_show_on_refusals_and_the_arm_drives_on(client):
         before = client.states[-1][1].position
         mark = len(client.refusals)
     now = client.node.get_clock().now().to_msg()
-    client.trajectory.publish(conv.stop_trajectory_msg(JOINTS, now, 'base'))
-    client.trajectory.publish(conv.hold_trajectory_msg(JOINTS, np.array(before), now, 'base'))
+    empty, hold = legacy_stop_messages(JOINTS, before, now)
+    client.trajectory.publish(empty)
+    client.trajectory.publish(hold)
     assert client.wait(lambda: len(client.refusals) >= mark + 2)
     stamp = now.sec + now.nanosec * 1e-9
     assert client.refusals[mark:] == [

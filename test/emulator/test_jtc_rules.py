@@ -6,7 +6,10 @@ import numpy as np
 import pytest
 from rclpy.clock import Clock, ClockType
 
-from workspace_pf_planner import ros_conversions as conv
+from conftest import legacy_stop_messages
+from workspace_pf_planner.execution.braking import stop_point
+from workspace_pf_planner.execution.limits import JointLimits
+from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
 from workspace_pf_planner.emulator.jtc_rules import (
     EmulatedController, Trajectory, TrajectoryPoint, validate_trajectory)
@@ -256,16 +259,14 @@ def test_replacement_mid_motion_starts_from_the_commanded_state():
 
 # --- the planner's stop messages today -------------------------------------------------
 
-def test_todays_stop_messages_are_refused():
-    """Refuse both stops planner_node publishes: the empty trajectory and the hold at now."""
+def test_the_old_stop_messages_are_refused():
+    """Refuse both stops the node published up to 0.1.0: empty, and a hold stamped now."""
     clock = Clock(clock_type=ClockType.ROS_TIME)
     controller = EmulatedController(JOINTS, [0.0, 0.0], PERIOD)
     moving = Trajectory(JOINTS, (TrajectoryPoint(4.0, (1.0, 1.0), (0.0, 0.0)),))
     assert controller.receive(moving, clock.now().nanoseconds * 1e-9) is None
-    # As planner_node's _recheck publishes them: joint names, stamp now on its clock.
-    empty = conv.stop_trajectory_msg(list(JOINTS), clock.now().to_msg(), 'base')
-    hold = conv.hold_trajectory_msg(list(JOINTS), np.array([0.1, 0.1]), clock.now().to_msg(),
-                                    'base')
+    # As the node's re-check published them: joint names, stamp now on its clock.
+    empty, hold = legacy_stop_messages(JOINTS, [0.1, 0.1], clock.now().to_msg())
     arrival = clock.now().nanoseconds * 1e-9  # later than both stamps
     assert controller.receive(trajectory_from_msg(empty), arrival) == \
         'Empty trajectory received.'
@@ -274,10 +275,17 @@ def test_todays_stop_messages_are_refused():
     assert reason == (f'Received trajectory with non-zero start time ({stamp:f}) that ends '
                       f'in the past ({stamp:f})')
     assert [r.reason for r in controller.refusals] == ['Empty trajectory received.', reason]
-    # The same hold with stamp 0 is what a controller takes.
-    zero = conv.hold_trajectory_msg(list(JOINTS), np.array([0.1, 0.1]), None, 'base')
-    zero.points[0].time_from_start = conv.seconds_to_duration(0.5)
-    assert controller.receive(trajectory_from_msg(zero), arrival) is None
+    # The stop the node publishes now: the brake's point, stamp 0, is what a controller takes.
+    state = controller.update(arrival)
+    start = KinematicState(state.positions, state.velocities, np.zeros(len(JOINTS)))
+    stop = stop_point(start, JointLimits([2.0, 2.0], [2.0, 2.0], [20.0, 20.0]))
+    brake = conv.trajectory_to_msg(stop.trajectory, JOINTS)
+    assert brake.header.stamp.sec == 0 and brake.header.stamp.nanosec == 0
+    assert controller.receive(trajectory_from_msg(brake), arrival) is None
+    ticks = int(stop.time / PERIOD) + 3
+    rest = [controller.update(arrival + PERIOD * (k + 1)) for k in range(ticks)]
+    np.testing.assert_allclose(rest[-1].positions, stop.state.positions, atol=1e-9)
+    np.testing.assert_allclose(rest[-1].velocities, 0.0, atol=1e-9)
 
 
 def test_accelerations_without_velocities_command_zeros():

@@ -4,30 +4,26 @@
 
 import numpy as np
 
+from workspace_pf_planner.execution.commanded import CommandedMotion
+from workspace_pf_planner.execution.interpolation import KinematicState, PointTrajectory
 from workspace_pf_planner.geometry import Obstacle, pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.supervisor.goal_state import GoalState
 from workspace_pf_planner.supervisor.goals import Goal, Refusal
 from workspace_pf_planner.supervisor.recheck import (decide, first_look, obstacles_fingerprint,
-                                                     Published, remaining_path,
-                                                     RemainderCheck, Verdict)
+                                                     Published, RemainderCheck, Verdict)
 
-# The two-link arm swings joint1 from 0 to pi/2: its tip sweeps from (2, 0) to (0, 2).
-TIMES = np.array([0.0, 1.0, 2.0])
-POSITIONS = np.array([[0.0, 0.0], [np.pi / 4, 0.0], [np.pi / 2, 0.0]])
+# The two-link arm swings joint1 from 0 to pi/2 in 2 s, published at t = 100 s: its tip
+# sweeps from (2, 0) to (0, 2).
+TOOK_EFFECT = 100.0
+MOTION = CommandedMotion(PointTrajectory(np.array([1.0, 2.0]),
+                                         np.array([[np.pi / 4, 0.0], [np.pi / 2, 0.0]])),
+                         KinematicState.at_rest([0.0, 0.0]), TOOK_EFFECT)
 
 
 def _published(model, fingerprint=0):
     goal = Goal(7, {}, {}, (), PlannerParameters(), model, 1, 1)
-    return Published(goal, model, TIMES, POSITIONS, 100.0, fingerprint)
-
-
-def test_remaining_path_starts_at_the_interpolated_now():
-    """Show the rest of a trajectory begins where the robot is now, then its later points."""
-    rest = remaining_path(TIMES, POSITIONS, 0.5)
-    np.testing.assert_allclose(rest, [[np.pi / 8, 0.0], POSITIONS[1], POSITIONS[2]])
-    np.testing.assert_allclose(remaining_path(TIMES, POSITIONS, -1.0), POSITIONS)
-    np.testing.assert_allclose(remaining_path(TIMES, POSITIONS, 5.0), POSITIONS[-1:])
+    return Published(goal, model, MOTION, fingerprint)
 
 
 def test_fingerprint_tells_obstacles_apart_by_shape_and_pose():
@@ -43,9 +39,9 @@ def test_fingerprint_tells_obstacles_apart_by_shape_and_pose():
 def test_first_look_needs_no_check_when_finished_or_unchanged(two_link_model):
     """Show a run-out trajectory is finished and unchanged obstacles need no check."""
     published = _published(two_link_model, fingerprint=42)
-    assert first_look(published, 42, 2.5) is Verdict.FINISHED
-    assert first_look(published, 42, 1.0) is Verdict.UNCHANGED
-    assert first_look(published, 43, 1.0) is None
+    assert first_look(published, 42, TOOK_EFFECT + 2.5) is Verdict.FINISHED
+    assert first_look(published, 42, TOOK_EFFECT + 1.0) is Verdict.UNCHANGED
+    assert first_look(published, 43, TOOK_EFFECT + 1.0) is None
 
 
 def test_remainder_check_sees_an_obstacle_ahead_but_not_one_behind(two_link_model):
@@ -55,22 +51,34 @@ def test_remainder_check_sees_an_obstacle_ahead_but_not_one_behind(two_link_mode
     ahead = [Obstacle('ahead', 'sphere', pose_matrix((0.0, 2.0, 0.0)), radius=0.2)]
     behind = [Obstacle('behind', 'sphere', pose_matrix((2.0, 0.0, 0.0)), radius=0.2)]
     warnings = []
-    assert not check.check(published, ahead, 1.0, warnings.append)
-    assert check.check(published, behind, 1.0, warnings.append)
-    assert check.check(published, [], 1.0, warnings.append) and warnings == []
+    now = TOOK_EFFECT + 1.0
+    assert not check.check(published, ahead, now, warnings.append)
+    assert check.check(published, behind, now, warnings.append)
+    assert check.check(published, [], now, warnings.append) and warnings == []
 
 
 def test_decide_keeps_going_replans_or_stops(two_link_model):
     """Show the verdicts: clear, superseded, replan (blocked status), stop (stopped status)."""
     published = _published(two_link_model)
-    assert decide(published, True, False, None, 1.0) == (Verdict.CLEAR, None, '', '')
-    assert decide(published, False, True, None, 1.0).verdict is Verdict.SUPERSEDED
-    assert decide(published, False, True, None, 1.0).state is None
-    replan = decide(published, False, False, None, 1.0)
+    now = TOOK_EFFECT + 1.0
+    assert decide(published, True, False, None, now) == (Verdict.CLEAR, None, '', '')
+    assert decide(published, False, True, None, now).verdict is Verdict.SUPERSEDED
+    assert decide(published, False, True, None, now).state is None
+    replan = decide(published, False, False, None, now)
     assert (replan.verdict, replan.state, replan.status) == (
         Verdict.REPLAN, GoalState.BLOCKED, 'obstacles_changed')
     assert 'at 1.00 s of 2.00 s' in replan.message and replan.message.startswith('goal 7:')
-    stop = decide(published, False, False, Refusal('stale_joint_state', 'too old'), 1.0)
+    stop = decide(published, False, False, Refusal('stale_joint_state', 'too old'), now)
     assert (stop.verdict, stop.state, stop.status) == (
         Verdict.STOP, GoalState.STOPPED, 'stale_joint_state')
-    assert 'cannot be replanned: too old' in stop.message and 'empty trajectory' in stop.message
+    assert 'cannot be replanned: too old' in stop.message and 'braking to rest' in stop.message
+
+
+def test_remainder_follows_the_spline_from_now():
+    """Show the re-checked samples start at the commanded state now and end at the goal."""
+    rest = MOTION.samples_from(TOOK_EFFECT + 0.5, 0.01)
+    np.testing.assert_allclose(rest[0], [np.pi / 8, 0.0])
+    np.testing.assert_allclose(rest[-1], [np.pi / 2, 0.0])
+    assert np.abs(np.diff(rest, axis=0)).max() <= 0.01
+    np.testing.assert_allclose(MOTION.samples_from(TOOK_EFFECT + 5.0, 0.01),
+                               [[np.pi / 2, 0.0]])

@@ -144,13 +144,16 @@ def test_fixed_outside_limits_is_a_warning(tmp_path, panda_model, panda_share):
 
 def test_result_document_keys():
     """Show a reached result's document has the SCENE_FORMAT keys, failures lack trajectory."""
-    from workspace_pf_planner.trajectory import time_parameterize
+    from workspace_pf_planner.execution.limits import JointLimits
+    from workspace_pf_planner.execution.timing import smooth_trajectory
     path = np.array([[0.0, 0.0], [0.1, -0.1]])
-    trajectory = time_parameterize(path, np.ones(2), 1.0, 0.05)
+    trajectory = smooth_trajectory(path, JointLimits([1.0, 1.0], [1.0, 1.0], [10.0, 10.0]),
+                                   lambda Q: -1).trajectory
     result = PlanResult('reached', 'ok', ('a', 'b'), path, 3, 0.01, 0.2, trajectory, 0.14)
     document = result_to_dict(result)
     assert RESULT_KEYS <= set(document)
-    assert set(document['trajectory']) == {'time_from_start', 'positions', 'velocities'}
+    assert set(document['trajectory']) == {'time_from_start', 'positions', 'velocities',
+                                           'accelerations'}
     failed = result_to_dict(PlanResult('timeout', 'slow', ('a', 'b'), path[:1],
                                        min_clearance=float('inf')))
     assert 'trajectory' not in failed and failed['min_clearance'] is None

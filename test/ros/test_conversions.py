@@ -43,27 +43,37 @@ def test_goal_configuration_checks_names(two_link_model):
 
 
 def test_trajectory_to_msg(reached):
-    """Show the JointTrajectory: names, first point the start, increasing times, velocities."""
+    """Show the JointTrajectory: names, stamp 0, increasing times, velocities, accelerations."""
     _, _, result = reached
-    msg = conv.trajectory_to_msg(result, frame_id='base_link')
+    trajectory = result.trajectory
+    msg = conv.trajectory_to_msg(trajectory, result.joint_names, frame_id='base_link')
     assert list(msg.joint_names) == ['joint1', 'joint2']
     assert msg.header.frame_id == 'base_link'
-    assert len(msg.points) == len(result.trajectory.times)
-    np.testing.assert_allclose(msg.points[0].positions, [0.0, 0.0])
-    np.testing.assert_allclose(msg.points[-1].positions, result.trajectory.positions[-1])
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0)
+    assert len(msg.points) == len(trajectory.times)
+    np.testing.assert_allclose(msg.points[-1].positions, trajectory.positions[-1])
     times = [conv.duration_to_seconds(p.time_from_start) for p in msg.points]
-    assert times[0] == 0.0 and all(b > a for a, b in zip(times, times[1:]))
-    np.testing.assert_allclose(times, result.trajectory.times, atol=1e-9)
-    for point, v in zip(msg.points, result.trajectory.velocities):
+    assert times[0] > 0.0 and all(b > a for a, b in zip(times, times[1:]))
+    np.testing.assert_allclose(times, trajectory.times, atol=1e-9)
+    for point, v, a in zip(msg.points, trajectory.velocities, trajectory.accelerations):
         np.testing.assert_allclose(point.velocities, v)
+        np.testing.assert_allclose(point.accelerations, a)
+    back = conv.msg_to_trajectory(msg)
+    assert back.degree == 5
+    np.testing.assert_allclose(back.positions, trajectory.positions)
 
 
-def test_trajectory_refused_for_failed_plans(reached):
-    """Show that a result that did not reach its goal has no trajectory message."""
+def test_trajectory_times_must_increase(reached):
+    """Show a trajectory whose times repeat after rounding is refused, and one of no points."""
     _, _, result = reached
     from dataclasses import replace
-    with pytest.raises(InputError, match='only a reached plan'):
-        conv.trajectory_to_msg(replace(result, status='local_minimum'))
+    trajectory = result.trajectory
+    repeated = replace(trajectory, times=np.concatenate(([trajectory.times[0]],
+                                                         trajectory.times[:-1])))
+    with pytest.raises(InputError, match='strictly increasing'):
+        conv.trajectory_to_msg(repeated, result.joint_names)
+    with pytest.raises(InputError, match='no points'):
+        conv.msg_to_trajectory(conv.trajectory_to_msg(trajectory, result.joint_names).__class__())
 
 
 def test_status_message(reached):

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from workspace_pf_planner.exceptions import InputError
+from workspace_pf_planner.execution.limits import JointLimits
+from workspace_pf_planner.execution.timing import smooth_trajectory
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planner import PlanResult
 from workspace_pf_planner.supervisor import goals
 from workspace_pf_planner.supervisor.goal_state import FINAL_STATES, GoalState
 from workspace_pf_planner.supervisor.goals import Goal
-from workspace_pf_planner.trajectory import time_parameterize
 
 
 def _goal(model, seq=3, replan=False, description_version=1):
@@ -26,7 +27,7 @@ def test_goal_states_are_the_status_words():
     """Show each state is the very string ~/status says, and equal to it."""
     assert [str(s) for s in GoalState] == [
         'accepted', 'planning', 'replanning', 'reached', 'failed', 'rejected', 'preempted',
-        'blocked', 'stopped']
+        'blocked', 'stopped', 'executing', 'succeeded', 'aborted']
     assert GoalState.REACHED == 'reached' and f'{GoalState.STOPPED}' == 'stopped'
     assert GoalState.PLANNING not in FINAL_STATES and GoalState.STOPPED in FINAL_STATES
 
@@ -82,30 +83,32 @@ def test_start_configuration_orders_and_requires_the_planned_joints(two_link_mod
 def result():
     """A reached PlanResult with a two-point trajectory of the two-link arm."""
     path = np.array([[0.0, 0.0], [0.2, 0.1]])
-    trajectory = time_parameterize(path, np.ones(2), 1.0, 0.05)
+    trajectory = smooth_trajectory(path, JointLimits([1.0, 1.0], [1.0, 1.0], [10.0, 10.0]),
+                                   lambda Q: -1).trajectory
     return PlanResult('reached', 'straight joint-space motion', ('joint1', 'joint2'), path,
                       iterations=0, planning_time=0.01, min_clearance=0.25,
                       trajectory=trajectory)
 
 
-def test_an_unreached_replan_holds_and_an_unreached_plan_fails(two_link_model, result):
-    """Show a failed replan stops the robot (hold), a failed first plan only says failed."""
+def test_an_unreached_replan_stops_and_an_unreached_plan_fails(two_link_model, result):
+    """Show a failed replan says stopped (the arm rests where braked), a first plan failed."""
     failed = replace(result, status='local_minimum', message='stuck')
     first = goals.unreached(_goal(two_link_model), failed)
     assert first.announcement == (GoalState.FAILED, 'local_minimum', 'stuck')
-    assert not first.hold and first.log == 'goal 3: local_minimum: stuck'
+    assert first.log == 'goal 3: local_minimum: stuck'
     replan = goals.unreached(_goal(two_link_model, replan=True), failed)
-    assert replan.announcement.state == GoalState.STOPPED and replan.hold
+    assert replan.announcement.state == GoalState.STOPPED
     assert 'no new plan was found (local_minimum: stuck)' in replan.log
     assert replan.log == replan.announcement.message
 
 
 def test_reached_words_and_values(two_link_model, result):
     """Show the reached status carries the trajectory stamp and marks replans."""
-    announcement, extra = goals.reached(_goal(two_link_model), result, (12, 5))
+    announcement, extra = goals.reached(_goal(two_link_model), result, (12, 5), 3.25)
     assert announcement == (GoalState.REACHED, 'reached', 'straight joint-space motion')
-    assert extra == {'trajectory_stamp': '12.000000005'}
-    announcement, extra = goals.reached(_goal(two_link_model, replan=True), result, (1, 0))
+    assert extra == {'trajectory_stamp': '12.000000005', 'published_at': '3.250000000'}
+    announcement, extra = goals.reached(_goal(two_link_model, replan=True), result, (1, 0),
+                                        1.0)
     assert announcement.message.startswith('replanned around the changed obstacles: ')
     assert extra['replanned'] == 'true'
     summary = goals.reached_summary(_goal(two_link_model, replan=True), result)

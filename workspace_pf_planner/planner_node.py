@@ -8,7 +8,7 @@ from .supervisor.geometry_cache import HELD_TOLERANCE, PAIR_REUSE_TOLERANCE  # n
 from .supervisor.rate_limited_log import LOG_INTERVAL  # noqa: F401
 from .supervisor.rate_limited_log import log_cause as _cause  # noqa: F401
 from .supervisor.rate_limited_log import RateLimitedLog as _RateLimitedLog  # noqa: F401
-from .supervisor.recheck import obstacles_fingerprint, remaining_path  # noqa: F401
+from .supervisor.recheck import obstacles_fingerprint  # noqa: F401
 
 if __name__ == '__main__':
     main()

@@ -3,9 +3,9 @@
 """Temporary re-export of the modules of ``workspace_pf_planner.ros`` under the old name."""
 
 from .ros.conversions import (  # noqa: F401
-    duration_to_seconds, goal_configuration, hold_trajectory_msg, joint_state_positions,
+    duration_to_seconds, goal_configuration, joint_state_positions,
     LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, MAX_JOINTS, merge_joint_state, pose_to_matrix,
-    seconds_to_duration, status_to_msg, status_values, stop_trajectory_msg, trajectory_to_msg)
+    seconds_to_duration, status_to_msg, status_values, trajectory_to_msg)
 from .ros.marker_obstacles import (  # noqa: F401
     MARKER_TYPE_NAMES, marker_content, marker_name, marker_to_obstacles, MAX_LIST_POINTS,
     OBSTACLE_MARKER_TYPES, place_obstacle, write_triangle_stl)

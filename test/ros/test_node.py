@@ -2,12 +2,12 @@
 # Copyright 2026 The workspace_pf_planner authors
 """End to end over real Fast DDS: the colcon-installed planner_node as its own process.
 
-The test process plays the robot (robot_description, joint_states), the obstacle publisher
-and the goal sender, and checks what the node publishes. The tests of this module run in
+The test process plays the robot (robot_description, and an emulated joint_trajectory_controller
+that executes the trajectories and publishes joint_states), the obstacle publisher and the goal
+sender, and checks what the node publishes. The tests of this module run in
 order against one node process: the first ones see it before it has a robot or a state.
 """
 
-import math
 import os
 from pathlib import Path
 import shlex
@@ -22,6 +22,7 @@ import pytest
 from rcl_interfaces.msg import Log, Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
+from rclpy.parameter import Parameter
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -29,6 +30,8 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
+from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
+from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
@@ -138,7 +141,7 @@ class Client:
                               if m.name == PACKAGE else None, rosout)
         self.set_client = n.create_client(SetParameters, f'{NODE}/set_parameters')
         self.get_client = n.create_client(GetParameters, f'{NODE}/get_parameters')
-        self.state = None  # joint state published by the timer, once set
+        self.robot = None  # the emulated joint_trajectory_controller, once started
         self.scene_markers = None  # MarkerArray published by the timer, once set
         self.ticks = 0
         n.create_timer(0.05, self._tick)
@@ -152,10 +155,29 @@ class Client:
             bucket.append(msg)
             self.cond.notify_all()
 
+    def start_robot(self, positions):
+        """(Re)start the emulated controller at rest at ``positions``; it publishes states."""
+        self.stop_robot()
+        self.robot = ControllerEmulator(list(positions), list(positions.values()),
+                                        context=self.node.context, parameter_overrides=[
+                                            Parameter('state_rate', value=100.0)])
+        self.executor.add_node(self.robot)
+
+    def stop_robot(self):
+        """Stop the emulated controller: no joint states any more."""
+        if self.robot is not None:
+            self.executor.remove_node(self.robot)
+            self.robot.destroy_node()
+            self.robot = None
+
+    def robot_history(self):
+        """Return the emulated controller's (accepted, refusals, steps) so far."""
+        controller = self.robot.controller
+        with self.robot.lock:
+            return (list(controller.accepted), list(controller.refusals),
+                    list(controller.steps))
+
     def _tick(self):
-        if self.state is not None:
-            self.joint_states.publish(JointState(name=list(self.state),
-                                                 position=list(self.state.values())))
         if self.scene_markers is not None and self.ticks % 4 == 0:
             self.obstacles.publish(self.scene_markers)
         with self.cond:
@@ -183,10 +205,23 @@ class Client:
         return mark
 
     def final_status(self, mark):
-        """The first final (not accepted/planning) status after ``mark``."""
+        """Return the first final (not accepted/planning) status of the goal sent after ``mark``.
+
+        The goal is the one of the first status after ``mark`` that accepts or refuses one;
+        statuses of earlier goals' executions are passed over.
+        """
+        def goal_id():
+            for s in self.statuses[mark:]:
+                values = conv.status_values(s)
+                if values['state'] in ('accepted', 'rejected'):
+                    return values['goal_id']
+            return None
+
         def final():
-            return [s for s in self.statuses[mark:] if conv.status_values(s)['state'] not in
-                    ('accepted', 'planning')]
+            wanted = goal_id()
+            return [s for s in self.statuses[mark:]
+                    if conv.status_values(s)['goal_id'] == wanted and
+                    conv.status_values(s)['state'] not in ('accepted', 'planning')]
         self.wait(lambda: final(), 'a final goal status')
         with self.cond:
             return final()[0]
@@ -326,31 +361,41 @@ def test_srdf_disables_self_collision_pairs_and_a_bad_one_is_refused(client, nod
 
 
 def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
+    """Check the motion a controller at rest at START makes of ``msg``; return its duration."""
     names = list(msg.joint_names)
     assert names == ['joint1', 'joint2']
-    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-    q = np.array([p.positions for p in msg.points])
-    v = np.array([p.velocities for p in msg.points])
-    assert times[0] == 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
-    np.testing.assert_allclose(q[0], [START[n] for n in names], atol=1e-9)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0), 'stamp 0: start now'
+    trajectory = conv.msg_to_trajectory(msg)
+    times = trajectory.times
+    assert times[0] > 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
+    assert trajectory.degree == 5, 'positions, velocities and accelerations'
     goal = np.array([GOAL[n] for n in names])
-    assert np.linalg.norm(q[-1] - goal) <= params.goal_tolerance
+    assert np.linalg.norm(trajectory.positions[-1] - goal) <= params.goal_tolerance
+    np.testing.assert_allclose(trajectory.velocities[-1], 0.0, atol=1e-12)
+    # The controller's quintics from the start at rest, densely.
+    dense = np.linspace(0.0, times[-1], int(times[-1] / 0.002) + 2)
+    q, v, _ = trajectory.sample_many(dense, KinematicState.at_rest([START[n] for n in names]))
     limit = model.velocity_limits * velocity_scaling
-    assert np.all(np.abs(v) <= limit + 1e-9), 'velocities beyond the limits'
-    mean_v = np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None]
-    assert np.all(mean_v <= limit * (1 + 1e-6)), 'point-to-point speed beyond the limits'
+    assert np.all(np.abs(v) <= limit * 1.001), 'velocities beyond the limits'
+    assert np.abs(np.diff(q, axis=0)).max() <= 0.01
     world = CollisionWorld(RobotGeometry(model), scene.obstacles)
-    for a, b in zip(q[:-1], q[1:]):
-        steps = max(2, int(math.ceil(np.abs(b - a).max() / 0.002)) + 1)
-        for s in np.linspace(0.0, 1.0, steps):
-            assert not world.in_collision(a + s * (b - a)), 'trajectory collides'
+    assert not any(world.in_collision(c) for c in q), 'the executed motion collides'
     return times[-1]
+
+
+def _wait_state(client, mark, state, timeout=WAIT):
+    """Return the first status of ``state`` after ``mark``."""
+    def found():
+        return [s for s in client.statuses[mark:] if conv.status_values(s)['state'] == state]
+    client.wait(lambda: found(), f'a {state!r} status', timeout)
+    with client.cond:
+        return found()[0]
 
 
 def test_goal_is_planned_and_reached(client, node_process, scene):
     """Show a verified trajectory from the current state to the goal and a reached status."""
     scene_, model, params = scene
-    client.state = dict(START)
+    client.start_robot(START)
     client.scene_markers = obstacles_to_marker_array(scene_.obstacles, 'base_link')
     client.wait(lambda: client.obstacles.get_subscription_count() > 0, 'obstacles matched')
     client.wait_ticks(10)
@@ -370,14 +415,24 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
     client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
     duration = _check_trajectory(client.trajectories[-1], model, scene_, params)
     assert duration == pytest.approx(float(values['duration']), abs=1e-6)
-    stamp = client.trajectories[-1].header.stamp
-    assert values['trajectory_stamp'] == f'{stamp.sec}.{stamp.nanosec:09d}' and stamp.sec > 0
+    assert values['trajectory_stamp'] == '0.000000000' and float(values['published_at']) > 0
+    # The emulated controller takes it and the arm arrives: executing, then succeeded.
+    assert conv.status_values(_wait_state(client, mark, 'executing'))['goal_id'] == \
+        values['goal_id']
+    done = _wait_state(client, mark, 'succeeded', timeout=WAIT + duration)
+    assert 'at rest within the goal tolerance' in done.message
+    accepted, refusals, steps = client.robot_history()
+    assert len(accepted) == 1 and refusals == []
+    np.testing.assert_allclose(steps[-1].positions, [GOAL[n] for n in ('joint1', 'joint2')],
+                               atol=params.goal_tolerance)
     _alive(node_process)
 
 
 def test_velocity_scaling_parameter_changes_the_next_plan(client, node_process, scene):
     """Show that halving velocity_scaling through set_parameters makes the motion longer."""
     scene_, model, params = scene
+    client.start_robot(START)
+    client.wait_ticks(4)
     before = len(client.trajectories)
     client.final_status(client.send_goal(GOAL))
     client.wait(lambda: len(client.trajectories) > before, 'the first trajectory')
@@ -385,6 +440,8 @@ def test_velocity_scaling_parameter_changes_the_next_plan(client, node_process, 
     result = client.set_parameter('velocity_scaling', 0.5)
     assert result.successful, result.reason
     assert client.get_double('velocity_scaling') == 0.5
+    client.start_robot(START)
+    client.wait_ticks(4)
     before = len(client.trajectories)
     status = client.final_status(client.send_goal(GOAL))
     assert conv.status_values(status)['state'] == 'reached', status.message
@@ -451,7 +508,7 @@ def test_unsupported_marker_type_and_unknown_frame_are_logged(client, node_proce
 
 def test_stale_joint_state_is_refused(client, node_process):
     """Show that a goal is refused when the newest joint state is older than the timeout."""
-    client.state = None
+    client.stop_robot()
     deadline = time.monotonic() + WAIT
     while True:  # Joint states stopped: within the 2 s timeout a goal turns stale.
         status = client.final_status(client.send_goal(GOAL))
@@ -460,7 +517,7 @@ def test_stale_joint_state_is_refused(client, node_process):
         assert time.monotonic() < deadline, 'goals never became stale'
         client.wait_ticks(10)
     assert 'old' in status.message
-    client.state = dict(START)
+    client.start_robot(START)
     client.wait_ticks(4)
 
 

@@ -205,16 +205,18 @@ class GoalRunning:
     def _plan_start(self, model: RobotModel, limits, measured: np.ndarray) -> np.ndarray:
         """Return where a plan starts: the measured state, or where a moving arm is braked to.
 
-        A moving arm is stopped first, along its motion within the limits, and the plan
-        starts at the stop point (its trajectory is published behind the brake's rest).
+        While the arm follows a trajectory of this node, it is stopped first, along its
+        motion within the limits, and the plan starts at the stop point (its trajectory is
+        published behind the brake's rest). Otherwise the measured state is the start.
         """
         with self._lock:
             motion, brake = self._commanded, self._brake
+            following = self._execution is not None or brake is not None
             same_joints = self._commanded_joints == tuple(model.joint_names)
-        if brake is not None and same_joints:
-            return brake.stop.state.positions.copy()
-        if not same_joints:
+        if not (following and same_joints):
             return measured
+        if brake is not None:
+            return brake.stop.state.positions.copy()
         brake = execution.brake(motion, limits, self._now())
         if brake is None:
             return measured
@@ -344,6 +346,9 @@ class GoalRunning:
     def _follow_execution(self, positions, velocities, when: float) -> None:
         """Feed one joint state to the execution monitor; say when its state changes.
 
+        An aborted execution is braked from the measured state (the arm does not follow
+        the command, so the command is no guide), as a trajectory controller would hold.
+
         Args:
             positions: joint positions by name.
             velocities: joint velocities by name (may lack joints).
@@ -356,12 +361,15 @@ class GoalRunning:
             news = following.update(when, positions, velocities)
             if news is not None and news.done and self._execution is following:
                 self._execution = None
-            model, params, motion = self._published_model, self._params, self._commanded
+            model, params = self._published_model, self._params
+            if news is not None and news.state == GoalState.ABORTED:
+                self._published = self._brake = self._commanded = None
         if news is None:
             return
         self._say(following.seq, goals.execution(following.seq, news))
         if news.state == GoalState.ABORTED:
             self.get_logger().warning(f'goal {following.seq}: execution aborted: {news.reason}')
-            brake = execution.brake(motion, execution.joint_limits(model, params), self._now())
+            brake = execution.brake_measured(following.last_state, execution.joint_limits(
+                model, params), when)
             if brake is not None:
                 self._send_brake(brake, model)

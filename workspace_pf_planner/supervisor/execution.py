@@ -75,6 +75,21 @@ def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float
     return Brake(stop_point(start, limits), start, now)
 
 
+def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: float
+                   ) -> Optional[Brake]:
+    """Return the stop of an arm measured at ``state`` (accelerations unknown: zero).
+
+    None when it is at rest or nothing was measured.
+    """
+    if state is None:
+        return None
+    start = KinematicState(state.positions, state.velocities, np.zeros_like(state.positions))
+    if not np.all(np.isfinite(start.velocities)) or \
+            float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
+        return None
+    return Brake(stop_point(start, limits), start, now)
+
+
 def after_brake(brake_: Optional[Brake], plan: PointTrajectory, now: float
                 ) -> PointTrajectory:
     """Return a plan that starts at rest at a stop point, published behind the brake.
@@ -101,19 +116,6 @@ def monitor(motion: CommandedMotion, settings: ExecutionSettings) -> ExecutionMo
                             settings.goal_time_tolerance, settings.stopped_velocity_tolerance)
 
 
-def plan_start(motion: Optional[CommandedMotion], limits: JointLimits, measured: np.ndarray,
-               now: float) -> Tuple[Optional[Brake], np.ndarray]:
-    """Return the brake a new plan needs first (None at rest) and the plan's start (n,).
-
-    A moving arm is stopped along its motion and the plan starts where it comes to rest;
-    an arm at rest plans from its measured state.
-    """
-    stop = brake(motion, limits, now)
-    if stop is None:
-        return None, np.asarray(measured, dtype=float)
-    return stop, stop.stop.state.positions.copy()
-
-
 class Following:
     """One published trajectory followed through the joint states, its news said once each."""
 
@@ -124,6 +126,7 @@ class Following:
         self.monitor = monitor_
         self._said: Optional[str] = None
         self._last: Optional[Tuple[float, np.ndarray]] = None  # (time, positions)
+        self.last_state: Optional[KinematicState] = None  # the newest measured state
 
     def update(self, when: float, positions, velocities):
         """Take one joint state; return its ExecutionStatus when it is news, else None.
@@ -144,6 +147,7 @@ class Following:
         else:
             v = np.full(len(q), np.inf)  # unknown: not at rest
         self._last = (when, q)
+        self.last_state = KinematicState(q, v, np.zeros_like(q))
         status = self.monitor.update(when, q, v)
         if status.state == self._said:
             return None

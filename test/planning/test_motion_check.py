@@ -3,10 +3,11 @@
 """Tests of planning.motion_check: the search's check and the verification."""
 
 import numpy as np
+import pytest
 
 from workspace_pf_planner.geometry import Obstacle, pose_matrix
 
-from .support import two_link_planner_with
+from .support import panda_scene_planner, two_link_planner_with
 
 
 def test_rigorous_check_finds_a_plate_the_search_steps_over():
@@ -27,3 +28,55 @@ def test_rigorous_check_finds_a_plate_the_search_steps_over():
     assert not planner.motion.verified_motion_valid(q_a, q_b, 0.005)
     # With the plate beyond the motion's end, the same motion is verified.
     assert two_link_planner_with([plate(1.2)]).motion.verified_motion_valid(q_a, q_b, 0.005)
+
+
+def test_polyline_check_refuses_a_chord_through_a_plate_between_free_samples():
+    """Show the fast check refuses a chord through a plate though every sample is free."""
+    plate = Obstacle('plate', 'box',
+                     pose_matrix(1.5 * np.array([np.cos(0.75), np.sin(0.75), 0.0]),
+                                 (0, 0, np.sin(0.375), np.cos(0.375))),
+                     size=(0.6, 0.002, 1.0))
+    planner = two_link_planner_with([plate])
+    Q = np.array([[0.5, 0.0], [0.55, 0.01], [0.6, 0.0], [0.9, 0.0], [0.95, 0.01]])
+    # A check of the samples alone finds nothing.
+    assert planner.world.first_collision(Q, exact=True) < 0
+    assert planner.motion.first_unverified(Q) == 3
+    # Beyond the samples' reach the plate is not in the way: every chord is proven free.
+    assert two_link_planner_with([]).motion.first_unverified(Q) == -1
+
+
+def per_pair_first_unverified(motion, Q):
+    """Return the first row whose chord ``verified_motion_valid`` refuses, pair by pair."""
+    for i in range(1, len(Q)):
+        if not motion.model.within_limits(Q[i]) or \
+                not motion.verified_motion_valid(Q[i - 1], Q[i],
+                                                 motion.params.collision_resolution):
+            return i
+    return -1
+
+
+@pytest.mark.slow
+def test_polyline_check_agrees_with_the_per_pair_check_on_panda_samples():
+    """Show the fast check's verdicts are those of the per-pair check on dense Panda arcs.
+
+    Curved arcs of 0.01 rad steps from free configurations, towards random ones: both
+    verdicts must occur, and the refused row must be the same.
+    """
+    planner, start, goal = panda_scene_planner()
+    model, world, motion = planner.model, planner.world, planner.motion
+    rng = np.random.default_rng(5)
+    verdicts = []
+    while len(verdicts) < 12:
+        q = rng.uniform(model.lower_limits, model.upper_limits)
+        if world.in_collision(q):
+            continue
+        target = rng.uniform(model.lower_limits, model.upper_limits)
+        rows = int(np.ceil((0.5 * np.abs(target - q).max() + 0.3 * np.pi) / 0.01)) + 1
+        s = np.linspace(0.0, 1.0, rows)[:, None]
+        bend = np.sin(np.pi * s) * rng.uniform(-0.3, 0.3, model.dof)
+        Q = q + 0.5 * s * (target - q) + bend
+        assert np.abs(np.diff(Q, axis=0)).max() <= 0.01  # the executed samples' spacing
+        fast = motion.first_unverified(Q)
+        assert fast == per_pair_first_unverified(motion, Q)
+        verdicts.append(fast < 0)
+    assert 0 < sum(verdicts) < len(verdicts)

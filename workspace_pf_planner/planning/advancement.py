@@ -27,6 +27,9 @@ MIN_VERIFIED_CLEARANCE = 1e-4
 # robot-point motion [m], all in one batch; conservative advancement one step at a time is
 # left for the stretches those bounds do not cover.
 CERTIFY_SPACING = 0.02
+# Rows of a polyline one check may certify: beyond a few dozen dense samples the travel
+# bounds have outgrown any clearance.
+POLYLINE_WINDOW = 48
 
 
 class MotionVerifier:
@@ -89,7 +92,6 @@ class MotionVerifier:
         ``measure`` replaces a bound by its FCL distance.
         """
         world, robot = self.world, self.world.robot
-        magnitude = np.abs(delta)
         K = len(Q)
         if K == 1:  # the posed configuration, whose bounds are cached
             gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
@@ -101,18 +103,30 @@ class MotionVerifier:
         levers = self.model.axis_lever_arms(Q, robot.element_links,
                                             robot.element_sphere_centres(T_links),
                                             robot.element_radii)  # (K, E, n)
-        bound = magnitude @ self.element_levers  # chain-length speed bound (E,)
-        speed = levers @ magnitude  # (K, E)
-        growth = (self.element_joints @ magnitude) * bound
-        pair_joints = self.pair_joints * magnitude  # (P, n)
-        a, b = self.pair_a, self.pair_b
-        pair_speed = np.sum(pair_joints * (levers[:, a] + levers[:, b]), axis=2)
-        pair_growth = pair_joints.sum(axis=1) * (bound[a] + bound[b])
-        obstacles = gaps.shape[2]
         distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
+        speeds, growths = self.closing_speeds(levers, np.abs(delta)[None], gaps.shape[2])
+        return distances, speeds, growths[0]
+
+    def closing_speeds(self, levers: np.ndarray, magnitudes: np.ndarray, obstacles: int
+                       ) -> Tuple[np.ndarray, np.ndarray]:
+        """Return the terms bounding how fast joint motions close each ``closing_bounds`` entry.
+
+        ``levers`` (K, E, n) are the element levers of ``axis_lever_arms`` and
+        ``magnitudes`` (K, n) per-joint motions |Δq|, either broadcast along K. Returns
+        speed (K, M) and growth (K, M): the travel that can close an entry along s·|Δq| is
+        at most s·speed + s²·growth/2 [m] (``safe_fraction``).
+        """
+        a, b = self.pair_a, self.pair_b
+        magnitudes = np.asarray(magnitudes, float)
+        bound = magnitudes @ self.element_levers  # chain-length speed bound (K, E)
+        speed = np.sum(levers * magnitudes[:, None, :], axis=2)  # (K, E)
+        growth = (magnitudes @ self.element_joints.T) * bound  # (K, E)
+        pair_joints = self.pair_joints[None] * magnitudes[:, None, :]  # (K, P, n)
+        pair_speed = np.sum(pair_joints * (levers[:, a] + levers[:, b]), axis=2)
+        pair_growth = pair_joints.sum(axis=2) * (bound[:, a] + bound[:, b])
         speeds = np.concatenate([np.repeat(speed, obstacles, axis=1), pair_speed], axis=1)
-        growths = np.concatenate([np.repeat(growth, obstacles), pair_growth])
-        return distances, speeds, growths
+        growths = np.concatenate([np.repeat(growth, obstacles, axis=1), pair_growth], axis=1)
+        return speeds, growths
 
     def measure(self, entry: int) -> float:
         """Return the FCL distance at the posed configuration of a ``closing_bounds`` entry."""
@@ -201,6 +215,61 @@ class MotionVerifier:
         """
         return all(self.advance(q_a, delta, total, resolution, begin, end)
                    for begin, end in self.uncertified(q_a, delta, total))
+
+    def first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray, resolution: float) -> int:
+        """Return the first row of Q whose straight motion from the row before is not proven.
+
+        Conservative advancement along the whole polyline of rows (S, n), -1 when every
+        chord is free. At a checked row the distances are bounded as in ``safe_fraction``;
+        a robot point then travels at most speed + growth along the following chords, with
+        speed and growth of ``closing_speeds`` taken over the polyline's accumulated joint
+        motions (the full growth, not half: the motion need not be straight). Every
+        following row whose travel stays below 0.8 of every distance is certified with its
+        chords, FCL measuring the limiting pairs best first; the next check starts at the
+        last certified row. Where not even the next row is certified (the hulls touch, or
+        it lies farther than the clearance allows), ``motion_valid`` decides that chord.
+        ``lever_arms`` (n,) bound the robot-point travel of each joint's motion [m] and
+        ``resolution`` is ``motion_valid``'s.
+        """
+        Q = np.asarray(Q, float)
+        world, robot = self.world, self.world.robot
+        motion = np.concatenate((np.zeros((1, Q.shape[1])),
+                                 np.cumsum(np.abs(np.diff(Q, axis=0)), axis=0)))
+        i, last = 0, len(Q) - 1
+        while i < last:
+            q = Q[i]
+            T_links = robot.pose(q)
+            gaps, pair_gaps = world.contact_bounds(q)
+            distances = np.concatenate([gaps.ravel(), pair_gaps])
+            levers = self.model.axis_lever_arms(q[None], robot.element_links,
+                                                robot.element_sphere_centres(T_links[None]),
+                                                robot.element_radii)
+            window = motion[i + 1:i + 1 + POLYLINE_WINDOW] - motion[i]  # (J, n)
+            speeds, growths = self.closing_speeds(levers, window, gaps.shape[1])
+            travel = speeds + growths  # (J, M), growing along the rows
+            reach = np.sum(travel <= 0.8 * distances, axis=0)
+            measured = np.zeros(len(distances), dtype=bool)
+            while len(reach):
+                k = int(np.argmin(reach))
+                if measured[k] or reach[k] == len(window):
+                    break
+                distance = self.measure(k)
+                if distance < MIN_VERIFIED_CLEARANCE:
+                    if distance > 0.0:
+                        return max(i, 1)  # too close at row i to tell from contact
+                    reach[k] = 0  # the hulls touch: motion_valid asks the exact meshes
+                    break
+                measured[k] = True
+                reach[k] = int(np.sum(travel[:, k] <= 0.8 * distance))
+            step = int(reach.min(initial=len(window)))
+            if step == 0:
+                delta = Q[i + 1] - q
+                if not self.motion_valid(q, delta, float(np.abs(delta) @ lever_arms),
+                                         resolution):
+                    return i + 1
+                step = 1
+            i += step
+        return -1
 
     def advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:
         """Return True when conservative advancement from ``s`` to ``end`` finds no contact.

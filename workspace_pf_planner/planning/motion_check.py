@@ -107,17 +107,21 @@ class MotionChecker:
         """Return the first of consecutive configurations the verification refuses, or -1.
 
         Row 0 is taken as verified; row i is refused when it leaves the joint limits or when
-        the straight motion to it from row i - 1 is not proven free by conservative
-        advancement (the verification of returned paths). The executed spline, sampled
-        densely, is checked so.
+        the straight motion to it from row i - 1 is not proven free: conservative advancement
+        along the whole polyline (``MotionVerifier.first_unproven``), as rigorous as
+        ``verified_motion_valid`` on each pair and far cheaper, since one check certifies
+        every row its clearance covers. The executed spline, sampled densely, is checked so.
         """
         Q = np.asarray(configurations, float)
-        resolution = self.params.collision_resolution
-        for i in range(1, len(Q)):
-            if not self.model.within_limits(Q[i]) or \
-                    not self.verified_motion_valid(Q[i - 1], Q[i], resolution):
-                return i
-        return -1
+        model = self.model
+        inside = np.all((Q >= model.lower_limits) & (Q <= model.upper_limits), axis=1)
+        outside = np.flatnonzero(~inside[1:]) + 1
+        end = int(outside[0]) if len(outside) else len(Q)
+        bad = self.verifier.first_unproven(Q[:end], self.lever_arms,
+                                           self.params.collision_resolution)
+        if bad >= 0:
+            return bad
+        return end if len(outside) else -1
 
     def motion_clearance(self, configurations: np.ndarray) -> float:
         """Return a lower bound of the clearance along straight motions between rows [m].

@@ -80,3 +80,31 @@ def test_polyline_check_agrees_with_the_per_pair_check_on_panda_samples():
         assert fast == per_pair_first_unverified(motion, Q)
         verdicts.append(fast < 0)
     assert 0 < sum(verdicts) < len(verdicts)
+
+
+@pytest.mark.slow
+def test_motion_clearance_bounds_the_clearance_along_the_motion():
+    """Show the clearance bound lies below the dense clearance and above refining it all."""
+    planner, start, goal = panda_scene_planner()
+    model, world, motion = planner.model, planner.world, planner.motion
+    resolution = motion.params.collision_resolution
+    rng = np.random.default_rng(7)
+    checked = 0
+    while checked < 4:
+        q = rng.uniform(model.lower_limits, model.upper_limits)
+        s = np.linspace(0.0, 1.0, 40)[:, None]
+        Q = q + 0.3 * s * rng.uniform(-1.0, 1.0, model.dof) + \
+            np.sin(np.pi * s) * rng.uniform(-0.2, 0.2, model.dof)
+        dense = np.vstack([a + np.linspace(0.0, 1.0, 30)[:, None] * (b - a)
+                           for a, b in zip(Q[:-1], Q[1:])])
+        exact = world.clearance(dense, exact=True)
+        if not 0.0 < exact < 0.2:
+            continue  # touching, or too far for the bound to matter
+        checked += 1
+        bound = motion.motion_clearance(Q)
+        assert bound <= exact
+        # Every chord refined to the resolution: the bound may only be tighter.
+        rows = [a + np.outer(np.arange(k + 1) / k, b - a) for a, b, k in
+                ((a, b, max(1, int(np.ceil(np.abs(b - a) @ motion.lever_arms / resolution))))
+                 for a, b in zip(Q[:-1], Q[1:]))]
+        assert bound >= world.clearance(np.vstack(rows), exact=False) - 0.5 * resolution

@@ -20,6 +20,9 @@ from .advancement import MotionVerifier
 # Resolution of the motion checks of the search [m]: coarse and fast, since every returned
 # path is then verified at collision_resolution.
 SEARCH_RESOLUTION = 0.03
+# The clearance's batched distance bounds are refined below this [m]: farther, a chord's
+# cheap bound already clears the closest approach of any motion worth reporting.
+CLEARANCE_REFINE = 0.1
 
 
 class MotionChecker:
@@ -126,23 +129,46 @@ class MotionChecker:
     def motion_clearance(self, configurations: np.ndarray) -> float:
         """Return a lower bound of the clearance along straight motions between rows [m].
 
-        The rows are refined until no robot point travels more than
-        ``collision_resolution`` between two; a point between two rows lies within half of
-        that of one of them, so the smallest distance at the rows, less that half, bounds the
-        distance along the whole motion from below (on the convex hulls, which contain the
-        exact meshes).
+        On the convex hulls, which contain the exact meshes. Along a chord on which no
+        robot point travels more than τ, the point at fraction s lies within s·τ of one end
+        and (1 - s)·τ of the other, so the mean of the ends' distance bounds (cheap,
+        batched: ``CollisionWorld.batch_gaps``) less τ/2 bounds the chord. The chords
+        whose bound falls below the best measured so far are refined until no robot point
+        travels more than ``collision_resolution`` between two rows, and measured: the
+        smallest distance at those rows, less half the resolution, bounds them. Only the
+        chords near the closest approach are refined, and the bound is never below the one
+        of refining every chord.
         """
         if not len(self.world.obstacles):
             return float('inf')
-        Q = np.asarray(configurations, float)
+        Q = np.asarray(configurations, float).reshape(-1, self.model.dof)
+        world = self.world
+        if len(Q) == 1:
+            return world.clearance(Q, exact=False)
+        gaps = world.batch_gaps(self.model.link_pose_batch(Q), CLEARANCE_REFINE)
+        if not gaps.shape[2]:
+            return float('inf')  # no obstacle within the robot's reach
+        bounds = gaps.reshape(len(Q), -1).min(axis=1)
         resolution = self.params.collision_resolution
-        rows = [Q[:1]]
-        for q_a, q_b in zip(Q[:-1], Q[1:]):
-            delta, total = self._travel(q_a, q_b)
-            steps = max(1, int(math.ceil(total / resolution)))
-            rows.append(q_a + np.outer(np.arange(1, steps + 1) / steps, delta))
-        dense = np.vstack(rows)
-        return self.world.clearance(dense, exact=False) - 0.5 * resolution
+        deltas = np.diff(Q, axis=0)
+        travel = np.abs(deltas) @ self.lever_arms
+        chord = 0.5 * (bounds[:-1] + bounds[1:] - travel)
+        refined = np.zeros(len(chord), dtype=bool)
+        best = float('inf')
+        # The lowest chords first; then every chord whose bound is below the best measured.
+        target = float(chord.min()) + resolution
+        while True:
+            todo = np.flatnonzero(~refined & (chord < target))
+            if not len(todo):
+                break
+            rows = []
+            for j in todo.tolist():
+                steps = max(1, int(math.ceil(travel[j] / resolution)))
+                rows.append(Q[j] + np.outer(np.arange(steps + 1) / steps, deltas[j]))
+            best = min(best, world.clearance(np.vstack(rows), exact=False) - 0.5 * resolution)
+            refined[todo] = True
+            target = best
+        return min(best, float(chord[~refined].min(initial=np.inf)))
 
 
 def bisection_order(steps: int) -> List[int]:

@@ -23,6 +23,9 @@ SEARCH_RESOLUTION = 0.03
 # The clearance's batched distance bounds are refined below this [m]: farther, a chord's
 # cheap bound already clears the closest approach of any motion worth reporting.
 CLEARANCE_REFINE = 0.1
+# Robot-point travel of the pieces the clearance first bounds [m]: a few collision
+# resolutions, so that only the pieces near the closest approach need refining.
+CLEARANCE_PIECE = 0.04
 
 
 class MotionChecker:
@@ -129,15 +132,15 @@ class MotionChecker:
     def motion_clearance(self, configurations: np.ndarray) -> float:
         """Return a lower bound of the clearance along straight motions between rows [m].
 
-        On the convex hulls, which contain the exact meshes. Along a chord on which no
-        robot point travels more than τ, the point at fraction s lies within s·τ of one end
-        and (1 - s)·τ of the other, so the mean of the ends' distance bounds (cheap,
-        batched: ``CollisionWorld.batch_gaps``) less τ/2 bounds the chord. The chords
-        whose bound falls below the best measured so far are refined until no robot point
-        travels more than ``collision_resolution`` between two rows, and measured: the
-        smallest distance at those rows, less half the resolution, bounds them. Only the
-        chords near the closest approach are refined, and the bound is never below the one
-        of refining every chord.
+        On the convex hulls, which contain the exact meshes. Along a piece of consecutive
+        chords on which no robot point travels more than τ, a point that travelled t from
+        the piece's first row lies within t of it and τ - t of its last, so the mean of the
+        ends' distance bounds (cheap, batched: ``CollisionWorld.batch_gaps``) less τ/2
+        bounds the piece. The pieces whose bound falls below the best measured so far are
+        refined until no robot point travels more than ``collision_resolution`` between two
+        rows, and measured: the smallest distance at those rows, less half the resolution,
+        bounds them. Only the pieces near the closest approach are refined, and the bound
+        is never below the one of refining every chord.
         """
         if not len(self.world.obstacles):
             return float('inf')
@@ -145,30 +148,34 @@ class MotionChecker:
         world = self.world
         if len(Q) == 1:
             return world.clearance(Q, exact=False)
-        gaps = world.batch_gaps(self.model.link_pose_batch(Q), CLEARANCE_REFINE)
-        if not gaps.shape[2]:
-            return float('inf')  # no obstacle within the robot's reach
-        bounds = gaps.reshape(len(Q), -1).min(axis=1)
         resolution = self.params.collision_resolution
         deltas = np.diff(Q, axis=0)
-        travel = np.abs(deltas) @ self.lever_arms
-        chord = 0.5 * (bounds[:-1] + bounds[1:] - travel)
-        refined = np.zeros(len(chord), dtype=bool)
+        travel = np.abs(deltas) @ self.lever_arms  # per chord [m]
+        along = np.concatenate(([0.0], np.cumsum(travel)))
+        # Pieces of consecutive chords, each of at most CLEARANCE_PIECE of travel (or one).
+        ends = np.flatnonzero(np.diff(np.floor(along / CLEARANCE_PIECE)) > 0) + 1
+        ends = np.unique(np.concatenate(([0], ends, [len(Q) - 1])))
+        gaps = world.batch_gaps(self.model.link_pose_batch(Q[ends]), CLEARANCE_REFINE)
+        if not gaps.shape[2]:
+            return float('inf')  # no obstacle within the robot's reach
+        bounds = gaps.reshape(len(ends), -1).min(axis=1)
+        piece = 0.5 * (bounds[:-1] + bounds[1:] - np.diff(along[ends]))
+        refined = np.zeros(len(piece), dtype=bool)
         best = float('inf')
-        # The lowest chords first; then every chord whose bound is below the best measured.
-        target = float(chord.min()) + resolution
+        # The lowest pieces first; then every piece whose bound is below the best measured.
+        target = float(piece.min()) + resolution
         while True:
-            todo = np.flatnonzero(~refined & (chord < target))
+            todo = np.flatnonzero(~refined & (piece < target))
             if not len(todo):
                 break
             rows = []
-            for j in todo.tolist():
+            for j in (j for p in todo.tolist() for j in range(ends[p], ends[p + 1])):
                 steps = max(1, int(math.ceil(travel[j] / resolution)))
                 rows.append(Q[j] + np.outer(np.arange(steps + 1) / steps, deltas[j]))
             best = min(best, world.clearance(np.vstack(rows), exact=False) - 0.5 * resolution)
             refined[todo] = True
             target = best
-        return min(best, float(chord[~refined].min(initial=np.inf)))
+        return min(best, float(piece[~refined].min(initial=np.inf)))
 
 
 def bisection_order(steps: int) -> List[int]:

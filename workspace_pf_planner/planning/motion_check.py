@@ -135,8 +135,8 @@ class MotionChecker:
         On the convex hulls, which contain the exact meshes. Along a piece of consecutive
         chords on which no robot point travels more than τ, a point that travelled t from
         the piece's first row lies within t of it and τ - t of its last, so the mean of the
-        ends' distance bounds (cheap, batched: ``CollisionWorld.batch_gaps``) less τ/2
-        bounds the piece. The pieces whose bound falls below the best measured so far are
+        ends' distance bounds (cheap, batched: ``CollisionWorld.batch_contact_bounds``)
+        less τ/2 bounds the piece. The pieces whose bound falls below the best measured so far are
         refined until no robot point travels more than ``collision_resolution`` between two
         rows, and measured: the smallest distance at those rows, less half the resolution,
         bounds them. Only the pieces near the closest approach are refined, and the bound
@@ -155,7 +155,8 @@ class MotionChecker:
         # Pieces of consecutive chords, each of at most CLEARANCE_PIECE of travel (or one).
         ends = np.flatnonzero(np.diff(np.floor(along / CLEARANCE_PIECE)) > 0) + 1
         ends = np.unique(np.concatenate(([0], ends, [len(Q) - 1])))
-        gaps = world.batch_gaps(self.model.link_pose_batch(Q[ends]), CLEARANCE_REFINE)
+        gaps, _ = world.batch_contact_bounds(self.model.link_pose_batch(Q[ends]),
+                                             CLEARANCE_REFINE)
         if not gaps.shape[2]:
             return float('inf')  # no obstacle within the robot's reach
         bounds = gaps.reshape(len(ends), -1).min(axis=1)

@@ -30,6 +30,7 @@ CERTIFY_SPACING = 0.02
 # Rows of a polyline one check may certify: beyond a few dozen dense samples the travel
 # bounds have outgrown any clearance.
 POLYLINE_WINDOW = 48
+POLYLINE_MIN_WINDOW = 4
 
 
 class MotionVerifier:
@@ -227,15 +228,17 @@ class MotionVerifier:
         following row whose travel stays below 0.8 of every distance is certified with its
         chords, FCL measuring the limiting pairs best first; the next check starts at the
         last certified row. Where not even the next row is certified (the hulls touch, or
-        it lies farther than the clearance allows), ``motion_valid`` decides that chord.
+        it lies farther than the clearance allows), stepwise advancement (``advance``)
+        decides that chord, the exact meshes where the hulls touch.
         ``lever_arms`` (n,) bound the robot-point travel of each joint's motion [m] and
-        ``resolution`` is ``motion_valid``'s.
+        ``resolution`` is ``advance``'s.
         """
         Q = np.asarray(Q, float)
         world, robot = self.world, self.world.robot
         motion = np.concatenate((np.zeros((1, Q.shape[1])),
                                  np.cumsum(np.abs(np.diff(Q, axis=0)), axis=0)))
         i, last = 0, len(Q) - 1
+        span = POLYLINE_WINDOW
         while i < last:
             q = Q[i]
             T_links = robot.pose(q)
@@ -244,7 +247,7 @@ class MotionVerifier:
             levers = self.model.axis_lever_arms(q[None], robot.element_links,
                                                 robot.element_sphere_centres(T_links[None]),
                                                 robot.element_radii)
-            window = motion[i + 1:i + 1 + POLYLINE_WINDOW] - motion[i]  # (J, n)
+            window = motion[i + 1:i + 1 + span] - motion[i]  # (J, n)
             speeds, growths = self.closing_speeds(levers, window, gaps.shape[1])
             travel = speeds + growths  # (J, M), growing along the rows
             reach = np.sum(travel <= 0.8 * distances, axis=0)
@@ -257,18 +260,22 @@ class MotionVerifier:
                 if distance < MIN_VERIFIED_CLEARANCE:
                     if distance > 0.0:
                         return max(i, 1)  # too close at row i to tell from contact
-                    reach[k] = 0  # the hulls touch: motion_valid asks the exact meshes
+                    reach[k] = 0  # the hulls touch: advance asks the exact meshes
                     break
                 measured[k] = True
                 reach[k] = int(np.sum(travel[:, k] <= 0.8 * distance))
             step = int(reach.min(initial=len(window)))
             if step == 0:
+                # This row's bounds do not reach the next: batching them again would not
+                # either, so advancement steps along the chord.
                 delta = Q[i + 1] - q
-                if not self.motion_valid(q, delta, float(np.abs(delta) @ lever_arms),
-                                         resolution):
+                if not self.advance(q, delta, float(np.abs(delta) @ lever_arms), resolution,
+                                    0.0, 1.0):
                     return i + 1
                 step = 1
             i += step
+            # The next check's window: twice this step, since clearances change slowly.
+            span = int(np.clip(2 * step, POLYLINE_MIN_WINDOW, POLYLINE_WINDOW))
         return -1
 
     def advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:

@@ -20,6 +20,12 @@ from .advancement import MotionVerifier
 # Resolution of the motion checks of the search [m]: coarse and fast, since every returned
 # path is then verified at collision_resolution.
 SEARCH_RESOLUTION = 0.03
+# The clearance's batched distance bounds are refined below this [m]: farther, a chord's
+# cheap bound already clears the closest approach of any motion worth reporting.
+CLEARANCE_REFINE = 0.1
+# Robot-point travel of the pieces the clearance first bounds [m]: a few collision
+# resolutions, so that only the pieces near the closest approach need refining.
+CLEARANCE_PIECE = 0.04
 
 
 class MotionChecker:
@@ -107,38 +113,70 @@ class MotionChecker:
         """Return the first of consecutive configurations the verification refuses, or -1.
 
         Row 0 is taken as verified; row i is refused when it leaves the joint limits or when
-        the straight motion to it from row i - 1 is not proven free by conservative
-        advancement (the verification of returned paths). The executed spline, sampled
-        densely, is checked so.
+        the straight motion to it from row i - 1 is not proven free: conservative advancement
+        along the whole polyline (``MotionVerifier.first_unproven``), as rigorous as
+        ``verified_motion_valid`` on each pair and far cheaper, since one check certifies
+        every row its clearance covers. The executed spline, sampled densely, is checked so.
         """
         Q = np.asarray(configurations, float)
-        resolution = self.params.collision_resolution
-        for i in range(1, len(Q)):
-            if not self.model.within_limits(Q[i]) or \
-                    not self.verified_motion_valid(Q[i - 1], Q[i], resolution):
-                return i
-        return -1
+        model = self.model
+        inside = np.all((Q >= model.lower_limits) & (Q <= model.upper_limits), axis=1)
+        outside = np.flatnonzero(~inside[1:]) + 1
+        end = int(outside[0]) if len(outside) else len(Q)
+        bad = self.verifier.first_unproven(Q[:end], self.lever_arms,
+                                           self.params.collision_resolution)
+        if bad >= 0:
+            return bad
+        return end if len(outside) else -1
 
     def motion_clearance(self, configurations: np.ndarray) -> float:
         """Return a lower bound of the clearance along straight motions between rows [m].
 
-        The rows are refined until no robot point travels more than
-        ``collision_resolution`` between two; a point between two rows lies within half of
-        that of one of them, so the smallest distance at the rows, less that half, bounds the
-        distance along the whole motion from below (on the convex hulls, which contain the
-        exact meshes).
+        On the convex hulls, which contain the exact meshes. Along a piece of consecutive
+        chords on which no robot point travels more than τ, a point that travelled t from
+        the piece's first row lies within t of it and τ - t of its last, so the mean of the
+        ends' distance bounds (cheap, batched: ``CollisionWorld.batch_contact_bounds``)
+        less τ/2 bounds the piece. The pieces whose bound falls below the best measured so far are
+        refined until no robot point travels more than ``collision_resolution`` between two
+        rows, and measured: the smallest distance at those rows, less half the resolution,
+        bounds them. Only the pieces near the closest approach are refined, and the bound
+        is never below the one of refining every chord.
         """
         if not len(self.world.obstacles):
             return float('inf')
-        Q = np.asarray(configurations, float)
+        Q = np.asarray(configurations, float).reshape(-1, self.model.dof)
+        world = self.world
+        if len(Q) == 1:
+            return world.clearance(Q, exact=False)
         resolution = self.params.collision_resolution
-        rows = [Q[:1]]
-        for q_a, q_b in zip(Q[:-1], Q[1:]):
-            delta, total = self._travel(q_a, q_b)
-            steps = max(1, int(math.ceil(total / resolution)))
-            rows.append(q_a + np.outer(np.arange(1, steps + 1) / steps, delta))
-        dense = np.vstack(rows)
-        return self.world.clearance(dense, exact=False) - 0.5 * resolution
+        deltas = np.diff(Q, axis=0)
+        travel = np.abs(deltas) @ self.lever_arms  # per chord [m]
+        along = np.concatenate(([0.0], np.cumsum(travel)))
+        # Pieces of consecutive chords, each of at most CLEARANCE_PIECE of travel (or one).
+        ends = np.flatnonzero(np.diff(np.floor(along / CLEARANCE_PIECE)) > 0) + 1
+        ends = np.unique(np.concatenate(([0], ends, [len(Q) - 1])))
+        gaps, _ = world.batch_contact_bounds(self.model.link_pose_batch(Q[ends]),
+                                             CLEARANCE_REFINE)
+        if not gaps.shape[2]:
+            return float('inf')  # no obstacle within the robot's reach
+        bounds = gaps.reshape(len(ends), -1).min(axis=1)
+        piece = 0.5 * (bounds[:-1] + bounds[1:] - np.diff(along[ends]))
+        refined = np.zeros(len(piece), dtype=bool)
+        best = float('inf')
+        # The lowest pieces first; then every piece whose bound is below the best measured.
+        target = float(piece.min()) + resolution
+        while True:
+            todo = np.flatnonzero(~refined & (piece < target))
+            if not len(todo):
+                break
+            rows = []
+            for j in (j for p in todo.tolist() for j in range(ends[p], ends[p + 1])):
+                steps = max(1, int(math.ceil(travel[j] / resolution)))
+                rows.append(Q[j] + np.outer(np.arange(steps + 1) / steps, deltas[j]))
+            best = min(best, world.clearance(np.vstack(rows), exact=False) - 0.5 * resolution)
+            refined[todo] = True
+            target = best
+        return min(best, float(piece[~refined].min(initial=np.inf)))
 
 
 def bisection_order(steps: int) -> List[int]:

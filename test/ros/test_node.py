@@ -22,7 +22,6 @@ import pytest
 from rcl_interfaces.msg import Log, Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
-from rclpy.parameter import Parameter
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -30,7 +29,6 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
@@ -46,7 +44,8 @@ NODE = '/workspace_pf_planner'
 VENV_BIN = Path(sys.executable).parent
 BUILD_TIMEOUT = 600  # [s]
 WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
-KERNEL_WAIT = 180.0  # longest wait for the node's compiled kernels [s]
+KERNEL_WAIT = 180.0
+ROBOT_DISCOVERY = 3.0  # time for the planner node to take a new robot process's states [s]
 START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
 MISSING_SRDF = '/nonexistent/two_link.srdf'
@@ -141,7 +140,11 @@ class Client:
                               if m.name == PACKAGE else None, rosout)
         self.set_client = n.create_client(SetParameters, f'{NODE}/set_parameters')
         self.get_client = n.create_client(GetParameters, f'{NODE}/get_parameters')
-        self.robot = None  # the emulated joint_trajectory_controller, once started
+        self.robot = None  # the emulated joint_trajectory_controller's process, once started
+        self.robot_states, self.refusals = [], []
+        n.create_subscription(JointState, 'joint_states', self._on_robot_state, 100)
+        n.create_subscription(String, 'jtc_emulator/refusals',
+                              lambda m: self._add(self.refusals, m.data), 10)
         self.scene_markers = None  # MarkerArray published by the timer, once set
         self.ticks = 0
         n.create_timer(0.05, self._tick)
@@ -156,26 +159,32 @@ class Client:
             self.cond.notify_all()
 
     def start_robot(self, positions):
-        """(Re)start the emulated controller at rest at ``positions``; it publishes states."""
+        """(Re)start the emulated controller, its own process, at rest at ``positions``."""
         self.stop_robot()
-        self.robot = ControllerEmulator(list(positions), list(positions.values()),
-                                        context=self.node.context, parameter_overrides=[
-                                            Parameter('state_rate', value=100.0)])
-        self.executor.add_node(self.robot)
+        with self.cond:
+            self.robot_states, self.refusals = [], []
+        names = list(positions)
+        values = [float(positions[n]) for n in names]
+        self.robot = subprocess.Popen(
+            [sys.executable, '-m', 'workspace_pf_planner.emulator.jtc_node', '--ros-args',
+             '-p', f'joints:={names!r}'.replace("'", '"'),
+             '-p', f'initial_positions:={values!r}', '-p', 'state_rate:=100.0'],
+            cwd=REPO_ROOT, env=dict(os.environ, PYTHONPATH=str(REPO_ROOT)),
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        self.wait(lambda: len(self.robot_states) > 0, 'the emulated controller\'s joint states')
+        # The planner node discovers the new process too, which may take it a few seconds.
+        time.sleep(ROBOT_DISCOVERY)
 
     def stop_robot(self):
         """Stop the emulated controller: no joint states any more."""
         if self.robot is not None:
-            self.executor.remove_node(self.robot)
-            self.robot.destroy_node()
+            stop_process(self.robot)
             self.robot = None
 
-    def robot_history(self):
-        """Return the emulated controller's (accepted, refusals, steps) so far."""
-        controller = self.robot.controller
-        with self.robot.lock:
-            return (list(controller.accepted), list(controller.refusals),
-                    list(controller.steps))
+    def _on_robot_state(self, msg):
+        with self.cond:
+            self.robot_states.append(msg)
+            self.cond.notify_all()
 
     def _tick(self):
         if self.scene_markers is not None and self.ticks % 4 == 0:
@@ -272,6 +281,7 @@ def client(node_process, dds_domain):
     # A fresh install compiles the kernels at the node's first start (about 10-20 s).
     c.wait_log('compiled kernels ready', timeout=KERNEL_WAIT)
     yield c
+    c.stop_robot()
     c.executor.shutdown()
     c.node.destroy_node()
     rclpy.try_shutdown(context=context)
@@ -326,7 +336,7 @@ def test_robot_geometry_is_built_before_the_first_goal(client, node_process):
     with client.cond:
         mark = len(client.logs)
         goals = len(client.statuses)
-    client.state = dict(START)
+    client.start_robot(START)
     log = client.wait_log('robot geometry for planned joints', mark)
     assert "['joint1', 'joint2']" in log.msg and 'self-collision link pairs' in log.msg
     with client.cond:
@@ -360,8 +370,8 @@ def test_srdf_disables_self_collision_pairs_and_a_bad_one_is_refused(client, nod
     _alive(node_process)
 
 
-def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
-    """Check the motion a controller at rest at START makes of ``msg``; return its duration."""
+def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0, start=START, goal=GOAL):
+    """Check the motion a controller at rest at ``start`` makes of ``msg``; return its duration."""
     names = list(msg.joint_names)
     assert names == ['joint1', 'joint2']
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0), 'stamp 0: start now'
@@ -369,12 +379,12 @@ def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
     times = trajectory.times
     assert times[0] > 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
     assert trajectory.degree == 5, 'positions, velocities and accelerations'
-    goal = np.array([GOAL[n] for n in names])
-    assert np.linalg.norm(trajectory.positions[-1] - goal) <= params.goal_tolerance
+    assert np.linalg.norm(trajectory.positions[-1] - [goal[n] for n in names]) <= \
+        params.goal_tolerance
     np.testing.assert_allclose(trajectory.velocities[-1], 0.0, atol=1e-12)
     # The controller's quintics from the start at rest, densely.
     dense = np.linspace(0.0, times[-1], int(times[-1] / 0.002) + 2)
-    q, v, _ = trajectory.sample_many(dense, KinematicState.at_rest([START[n] for n in names]))
+    q, v, _ = trajectory.sample_many(dense, KinematicState.at_rest([start[n] for n in names]))
     limit = model.velocity_limits * velocity_scaling
     assert np.all(np.abs(v) <= limit * 1.001), 'velocities beyond the limits'
     assert np.abs(np.diff(q, axis=0)).max() <= 0.01
@@ -387,7 +397,11 @@ def _wait_state(client, mark, state, timeout=WAIT):
     """Return the first status of ``state`` after ``mark``."""
     def found():
         return [s for s in client.statuses[mark:] if conv.status_values(s)['state'] == state]
-    client.wait(lambda: found(), f'a {state!r} status', timeout)
+    with client.cond:
+        if not client.cond.wait_for(found, timeout):
+            seen = [(conv.status_values(s)['goal_id'], conv.status_values(s)['state'],
+                     s.message) for s in client.statuses[mark:]]
+            pytest.fail(f'no {state!r} status within {timeout} s; seen: {seen}')
     with client.cond:
         return found()[0]
 
@@ -421,33 +435,38 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
         values['goal_id']
     done = _wait_state(client, mark, 'succeeded', timeout=WAIT + duration)
     assert 'at rest within the goal tolerance' in done.message
-    accepted, refusals, steps = client.robot_history()
-    assert len(accepted) == 1 and refusals == []
-    np.testing.assert_allclose(steps[-1].positions, [GOAL[n] for n in ('joint1', 'joint2')],
+    with client.cond:
+        assert client.refusals == []
+        final = client.robot_states[-1]
+    np.testing.assert_allclose(final.position, [GOAL[n] for n in final.name],
                                atol=params.goal_tolerance)
     _alive(node_process)
 
 
 def test_velocity_scaling_parameter_changes_the_next_plan(client, node_process, scene):
-    """Show that halving velocity_scaling through set_parameters makes the motion longer."""
+    """Show that halving velocity_scaling through set_parameters makes the motion longer.
+
+    The arm, at GOAL after the last test, goes back to START, then out again at half speed.
+    """
     scene_, model, params = scene
-    client.start_robot(START)
-    client.wait_ticks(4)
     before = len(client.trajectories)
-    client.final_status(client.send_goal(GOAL))
+    mark = client.send_goal(START)
+    assert conv.status_values(client.final_status(mark))['state'] == 'reached'
     client.wait(lambda: len(client.trajectories) > before, 'the first trajectory')
-    fast = _check_trajectory(client.trajectories[-1], model, scene_, params)
+    fast = _check_trajectory(client.trajectories[-1], model, scene_, params, start=GOAL,
+                             goal=START)
+    _wait_state(client, mark, 'succeeded', timeout=WAIT + fast)
     result = client.set_parameter('velocity_scaling', 0.5)
     assert result.successful, result.reason
     assert client.get_double('velocity_scaling') == 0.5
-    client.start_robot(START)
-    client.wait_ticks(4)
     before = len(client.trajectories)
-    status = client.final_status(client.send_goal(GOAL))
+    mark = client.send_goal(GOAL)
+    status = client.final_status(mark)
     assert conv.status_values(status)['state'] == 'reached', status.message
     client.wait(lambda: len(client.trajectories) > before, 'the slower trajectory')
     slow = _check_trajectory(client.trajectories[-1], model, scene_, params, 0.5)
     assert slow > 1.3 * fast, (fast, slow)
+    _wait_state(client, mark, 'succeeded', timeout=WAIT + slow)
     assert client.set_parameter('velocity_scaling', 1.0).successful
 
 

@@ -20,6 +20,8 @@ from .interpolation import KinematicState, PointTrajectory
 EXECUTING, SUCCEEDED, ABORTED = 'executing', 'succeeded', 'aborted'
 
 Tolerance = Union[float, Sequence[float], np.ndarray]
+# Lags within the start latency at which the command is compared with the measurement.
+_LAG_SAMPLES = 11
 
 
 @dataclass(frozen=True)
@@ -52,7 +54,8 @@ class ExecutionMonitor:
 
     def __init__(self, trajectory: PointTrajectory, start: KinematicState, took_effect: float,
                  path_tolerance: Tolerance, goal_tolerance: Tolerance,
-                 goal_time_tolerance: float, stopped_velocity_tolerance: float = 0.01):
+                 goal_time_tolerance: float, stopped_velocity_tolerance: float = 0.01,
+                 start_latency: float = 0.1):
         """Keep the trajectory and the tolerances.
 
         Args:
@@ -65,6 +68,8 @@ class ExecutionMonitor:
             goal_time_tolerance: time after the end within which the goal must be reached
                 [s]; 0 waits as long as it takes.
             stopped_velocity_tolerance: the arm is at rest below this speed [rad/s].
+            start_latency: how much later than ``took_effect`` the controller may have
+                started the trajectory (delivery and its update period) [s].
 
         Raises:
             ParameterError: a tolerance of the wrong count or not positive.
@@ -78,6 +83,7 @@ class ExecutionMonitor:
                                  'stopped_velocity_tolerance > 0')
         self.goal_time_tolerance = float(goal_time_tolerance)
         self.stopped_velocity_tolerance = float(stopped_velocity_tolerance)
+        self.start_latency = float(start_latency)
         self.end = self.took_effect + trajectory.duration
         self.status = ExecutionStatus(EXECUTING, '', self.took_effect)
 
@@ -88,8 +94,13 @@ class ExecutionMonitor:
         q = np.asarray(positions, float)
         v = np.asarray(velocities, float)
         if time < self.end:
-            commanded = self.trajectory.sample(max(0.0, time - self.took_effect), self.start)
-            error = np.abs(q - commanded.positions)
+            # The controller takes a trajectory at its next update after it arrives: the
+            # arm may run up to start_latency behind; the nearest of those commands counts.
+            lags = np.linspace(0.0, self.start_latency, _LAG_SAMPLES)
+            elapsed = np.maximum(0.0, time - self.took_effect - lags)
+            commanded, _, _ = self.trajectory.sample_many(elapsed, self.start)
+            errors = np.abs(q[None, :] - commanded)
+            error = errors[int(np.argmin(errors.max(axis=1)))]
             over = np.flatnonzero(error > self.path_tolerance)
             if len(over):
                 j = int(over[np.argmax(error[over] - self.path_tolerance[over])])

@@ -118,25 +118,34 @@ class Planner:
     def _check_endpoints(self, start: np.ndarray, goal: np.ndarray
                          ) -> Optional[Tuple[Status, str]]:
         """Return (status, message) when an endpoint is malformed, out of limits or touching."""
-        model, world = self.model, self.world
+        return self._endpoint_problem('start', start, Status.START_OUT_OF_LIMITS,
+                                      Status.START_IN_COLLISION) or self.goal_problem(goal)
+
+    def goal_problem(self, goal: np.ndarray) -> Optional[Tuple[Status, str]]:
+        """Return (status, message) when a goal cannot be planned to from anywhere, or None.
+
+        Malformed, out of the joint limits or in collision: the node says so before it
+        stops a moving arm for the goal.
+        """
+        return self._endpoint_problem('goal', np.asarray(goal, float).reshape(-1),
+                                      Status.GOAL_OUT_OF_LIMITS, Status.GOAL_IN_COLLISION)
+
+    def _endpoint_problem(self, label: str, q: np.ndarray, out_of_limits: Status,
+                          in_collision: Status) -> Optional[Tuple[Status, str]]:
+        model = self.model
         n = model.dof
-        for label, q in (('start', start), ('goal', goal)):
-            if q.shape != (n,):
-                return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints '
-                                              f'are planned ({list(model.joint_names)})')
-            if not np.all(np.isfinite(q)):
-                return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
-        for label, q, status in (('start', start, Status.START_OUT_OF_LIMITS),
-                                 ('goal', goal, Status.GOAL_OUT_OF_LIMITS)):
-            bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
-                   zip(model.joint_names, q, model.lower_limits, model.upper_limits)
-                   if not lo <= value <= hi]
-            if bad:
-                return status, f'{label} is outside the joint limits: ' + '; '.join(bad)
-        for label, q, status in (('start', start, Status.START_IN_COLLISION),
-                                 ('goal', goal, Status.GOAL_IN_COLLISION)):
-            if world.in_collision(q, exact=True):
-                return status, f'{label} configuration is in collision: {self._contact(q)}'
+        if q.shape != (n,):
+            return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints are '
+                                          f'planned ({list(model.joint_names)})')
+        if not np.all(np.isfinite(q)):
+            return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
+        bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
+               zip(model.joint_names, q, model.lower_limits, model.upper_limits)
+               if not lo <= value <= hi]
+        if bad:
+            return out_of_limits, f'{label} is outside the joint limits: ' + '; '.join(bad)
+        if self.world.in_collision(q, exact=True):
+            return in_collision, f'{label} configuration is in collision: {self._contact(q)}'
         return None
 
     def _contact(self, q: np.ndarray) -> str:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..exceptions import PlannerError
 from ..geometry import CollisionWorld, RobotGeometry
-from ..planner import load_compiled_kernels, Planner, PREEMPTED
+from ..planner import load_compiled_kernels, Planner, PlanResult, PREEMPTED
 from ..execution.commanded import CommandedMotion
 from ..robot_model import RobotModel
 from ..supervisor import descriptions, execution, goals
@@ -178,15 +178,20 @@ class GoalRunning:
             q_goal = conv.goal_configuration(goal.positions, model.joint_names,
                                              model.variable_names)
             limits = execution.joint_limits(model, goal.params)
-            start = self._plan_start(model, limits,
-                                     goals.start_configuration(goal, model.joint_names))
+            measured = goals.start_configuration(goal, model.joint_names)
             world = CollisionWorld(geometry, goal.obstacles)
             planner = Planner(world, goal.params)
         except PlannerError as error:
             self._reject(goal.seq, 'invalid_input', str(error))
             return
-        result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
-                              measure_clearance=False)
+        # A goal no plan can reach fails before it stops a moving arm.
+        problem = planner.goal_problem(q_goal)
+        if problem is not None:
+            result = PlanResult(problem[0], problem[1], model.joint_names, measured[None])
+        else:
+            start = self._plan_start(goal.seq, model, limits, measured)
+            result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
+                                  measure_clearance=False)
         if result.status == PREEMPTED or (not result.reached and self._moot(goal)):
             self._say_moot(goal, result)
             return
@@ -195,14 +200,16 @@ class GoalRunning:
         else:
             self._publish_unreached(goal, result)
         if self._settings.publish_markers:
-            self._markers_pub.publish(result_markers(world, goal.params, start, q_goal, result,
-                                                     self.get_clock().now().to_msg()))
+            self._markers_pub.publish(result_markers(
+                world, goal.params, result.path[0], q_goal, result,
+                self.get_clock().now().to_msg()))
 
     def _now(self) -> float:
         """Return the node's clock [s]: the clock of every commanded motion and joint state."""
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _plan_start(self, model: RobotModel, limits, measured: np.ndarray) -> np.ndarray:
+    def _plan_start(self, seq: int, model: RobotModel, limits, measured: np.ndarray
+                    ) -> np.ndarray:
         """Return where a plan starts: the measured state, or where a moving arm is braked to.
 
         While the arm follows a trajectory of this node, it is stopped first, along its
@@ -220,18 +227,26 @@ class GoalRunning:
         brake = execution.brake(motion, limits, self._now())
         if brake is None:
             return measured
-        self._send_brake(brake, model)
+        self._send_brake(brake, model, superseding=seq)
         return brake.stop.state.positions.copy()
 
-    def _send_brake(self, brake: execution.Brake, model: RobotModel) -> None:
-        """Publish a stop along the commanded motion; the arm comes to rest at its point."""
+    def _send_brake(self, brake: execution.Brake, model: RobotModel,
+                    superseding: Optional[int] = None) -> None:
+        """Publish a stop along the commanded motion; the arm comes to rest at its point.
+
+        ``superseding``: the new goal the stop is for; the execution it ends is pre-empted.
+        """
         msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
                                      self._stamp(), model.root_link)
         with self._lock:
+            previous = self._execution
             self._commanded, self._brake = brake.motion, brake
             self._commanded_joints = tuple(model.joint_names)
             self._published = self._execution = None
         self._trajectory_pub.publish(msg)
+        if previous is not None and superseding is not None and previous.seq != superseding:
+            self._publish_status(GoalState.PREEMPTED, previous.seq, PREEMPTED,
+                                 f'execution stopped along its motion for goal {superseding}')
 
     def _stamp(self):
         """Return the header stamp of a trajectory: 0 (start on receipt) or the node's clock."""
@@ -255,7 +270,7 @@ class GoalRunning:
             self._commanded_joints = tuple(model.joint_names)
             self._published = Published(goal, model, commanded,
                                         obstacles_fingerprint(goal.obstacles))
-            self._execution = execution.Following(goal.seq, model.joint_names, monitor)
+            self._execution = None  # followed once 'reached' is said, so that it comes first
             self._published_model = model
             self._lock.notify_all()
         self._trajectory_pub.publish(msg)
@@ -269,6 +284,9 @@ class GoalRunning:
         stamp = msg.header.stamp
         announcement, extra = goals.reached(goal, result, (stamp.sec, stamp.nanosec), now)
         self._say(goal.seq, announcement, result, extra)
+        with self._lock:
+            if self._commanded is commanded:
+                self._execution = execution.Following(goal.seq, model.joint_names, monitor)
         self.get_logger().info(goals.reached_summary(goal, result))
 
     def _publish_unreached(self, goal: Goal, result) -> None:

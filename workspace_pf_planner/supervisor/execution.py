@@ -137,8 +137,9 @@ class Following:
             velocities: joint velocities by name; where they are missing, they are
                 differenced from the previous state.
         """
-        if any(n not in positions for n in self.joint_names):
-            return None
+        if any(n not in positions for n in self.joint_names) or \
+                when < self.monitor.took_effect:
+            return None  # measured before the trajectory went out: says nothing of it
         q = np.array([positions[n] for n in self.joint_names], dtype=float)
         if all(n in velocities for n in self.joint_names):
             v = np.array([velocities[n] for n in self.joint_names], dtype=float)

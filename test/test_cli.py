@@ -58,9 +58,9 @@ def test_seed_scene_reaches_and_writes_result(tmp_path, capsys):
     np.testing.assert_allclose(path[0], [0.0, 0.0])
     np.testing.assert_allclose(path[-1], [1.6, -0.6], atol=0.01)
     trajectory = document['trajectory']
-    assert set(trajectory) == {'time_from_start', 'positions', 'velocities'}
+    assert set(trajectory) == {'time_from_start', 'positions', 'velocities', 'accelerations'}
     times = np.array(trajectory['time_from_start'])
-    assert np.all(np.diff(times) > 0.0) and times[0] == 0.0
+    assert np.all(np.diff(times) > 0.0) and times[0] > 0.0
     assert np.array(trajectory['positions']).shape == (len(times), 2)
     assert np.array(trajectory['velocities']).shape == (len(times), 2)
     # The scene's straight joint-space motion is free: taken without a descent.

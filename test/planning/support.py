@@ -7,6 +7,7 @@ import os
 import numpy as np
 
 from conftest import config_path, PANDA_SHARE, PANDA_URDF, REPO_ROOT
+from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.planner import Planner
@@ -64,24 +65,19 @@ def check_reached_plan(planner, result, start, goal):
     np.testing.assert_allclose(result.path[-1], goal, atol=params.goal_tolerance)
     traj = result.trajectory
     assert traj is not None
-    assert traj.times[0] == 0.0
-    assert np.all(np.diff(traj.times) > 0.0)
-    np.testing.assert_allclose(traj.positions[0], start)
+    assert traj.times[0] > 0.0 and np.all(np.diff(traj.times) > 0.0)
     np.testing.assert_allclose(traj.positions[-1], goal, atol=params.goal_tolerance)
-    np.testing.assert_allclose(traj.velocities[0], 0.0)
     np.testing.assert_allclose(traj.velocities[-1], 0.0)
-    assert np.all(traj.positions >= model.lower_limits - 1e-12)
-    assert np.all(traj.positions <= model.upper_limits + 1e-12)
-    assert np.all(np.abs(traj.velocities)
-                  <= model.velocity_limits * params.velocity_scaling + 1e-9)
-    # Every trajectory point, and the straight motion between consecutive ones every 1 mm of
-    # joint motion, against the exact meshes.
-    for q_a, q_b in zip(traj.positions[:-1], traj.positions[1:]):
+    # The motion a controller at rest at the start makes of the points, every ~1 ms.
+    ts = np.linspace(0.0, traj.duration, int(np.ceil(traj.duration / 1e-3)) + 1)
+    q, v, _ = traj.sample_many(ts, KinematicState.at_rest(start))
+    assert np.all(q >= model.lower_limits - 1e-9) and np.all(q <= model.upper_limits + 1e-9)
+    assert np.all(np.abs(v) <= model.velocity_limits * params.velocity_scaling * 1.001)
+    for q_a, q_b in zip(q[:-1], q[1:]):
         steps = max(1, int(np.ceil(np.linalg.norm(q_b - q_a) / 1e-3)))
-        for s in np.linspace(0.0, 1.0, steps + 1):
-            q = q_a + s * (q_b - q_a)
-            assert not world.in_collision(q, exact=True), q
+        for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
+            assert not world.in_collision(q_a + s * (q_b - q_a), exact=True), q_a
     if len(world.obstacles):
-        clearance = min(world.clearance(q, exact=True) for q in traj.positions)
+        clearance = world.clearance(q[::20], exact=True)
         assert clearance > 0.0
         assert result.min_clearance > 0.0

@@ -59,8 +59,10 @@ def test_shortcut_clearance_is_kept_by_the_shortened_path():
         planner, start, goal = panda_scene_planner(shortcut_clearance=clearance)
         result = planner.plan(start, goal)
         assert result.status == 'reached', result.message
-        # The demo's descent passes more than 3 cm from the post: all of the path keeps it.
-        assert result.min_clearance >= clearance
+        # The demo's descent passes more than 3 cm from the post: all of the path keeps it,
+        # the blends of the executed motion too (at their samples; the bound subtracts half
+        # of collision_resolution for the motion between them).
+        assert result.min_clearance >= clearance - 0.5 * planner.params.collision_resolution
 
 
 def test_shortcut_straightens_free_path_and_keeps_ends():

@@ -100,7 +100,7 @@ def test_clearance_measured_later_is_the_plans_own():
     assert unmeasured.reached and np.isnan(unmeasured.min_clearance)
     np.testing.assert_array_equal(unmeasured.trajectory.positions,
                                   measured.trajectory.positions)
-    later = planner.path_clearance(unmeasured.trajectory.positions)
+    later = planner.trajectory_clearance(unmeasured.trajectory, start)
     assert later == measured.min_clearance and later > 0.0
 
 

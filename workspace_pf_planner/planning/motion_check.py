@@ -109,6 +109,19 @@ class MotionChecker:
             return float('inf')
         return self.world.clearance(np.asarray(path), exact=False)
 
+    def first_unsafe_executed(self, configurations: np.ndarray) -> int:
+        """Return the first sample of the executed motion that is refused, or -1.
+
+        The motion off the verified path (the blends) keeps ``shortcut_clearance`` as the
+        shortcuts do (on the convex hulls, at the samples), and the straight moves between
+        samples are verified as returned paths are (``first_unverified``).
+        """
+        Q = np.asarray(configurations, float)
+        padded = self.world.first_collision(Q[1:], exact=False,
+                                            padding=self.params.shortcut_clearance)
+        verified = self.first_unverified(Q if padded < 0 else Q[:padded + 2])
+        return verified if padded < 0 or 0 <= verified <= padded else padded + 1
+
     def first_unverified(self, configurations: np.ndarray) -> int:
         """Return the first of consecutive configurations the verification refuses, or -1.
 

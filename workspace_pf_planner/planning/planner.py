@@ -15,7 +15,8 @@ import numpy as np
 
 from ..geometry import CollisionWorld
 from ..execution.limits import joint_limits
-from ..execution.timing import smooth_trajectory
+from ..execution.interpolation import KinematicState, PointTrajectory
+from ..execution.timing import dense_samples, smooth_trajectory
 from ..params import PlannerParameters
 from .budget import Budget
 from .control_points import tool_control_points
@@ -53,6 +54,17 @@ class Planner:
         """Return the path's clearance [m] (``MotionChecker.path_clearance``)."""
         return self.motion.path_clearance(path)
 
+    def trajectory_clearance(self, trajectory: PointTrajectory, start: np.ndarray) -> float:
+        """Return a lower bound of the clearance along a trajectory as the controller runs it.
+
+        Args:
+            trajectory: the published points.
+            start: where the arm rests when it takes them (n,).
+        """
+        _, samples = dense_samples(trajectory, KinematicState.at_rest(start), EXECUTED_STEP,
+                                   float(np.max(np.abs(trajectory.velocities))))
+        return self.motion.motion_clearance(samples)
+
     def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None,
              measure_clearance: bool = True) -> PlanResult:
         """Plan from ``start`` to ``goal`` (planned-joint vectors).
@@ -63,7 +75,7 @@ class Planner:
             should_stop: optional callable; True pre-empts the plan.
             measure_clearance: measure the reached trajectory's ``min_clearance`` (else NaN):
                 the node publishes the trajectory first and measures it after
-                (``path_clearance``), a few ms sooner.
+                (``trajectory_clearance``), a few ms sooner.
 
         Returns:
             A PlanResult; its path and trajectory, when reached, have been verified.
@@ -98,11 +110,11 @@ class Planner:
             return self._failure(reason, path, goal, budget, stats)
         # Timed as the controller will run it, and the spline verified as the path was.
         smooth = smooth_trajectory(path, joint_limits(model, params),
-                                   self.motion.first_unverified, max_step=EXECUTED_STEP,
+                                   self.motion.first_unsafe_executed, max_step=EXECUTED_STEP,
                                    point_spacing=params.trajectory_sample_time)
         trajectory = smooth.trajectory
         planning_time = budget.elapsed()
-        clearance = self.motion.motion_clearance(smooth.samples) if measure_clearance else \
+        clearance = self.trajectory_clearance(trajectory, path[0]) if measure_clearance else \
             float('nan')
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         route = 'by the straight joint-space motion, which is free (0 iterations)' \

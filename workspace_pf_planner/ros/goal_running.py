@@ -279,8 +279,8 @@ class GoalRunning:
                                  f'execution pre-empted by goal {goal.seq}')
         # Measured once the trajectory is out: the status reports it, the robot need not
         # wait for it.
-        result = dataclasses.replace(result, min_clearance=planner.path_clearance(
-            result.trajectory.positions))
+        result = dataclasses.replace(result, min_clearance=planner.trajectory_clearance(
+            result.trajectory, result.path[0]))
         stamp = msg.header.stamp
         announcement, extra = goals.reached(goal, result, (stamp.sec, stamp.nanosec), now)
         self._say(goal.seq, announcement, result, extra)

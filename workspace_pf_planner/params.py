@@ -121,7 +121,7 @@ PARAMETERS: Dict[str, ParameterSpec] = {
         _L, (), 'per-joint acceleration limits of the trajectory, one per planned joint; '
         'empty: acceleration_limit for all [rad/s² or m/s²]', element=float),
     'jerk_limit': ParameterSpec(
-        _F, 20.0, 'joint jerk limit of the trajectory [rad/s³ or m/s³]', 1e-3, 1e6),
+        _F, 50.0, 'joint jerk limit of the trajectory [rad/s³ or m/s³]', 1e-3, 1e6),
     'jerk_limits': ParameterSpec(
         _L, (), 'per-joint jerk limits, one per planned joint; empty: jerk_limit for all '
         '[rad/s³ or m/s³]', element=float),

@@ -9,7 +9,7 @@
 For each scene (the Panda scene of config/ and the MotionBenchMaker cage of test/data, both
 with config/panda.yaml; the two-link scene with config/two_link.yaml) the planner plans as the
 offline command does; its verified path is then timed three ways: rest to rest at every
-waypoint (``trajectory.time_parameterize``, what the node publishes today), smooth
+waypoint (``planning.timing.time_parameterize``, what the node published before 0.1.0), smooth
 (``execution.timing.smooth_trajectory``, within per-joint velocity, acceleration and
 ``--jerk`` limits, verified as the controller interpolates it) and toppra's time-optimal on
 the smooth one's blended geometry without a jerk limit (the reference). Printed: the three
@@ -39,6 +39,7 @@ from workspace_pf_planner.geometry import CollisionWorld, parse_srdf_disabled_pa
     RobotGeometry
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planner import load_compiled_kernels, Planner
+from workspace_pf_planner.planning.timing import time_parameterize
 from workspace_pf_planner.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene, resolve_problem
 
@@ -71,19 +72,9 @@ def _checker(planner, mode):
     """Return the verification callable and its joint step."""
     world = planner.world
     if mode == 'samples':
-        step = planner.params.collision_resolution / float(planner.lever_arms.sum())
+        step = planner.params.collision_resolution / float(planner.motion.lever_arms.sum())
         return (lambda Q: world.first_collision(Q, exact=True)), step
-    resolution = planner.params.collision_resolution
-
-    def motions(Q):
-        if world.in_collision(Q[0], exact=True):
-            return 0
-        for k in range(1, len(Q)):
-            if not planner.motion_valid(Q[k - 1], Q[k], resolution, exact=True,
-                                        rigorous=True):
-                return k
-        return -1
-    return motions, 0.01
+    return planner.motion.first_unsafe_executed, 0.01  # the planner's own check
 
 
 def measure(name, planner, problem, args, quiet=False):
@@ -114,7 +105,8 @@ def measure(name, planner, problem, args, quiet=False):
     q, v, a = smooth.trajectory.sample_many(ts, smooth.start)
     jerk = np.abs(np.diff(a, axis=0)).max(axis=0) / 1e-3
     independent = planner.world.first_collision(q[::2], exact=True)
-    rest = result.trajectory.duration
+    rest = time_parameterize(result.path, model.velocity_limits * params.velocity_scaling,
+                             params.acceleration_limit, params.trajectory_sample_time).duration
     figures = dict(rest=rest, smooth=smooth.duration, toppra=reference,
                    jerk=float((jerk / limits.jerk).max()), stops=count_stops(v),
                    rests=len(smooth.rests), free=independent < 0,

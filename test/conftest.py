@@ -108,3 +108,20 @@ def panda_geometry(panda_model):
     """Build the Panda's collision geometry once per test module."""
     from workspace_pf_planner.collision.robot_geometry import RobotGeometry
     return RobotGeometry(panda_model)
+
+
+def legacy_stop_messages(joint_names, positions, stamp):
+    """Return the two stops the node published up to version 0.1.0, which a JTC refuses.
+
+    An empty trajectory, and a one-point hold at ``positions`` with time_from_start 0 and
+    header.stamp ``stamp``; kept so that the emulator's tests show both are refused.
+    """
+    from std_msgs.msg import Header
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    empty = JointTrajectory(header=Header(stamp=stamp, frame_id='base'),
+                            joint_names=list(joint_names))
+    hold = JointTrajectory(header=Header(stamp=stamp, frame_id='base'),
+                           joint_names=list(joint_names))
+    hold.points = [JointTrajectoryPoint(positions=[float(x) for x in positions],
+                                        velocities=[0.0] * len(joint_names))]
+    return empty, hold

@@ -2,12 +2,12 @@
 # Copyright 2026 The workspace_pf_planner authors
 """End to end over real Fast DDS: the colcon-installed planner_node as its own process.
 
-The test process plays the robot (robot_description, joint_states), the obstacle publisher
-and the goal sender, and checks what the node publishes. The tests of this module run in
+The test process plays the robot (robot_description, and an emulated joint_trajectory_controller
+that executes the trajectories and publishes joint_states), the obstacle publisher and the goal
+sender, and checks what the node publishes. The tests of this module run in
 order against one node process: the first ones see it before it has a robot or a state.
 """
 
-import math
 import os
 from pathlib import Path
 import shlex
@@ -29,6 +29,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
+from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
@@ -43,7 +44,8 @@ NODE = '/workspace_pf_planner'
 VENV_BIN = Path(sys.executable).parent
 BUILD_TIMEOUT = 600  # [s]
 WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
-KERNEL_WAIT = 180.0  # longest wait for the node's compiled kernels [s]
+KERNEL_WAIT = 180.0
+ROBOT_DISCOVERY = 3.0  # time for the planner node to take a new robot process's states [s]
 START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
 MISSING_SRDF = '/nonexistent/two_link.srdf'
@@ -138,7 +140,11 @@ class Client:
                               if m.name == PACKAGE else None, rosout)
         self.set_client = n.create_client(SetParameters, f'{NODE}/set_parameters')
         self.get_client = n.create_client(GetParameters, f'{NODE}/get_parameters')
-        self.state = None  # joint state published by the timer, once set
+        self.robot = None  # the emulated joint_trajectory_controller's process, once started
+        self.robot_states, self.refusals = [], []
+        n.create_subscription(JointState, 'joint_states', self._on_robot_state, 100)
+        n.create_subscription(String, 'jtc_emulator/refusals',
+                              lambda m: self._add(self.refusals, m.data), 10)
         self.scene_markers = None  # MarkerArray published by the timer, once set
         self.ticks = 0
         n.create_timer(0.05, self._tick)
@@ -152,10 +158,35 @@ class Client:
             bucket.append(msg)
             self.cond.notify_all()
 
+    def start_robot(self, positions):
+        """(Re)start the emulated controller, its own process, at rest at ``positions``."""
+        self.stop_robot()
+        with self.cond:
+            self.robot_states, self.refusals = [], []
+        names = list(positions)
+        values = [float(positions[n]) for n in names]
+        self.robot = subprocess.Popen(
+            [sys.executable, '-m', 'workspace_pf_planner.emulator.jtc_node', '--ros-args',
+             '-p', f'joints:={names!r}'.replace("'", '"'),
+             '-p', f'initial_positions:={values!r}', '-p', 'state_rate:=100.0'],
+            cwd=REPO_ROOT, env=dict(os.environ, PYTHONPATH=str(REPO_ROOT)),
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        self.wait(lambda: len(self.robot_states) > 0, 'the emulated controller\'s joint states')
+        # The planner node discovers the new process too, which may take it a few seconds.
+        time.sleep(ROBOT_DISCOVERY)
+
+    def stop_robot(self):
+        """Stop the emulated controller: no joint states any more."""
+        if self.robot is not None:
+            stop_process(self.robot)
+            self.robot = None
+
+    def _on_robot_state(self, msg):
+        with self.cond:
+            self.robot_states.append(msg)
+            self.cond.notify_all()
+
     def _tick(self):
-        if self.state is not None:
-            self.joint_states.publish(JointState(name=list(self.state),
-                                                 position=list(self.state.values())))
         if self.scene_markers is not None and self.ticks % 4 == 0:
             self.obstacles.publish(self.scene_markers)
         with self.cond:
@@ -183,10 +214,23 @@ class Client:
         return mark
 
     def final_status(self, mark):
-        """The first final (not accepted/planning) status after ``mark``."""
+        """Return the first final (not accepted/planning) status of the goal sent after ``mark``.
+
+        The goal is the one of the first status after ``mark`` that accepts or refuses one;
+        statuses of earlier goals' executions are passed over.
+        """
+        def goal_id():
+            for s in self.statuses[mark:]:
+                values = conv.status_values(s)
+                if values['state'] in ('accepted', 'rejected'):
+                    return values['goal_id']
+            return None
+
         def final():
-            return [s for s in self.statuses[mark:] if conv.status_values(s)['state'] not in
-                    ('accepted', 'planning')]
+            wanted = goal_id()
+            return [s for s in self.statuses[mark:]
+                    if conv.status_values(s)['goal_id'] == wanted and
+                    conv.status_values(s)['state'] not in ('accepted', 'planning')]
         self.wait(lambda: final(), 'a final goal status')
         with self.cond:
             return final()[0]
@@ -237,6 +281,7 @@ def client(node_process, dds_domain):
     # A fresh install compiles the kernels at the node's first start (about 10-20 s).
     c.wait_log('compiled kernels ready', timeout=KERNEL_WAIT)
     yield c
+    c.stop_robot()
     c.executor.shutdown()
     c.node.destroy_node()
     rclpy.try_shutdown(context=context)
@@ -291,7 +336,7 @@ def test_robot_geometry_is_built_before_the_first_goal(client, node_process):
     with client.cond:
         mark = len(client.logs)
         goals = len(client.statuses)
-    client.state = dict(START)
+    client.start_robot(START)
     log = client.wait_log('robot geometry for planned joints', mark)
     assert "['joint1', 'joint2']" in log.msg and 'self-collision link pairs' in log.msg
     with client.cond:
@@ -325,32 +370,46 @@ def test_srdf_disables_self_collision_pairs_and_a_bad_one_is_refused(client, nod
     _alive(node_process)
 
 
-def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0):
+def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0, start=START, goal=GOAL):
+    """Check the motion a controller at rest at ``start`` makes of ``msg``; return its duration."""
     names = list(msg.joint_names)
     assert names == ['joint1', 'joint2']
-    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-    q = np.array([p.positions for p in msg.points])
-    v = np.array([p.velocities for p in msg.points])
-    assert times[0] == 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
-    np.testing.assert_allclose(q[0], [START[n] for n in names], atol=1e-9)
-    goal = np.array([GOAL[n] for n in names])
-    assert np.linalg.norm(q[-1] - goal) <= params.goal_tolerance
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0), 'stamp 0: start now'
+    trajectory = conv.msg_to_trajectory(msg)
+    times = trajectory.times
+    assert times[0] > 0.0 and np.all(np.diff(times) > 0), 'times must strictly increase'
+    assert trajectory.degree == 5, 'positions, velocities and accelerations'
+    assert np.linalg.norm(trajectory.positions[-1] - [goal[n] for n in names]) <= \
+        params.goal_tolerance
+    np.testing.assert_allclose(trajectory.velocities[-1], 0.0, atol=1e-12)
+    # The controller's quintics from the start at rest, densely.
+    dense = np.linspace(0.0, times[-1], int(times[-1] / 0.002) + 2)
+    q, v, _ = trajectory.sample_many(dense, KinematicState.at_rest([start[n] for n in names]))
     limit = model.velocity_limits * velocity_scaling
-    assert np.all(np.abs(v) <= limit + 1e-9), 'velocities beyond the limits'
-    mean_v = np.abs(np.diff(q, axis=0)) / np.diff(times)[:, None]
-    assert np.all(mean_v <= limit * (1 + 1e-6)), 'point-to-point speed beyond the limits'
+    assert np.all(np.abs(v) <= limit * 1.001), 'velocities beyond the limits'
+    assert np.abs(np.diff(q, axis=0)).max() <= 0.01
     world = CollisionWorld(RobotGeometry(model), scene.obstacles)
-    for a, b in zip(q[:-1], q[1:]):
-        steps = max(2, int(math.ceil(np.abs(b - a).max() / 0.002)) + 1)
-        for s in np.linspace(0.0, 1.0, steps):
-            assert not world.in_collision(a + s * (b - a)), 'trajectory collides'
+    assert not any(world.in_collision(c) for c in q), 'the executed motion collides'
     return times[-1]
+
+
+def _wait_state(client, mark, state, timeout=WAIT):
+    """Return the first status of ``state`` after ``mark``."""
+    def found():
+        return [s for s in client.statuses[mark:] if conv.status_values(s)['state'] == state]
+    with client.cond:
+        if not client.cond.wait_for(found, timeout):
+            seen = [(conv.status_values(s)['goal_id'], conv.status_values(s)['state'],
+                     s.message) for s in client.statuses[mark:]]
+            pytest.fail(f'no {state!r} status within {timeout} s; seen: {seen}')
+    with client.cond:
+        return found()[0]
 
 
 def test_goal_is_planned_and_reached(client, node_process, scene):
     """Show a verified trajectory from the current state to the goal and a reached status."""
     scene_, model, params = scene
-    client.state = dict(START)
+    client.start_robot(START)
     client.scene_markers = obstacles_to_marker_array(scene_.obstacles, 'base_link')
     client.wait(lambda: client.obstacles.get_subscription_count() > 0, 'obstacles matched')
     client.wait_ticks(10)
@@ -370,27 +429,44 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
     client.wait(lambda: len(client.trajectories) > before, 'the trajectory')
     duration = _check_trajectory(client.trajectories[-1], model, scene_, params)
     assert duration == pytest.approx(float(values['duration']), abs=1e-6)
-    stamp = client.trajectories[-1].header.stamp
-    assert values['trajectory_stamp'] == f'{stamp.sec}.{stamp.nanosec:09d}' and stamp.sec > 0
+    assert values['trajectory_stamp'] == '0.000000000' and float(values['published_at']) > 0
+    # The emulated controller takes it and the arm arrives: executing, then succeeded.
+    assert conv.status_values(_wait_state(client, mark, 'executing'))['goal_id'] == \
+        values['goal_id']
+    done = _wait_state(client, mark, 'succeeded', timeout=WAIT + duration)
+    assert 'at rest within the goal tolerance' in done.message
+    with client.cond:
+        assert client.refusals == []
+        final = client.robot_states[-1]
+    np.testing.assert_allclose(final.position, [GOAL[n] for n in final.name],
+                               atol=params.goal_tolerance)
     _alive(node_process)
 
 
 def test_velocity_scaling_parameter_changes_the_next_plan(client, node_process, scene):
-    """Show that halving velocity_scaling through set_parameters makes the motion longer."""
+    """Show that halving velocity_scaling through set_parameters makes the motion longer.
+
+    The arm, at GOAL after the last test, goes back to START, then out again at half speed.
+    """
     scene_, model, params = scene
     before = len(client.trajectories)
-    client.final_status(client.send_goal(GOAL))
+    mark = client.send_goal(START)
+    assert conv.status_values(client.final_status(mark))['state'] == 'reached'
     client.wait(lambda: len(client.trajectories) > before, 'the first trajectory')
-    fast = _check_trajectory(client.trajectories[-1], model, scene_, params)
+    fast = _check_trajectory(client.trajectories[-1], model, scene_, params, start=GOAL,
+                             goal=START)
+    _wait_state(client, mark, 'succeeded', timeout=WAIT + fast)
     result = client.set_parameter('velocity_scaling', 0.5)
     assert result.successful, result.reason
     assert client.get_double('velocity_scaling') == 0.5
     before = len(client.trajectories)
-    status = client.final_status(client.send_goal(GOAL))
+    mark = client.send_goal(GOAL)
+    status = client.final_status(mark)
     assert conv.status_values(status)['state'] == 'reached', status.message
     client.wait(lambda: len(client.trajectories) > before, 'the slower trajectory')
     slow = _check_trajectory(client.trajectories[-1], model, scene_, params, 0.5)
     assert slow > 1.3 * fast, (fast, slow)
+    _wait_state(client, mark, 'succeeded', timeout=WAIT + slow)
     assert client.set_parameter('velocity_scaling', 1.0).successful
 
 
@@ -451,7 +527,7 @@ def test_unsupported_marker_type_and_unknown_frame_are_logged(client, node_proce
 
 def test_stale_joint_state_is_refused(client, node_process):
     """Show that a goal is refused when the newest joint state is older than the timeout."""
-    client.state = None
+    client.stop_robot()
     deadline = time.monotonic() + WAIT
     while True:  # Joint states stopped: within the 2 s timeout a goal turns stale.
         status = client.final_status(client.send_goal(GOAL))
@@ -460,7 +536,7 @@ def test_stale_joint_state_is_refused(client, node_process):
         assert time.monotonic() < deadline, 'goals never became stale'
         client.wait_ticks(10)
     assert 'old' in status.message
-    client.state = dict(START)
+    client.start_robot(START)
     client.wait_ticks(4)
 
 

@@ -14,6 +14,9 @@ from typing import Optional, Tuple
 import numpy as np
 
 from ..geometry import CollisionWorld
+from ..execution.limits import joint_limits
+from ..execution.interpolation import KinematicState, PointTrajectory
+from ..execution.timing import dense_samples, smooth_trajectory
 from ..params import PlannerParameters
 from .budget import Budget
 from .control_points import tool_control_points
@@ -23,7 +26,9 @@ from .finish import finish_path
 from .motion_check import MotionChecker
 from .result import PlanResult, Status
 from .search import Search
-from .timing import time_parameterize
+
+# Largest joint step between the verified samples of the executed spline [rad or m].
+EXECUTED_STEP = 0.01
 
 
 class Planner:
@@ -49,6 +54,17 @@ class Planner:
         """Return the path's clearance [m] (``MotionChecker.path_clearance``)."""
         return self.motion.path_clearance(path)
 
+    def trajectory_clearance(self, trajectory: PointTrajectory, start: np.ndarray) -> float:
+        """Return a lower bound of the clearance along a trajectory as the controller runs it.
+
+        Args:
+            trajectory: the published points.
+            start: where the arm rests when it takes them (n,).
+        """
+        _, samples = dense_samples(trajectory, KinematicState.at_rest(start), EXECUTED_STEP,
+                                   float(np.max(np.abs(trajectory.velocities))))
+        return self.motion.motion_clearance(samples)
+
     def plan(self, start: np.ndarray, goal: np.ndarray, should_stop=None,
              measure_clearance: bool = True) -> PlanResult:
         """Plan from ``start`` to ``goal`` (planned-joint vectors).
@@ -59,7 +75,7 @@ class Planner:
             should_stop: optional callable; True pre-empts the plan.
             measure_clearance: measure the reached trajectory's ``min_clearance`` (else NaN):
                 the node publishes the trajectory first and measures it after
-                (``path_clearance``), a few ms sooner.
+                (``trajectory_clearance``), a few ms sooner.
 
         Returns:
             A PlanResult; its path and trajectory, when reached, have been verified.
@@ -92,10 +108,13 @@ class Planner:
         path = np.array(path)
         if reason != Status.REACHED:
             return self._failure(reason, path, goal, budget, stats)
-        velocity = model.velocity_limits * params.velocity_scaling
-        trajectory = time_parameterize(path, velocity, params.acceleration_limit,
-                                       params.trajectory_sample_time)
-        clearance = self.motion.path_clearance(trajectory.positions) if measure_clearance else \
+        # Timed as the controller will run it, and the spline verified as the path was.
+        smooth = smooth_trajectory(path, joint_limits(model, params),
+                                   self.motion.first_unsafe_executed, max_step=EXECUTED_STEP,
+                                   point_spacing=params.trajectory_sample_time)
+        trajectory = smooth.trajectory
+        planning_time = budget.elapsed()
+        clearance = self.trajectory_clearance(trajectory, path[0]) if measure_clearance else \
             float('nan')
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         route = 'by the straight joint-space motion, which is free (0 iterations)' \
@@ -105,31 +124,40 @@ class Planner:
         return PlanResult(
             Status.REACHED, f'goal reached {route}; path of {len(path)} waypoints, '
             f'{length:.3f} rad, {trajectory.duration:.2f} s',
-            names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
+            names, path, budget.iterations, planning_time, clearance, trajectory, length,
             stats)
 
     def _check_endpoints(self, start: np.ndarray, goal: np.ndarray
                          ) -> Optional[Tuple[Status, str]]:
         """Return (status, message) when an endpoint is malformed, out of limits or touching."""
-        model, world = self.model, self.world
+        return self._endpoint_problem('start', start, Status.START_OUT_OF_LIMITS,
+                                      Status.START_IN_COLLISION) or self.goal_problem(goal)
+
+    def goal_problem(self, goal: np.ndarray) -> Optional[Tuple[Status, str]]:
+        """Return (status, message) when a goal cannot be planned to from anywhere, or None.
+
+        Malformed, out of the joint limits or in collision: the node says so before it
+        stops a moving arm for the goal.
+        """
+        return self._endpoint_problem('goal', np.asarray(goal, float).reshape(-1),
+                                      Status.GOAL_OUT_OF_LIMITS, Status.GOAL_IN_COLLISION)
+
+    def _endpoint_problem(self, label: str, q: np.ndarray, out_of_limits: Status,
+                          in_collision: Status) -> Optional[Tuple[Status, str]]:
+        model = self.model
         n = model.dof
-        for label, q in (('start', start), ('goal', goal)):
-            if q.shape != (n,):
-                return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints '
-                                              f'are planned ({list(model.joint_names)})')
-            if not np.all(np.isfinite(q)):
-                return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
-        for label, q, status in (('start', start, Status.START_OUT_OF_LIMITS),
-                                 ('goal', goal, Status.GOAL_OUT_OF_LIMITS)):
-            bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
-                   zip(model.joint_names, q, model.lower_limits, model.upper_limits)
-                   if not lo <= value <= hi]
-            if bad:
-                return status, f'{label} is outside the joint limits: ' + '; '.join(bad)
-        for label, q, status in (('start', start, Status.START_IN_COLLISION),
-                                 ('goal', goal, Status.GOAL_IN_COLLISION)):
-            if world.in_collision(q, exact=True):
-                return status, f'{label} configuration is in collision: {self._contact(q)}'
+        if q.shape != (n,):
+            return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints are '
+                                          f'planned ({list(model.joint_names)})')
+        if not np.all(np.isfinite(q)):
+            return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
+        bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
+               zip(model.joint_names, q, model.lower_limits, model.upper_limits)
+               if not lo <= value <= hi]
+        if bad:
+            return out_of_limits, f'{label} is outside the joint limits: ' + '; '.join(bad)
+        if self.world.in_collision(q, exact=True):
+            return in_collision, f'{label} configuration is in collision: {self._contact(q)}'
         return None
 
     def _contact(self, q: np.ndarray) -> str:

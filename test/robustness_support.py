@@ -3,7 +3,6 @@
 """Helpers of the robustness tests: an in-process PlannerNode with recorded output."""
 
 import json
-import math
 import os
 from pathlib import Path
 import threading
@@ -13,7 +12,8 @@ import numpy as np
 import rclpy
 from rclpy.parameter import Parameter
 
-from workspace_pf_planner import ros_conversions as conv
+from workspace_pf_planner.execution.interpolation import KinematicState
+from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.planner_node import PlannerNode
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -22,7 +22,13 @@ FINAL_STATES = ('reached', 'failed', 'rejected', 'preempted', 'stopped')
 
 
 def robustness_domain() -> int:
-    """The DDS domain of the robustness modules: 1..90 from the pid (test_planner_node: 101+)."""
+    """Return the DDS domain of the robustness modules.
+
+    $ROBUSTNESS_DOMAIN_ID when set (a machine shared by several runs gives each its own),
+    else 1..90 from the pid (test_planner_node: 101+), never the robot's $ROS_DOMAIN_ID.
+    """
+    if os.environ.get('ROBUSTNESS_DOMAIN_ID'):
+        return int(os.environ['ROBUSTNESS_DOMAIN_ID'])
     return 1 + os.getpid() % 90
 
 
@@ -126,22 +132,71 @@ def init_context():
     return context
 
 
-def check_trajectory(msg, world, model, goal=None, tolerance=0.01, step=0.005):
-    """Assert a JointTrajectory is timed, within limits and collision-free in ``world``.
+def executed_samples(msg, start, step=0.005):
+    """Return times (K,), positions and velocities (K, n) of the spline a controller runs.
 
-    Straight segments between points are checked at joint steps of ``step`` [rad].
+    The controller at ``start`` (a KinematicState) when it takes ``msg`` interpolates its
+    quintics from there; consecutive samples differ by at most ``step`` [rad] in every joint.
     """
-    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-    q = np.array([list(p.positions) for p in msg.points])
-    assert len(times) >= 1 and times[0] == 0.0 and np.all(np.diff(times) > 0)
-    assert np.all(np.isfinite(q))
-    assert model.within_limits(q.min(axis=0)) and model.within_limits(q.max(axis=0))
+    trajectory = conv.msg_to_trajectory(msg)
+    duration = trajectory.duration
+    count = 64
+    while True:
+        ts = np.union1d(np.linspace(0.0, duration, count), trajectory.times)
+        q, v, _ = trajectory.sample_many(ts, start)
+        if np.abs(np.diff(q, axis=0)).max(initial=0.0) <= step or count > 200_000:
+            return ts, q, v
+        count *= 4
+
+
+def check_trajectory(msg, world, model, goal=None, start=None, tolerance=0.01, step=0.005,
+                     velocity_scaling=1.0):
+    """Assert the motion a controller makes of a JointTrajectory is valid in ``world``.
+
+    The message: stamp 0, first point after time 0, strictly increasing times, quintic
+    points ending at rest (at ``goal`` within ``tolerance`` when given). The spline the
+    controller runs from ``start`` (a KinematicState; at rest at the first point's
+    positions when None) is sampled densely: within the position and velocity limits and
+    free of collisions at every sample.
+
+    Returns:
+        The dense (times, positions, velocities) samples.
+    """
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (0, 0), 'stamp 0: start now'
+    trajectory = conv.msg_to_trajectory(msg)
+    times = trajectory.times
+    assert times[0] > 0.0 and np.all(np.diff(times) > 0), times
+    assert trajectory.degree == 5, 'positions, velocities and accelerations'
+    assert np.all(np.isfinite(trajectory.positions))
+    np.testing.assert_allclose(trajectory.velocities[-1], 0.0, atol=1e-12)
     if goal is not None:
-        assert np.linalg.norm(q[-1] - goal) <= tolerance + 1e-9
-    for a, b in zip(q[:-1], q[1:]):
-        steps = max(2, int(math.ceil(np.abs(b - a).max() / step)) + 1)
-        for s in np.linspace(0.0, 1.0, steps):
-            assert not world.in_collision(a + s * (b - a)), 'trajectory collides'
+        assert np.linalg.norm(trajectory.positions[-1] - goal) <= tolerance + 1e-9
+    if start is None:
+        start = KinematicState.at_rest(trajectory.positions[0])
+    ts, q, v = executed_samples(msg, start, step)
+    assert all(model.within_limits(c, 1e-9) for c in q), 'positions beyond the limits'
+    limit = model.velocity_limits * velocity_scaling
+    assert np.all(np.abs(v) <= limit * 1.001 + 1e-9), 'velocities beyond the limits'
+    assert not any(world.in_collision(c) for c in q), 'the executed motion collides'
+    return ts, q, v
+
+
+def check_executed(steps, model, since=0.0):
+    """Assert an emulated controller's commands from ``since`` [s] never jump.
+
+    Each command is within the limits, and consecutive commands differ by no more than the
+    velocity limits allow over the time between them (the arm follows them exactly).
+    """
+    steps = [s for s in steps if s.time >= since]
+    assert len(steps) >= 2, 'no commands recorded'
+    t = np.array([s.time for s in steps])
+    q = np.array([s.positions for s in steps])
+    v = np.array([s.velocities for s in steps])
+    assert all(model.within_limits(c, 1e-9) for c in q), 'commanded beyond the limits'
+    assert np.all(np.abs(v) <= model.velocity_limits * 1.001 + 1e-9), 'commanded too fast'
+    # Samples one period ahead of irregular cycles: allow the next cycle's period too.
+    allowed = model.velocity_limits * (np.diff(t)[:, None] + 0.01) * 1.001 + 1e-9
+    assert np.all(np.abs(np.diff(q, axis=0)) <= allowed), 'the command jumps'
 
 
 def record_counts(module: str, counts: dict) -> None:

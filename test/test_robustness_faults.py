@@ -19,17 +19,21 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from robustness_support import check_trajectory, init_context, InProcessNode, record_counts
-from robustness_support import TWO_LINK_URDF
-from workspace_pf_planner import ros_conversions as conv
+from robustness_support import check_executed, executed_samples, TWO_LINK_URDF
+from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
+from workspace_pf_planner.emulator.jtc_rules import EmulatedController
 from workspace_pf_planner.geometry import CollisionWorld, Obstacle, RobotGeometry
 from workspace_pf_planner.robot_model import RobotModel
 
 URDF = TWO_LINK_URDF.read_text()
 JOINTS = ['joint1', 'joint2']
 START = [0.0, 0.0]
+CYCLE = 0.01  # the emulated controller's update period [s]
 GOAL = [1.6, -0.6]
 FAULTS = collections.OrderedDict()  # fault -> what the node did, for ROBUSTNESS.md
 
@@ -42,10 +46,16 @@ def faults():
 
 
 class Robot:
-    """The client side: publishes joint states (100 Hz) and obstacles (20 Hz) over DDS."""
+    """The client side: an arm under an emulated joint_trajectory_controller, and obstacles.
+
+    Its timer is the controller's cycle (100 Hz): the arm reports the state it reached
+    (the last command) on ``joint_states``, then the controller (``EmulatedController``)
+    computes the next command from the trajectory it took from ``joint_trajectory``. The
+    obstacles go out every 5 cycles.
+    """
 
     def __init__(self, context):
-        """Create the client node and its timers."""
+        """Create the client node, its subscription and its timer."""
         self.node = rclpy.create_node('fault_injector', context=context)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -53,31 +63,97 @@ class Robot:
         self.joint_states = self.node.create_publisher(JointState, 'joint_states', 10)
         self.obstacles = self.node.create_publisher(MarkerArray, 'obstacles', 10)
         self.goal = self.node.create_publisher(JointState, 'workspace_pf_planner/goal', 10)
-        self.state = list(START)
+        self.controller = EmulatedController(tuple(JOINTS), np.array(START), CYCLE)
+        self.lock = threading.Lock()
+        self.reporting = True  # False: the arm's joint states stop (the controller runs on)
+        self.stalled = None  # positions the arm reports, stuck, whatever it is commanded
+        self.received = []  # [message, the controller's state when it took it, or None]
         self.markers = MarkerArray()
         self.sent = 0
-        self.node.create_timer(0.01, self._tick)
+        self.node.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
+                                      10)
+        self.node.create_timer(CYCLE, self._tick)
+
+    def now(self):
+        """Return the node clock [s], the controller's and the planner's clock."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def _on_trajectory(self, msg):
+        with self.lock:
+            self.controller.receive(trajectory_from_msg(msg), self.now())
+            self.received.append([msg, None])
 
     def _tick(self):
-        if self.state is not None:
-            self.joint_states.publish(JointState(name=JOINTS, position=list(self.state)))
-            self.sent += 1
-            if self.sent % 5 == 0:
-                self.obstacles.publish(self.markers)
+        stamp = self.node.get_clock().now()
+        with self.lock:
+            measured = self.controller.command
+            for entry in self.received:  # the ones this cycle takes start here
+                if entry[1] is None:
+                    entry[1] = measured
+            self.controller.update(stamp.nanoseconds * 1e-9)
+            reporting, stalled = self.reporting, self.stalled
+        if reporting and stalled is not None:
+            msg = JointState(name=JOINTS, position=list(stalled), velocity=[0.0, 0.0])
+            msg.header.stamp = stamp.to_msg()
+            self.joint_states.publish(msg)
+        elif reporting:
+            msg = JointState(name=JOINTS, position=measured.positions.tolist(),
+                             velocity=measured.velocities.tolist())
+            msg.header.stamp = stamp.to_msg()
+            self.joint_states.publish(msg)
+        self.sent += 1
+        if self.sent % 5 == 0:
+            self.obstacles.publish(self.markers)
+
+    def start_of(self, msg):
+        """Return the controller's state when it took ``msg`` (waits a few cycles)."""
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline:
+            with self.lock:
+                for entry in self.received:
+                    if entry[0] == msg and entry[1] is not None:
+                        return entry[1]
+            time.sleep(CYCLE)
+        raise AssertionError('the controller never took the trajectory')
+
+    def state(self):
+        """Return the arm's state now (the last command)."""
+        with self.lock:
+            return self.controller.command
+
+    def wait_at_rest(self, timeout=15.0):
+        """Wait until the controller has nothing left to run; return the arm's positions."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self.lock:
+                done = self.controller.finished(self.now())
+                state = self.controller.command
+            if done and np.abs(state.velocities).max() < 1e-9:
+                return state.positions.copy()
+            time.sleep(0.02)
+        raise AssertionError('the arm did not come to rest')
+
+    def refusals(self):
+        """Return the controller's refusals so far."""
+        with self.lock:
+            return list(self.controller.refusals)
 
 
 @pytest.fixture(scope='module')
 def system():
-    """The planner node and the client node, both spinning on one executor thread."""
+    """The planner node and the robot, each spinning on an executor thread of its own.
+
+    Its own thread keeps the arm's control cycle from waiting behind the planner's callbacks.
+    """
     context = init_context()
     planner = InProcessNode(context, robot_description=URDF, joint_state_timeout=0.5,
                             time_limit=2.0, publish_markers=True)
     robot = Robot(context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(planner.node)
-    executor.add_node(robot.node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
+    executors = [SingleThreadedExecutor(context=context) for _ in range(2)]
+    executors[0].add_node(planner.node)
+    executors[1].add_node(robot.node)
+    for executor in executors:
+        threading.Thread(target=executor.spin, daemon=True).start()
     deadline = time.monotonic() + 20
     while planner.node.count_publishers('joint_states') == 0 or \
             robot.goal.get_subscription_count() == 0 or \
@@ -85,7 +161,8 @@ def system():
         assert time.monotonic() < deadline, 'the nodes did not discover each other'
         time.sleep(0.05)
     yield planner, robot
-    executor.shutdown()
+    for executor in executors:
+        executor.shutdown()
     robot.node.destroy_node()
     planner.destroy()
     rclpy.try_shutdown(context=context)
@@ -150,11 +227,11 @@ def _box_marker(ns, marker_id, centre, size):
 def test_stale_joint_state_is_refused(system):
     """Show a goal is refused, saying how old the state is, once joint states stop."""
     planner, robot = system
-    robot.state = None
+    robot.reporting = False
     time.sleep(0.8)
     seq = _send_goal(planner, robot, GOAL)
     state, values, message = planner.final(seq)
-    robot.state = list(START)
+    robot.reporting = True
     assert state == 'rejected' and values['status'] == 'stale_joint_state'
     assert 's old' in message and 'joint_state_timeout 0.5' in message
     FAULTS['joint states stop for 0.8 s (timeout 0.5 s)'] = f'goal rejected: {message}'
@@ -197,9 +274,16 @@ def test_new_goal_preempts_the_running_plan(system, model):
     assert state2 == 'reached', message2
     assert planner.trajectory.wait_for(lambda m: len(m) > published, 5)
     world = CollisionWorld(RobotGeometry(model), ())
-    check_trajectory(planner.trajectory.messages[-1], world, model, np.array([-0.8, 0.4]))
+    msg = planner.trajectory.messages[-1]
+    start = robot.start_of(msg)
+    np.testing.assert_allclose(start.positions, START, atol=1e-9)  # the arm was at rest
+    check_trajectory(msg, world, model, np.array([-0.8, 0.4]), start)
     assert len(planner.trajectory.messages) == published + 1  # nothing from the first goal
-    FAULTS['a new goal while a plan runs'] = f'first goal: {message}; second: reached'
+    _wait_state(planner, second, 'succeeded')
+    np.testing.assert_allclose(robot.wait_at_rest(), [-0.8, 0.4], atol=0.01)
+    assert robot.refusals() == []
+    FAULTS['a new goal while a plan runs'] = f'first goal: {message}; second: reached, ' \
+        'executed by the emulated controller'
 
 
 def test_plan_uses_the_snapshot_taken_when_the_goal_arrived(system):
@@ -238,90 +322,150 @@ def _reach(planner, robot, goal):
     return seq, planner.trajectory.messages[-1], published + 1
 
 
+def _slow_motion(planner, scaling):
+    """Make the next trajectories slower: seconds of motion to drop an obstacle into."""
+    planner.node.set_parameters([Parameter('velocity_scaling', value=scaling)])
+
+
 def _tip(model, q):
     T = model.link_pose_array(np.asarray(q, dtype=float))
     return T[model.link_index('tool_link'), :3, 3]
 
 
+def _check_brake(planner, robot, model, count, world, since):
+    """Assert message ``count`` is a stop the controller runs to rest, without a jump.
+
+    One point at rest, taken while the arm moved; the braking spline is valid in ``world``;
+    the arm comes to rest at its point; the commands since ``since`` never jump.
+
+    Returns:
+        The stop message.
+    """
+    assert planner.trajectory.wait_for(lambda m: len(m) >= count + 1, 5)
+    stop = planner.trajectory.messages[count]
+    assert len(stop.points) == 1 and list(stop.joint_names) == JOINTS
+    assert list(stop.points[0].velocities) == [0.0, 0.0]
+    assert list(stop.points[0].accelerations) == [0.0, 0.0]
+    start = robot.start_of(stop)
+    assert np.abs(start.velocities).max() > 1e-3, 'the arm was moving when it was stopped'
+    check_trajectory(stop, world, model, start=start)
+    return stop
+
+
 def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
-    """Show a box dropped on the rest of a trajectory gives a hold trajectory and 'stopped'."""
+    """Show a box dropped on the goal brakes the moving arm to rest and says 'stopped'."""
     planner, robot = system
     robot.markers = MarkerArray()
     time.sleep(0.2)
-    seq, trajectory, count = _reach(planner, robot, GOAL)
-    tip = _tip(model, GOAL)
-    robot.markers = MarkerArray(markers=[_box_marker('moved', 0, tip, (0.3, 0.3, 1.0))])
-    _, _, blocked = _wait_state(planner, seq, 'blocked', timeout=5)
-    state, values, message = _after_blocked(planner, seq)
-    assert 'collide with the rest of its trajectory' in blocked
+    _slow_motion(planner, 0.3)
+    try:
+        since = robot.now()
+        seq, trajectory, count = _reach(planner, robot, GOAL)
+        tip = _tip(model, GOAL)
+        box = _box_marker('moved', 0, tip, (0.3, 0.3, 1.0))
+        robot.markers = MarkerArray(markers=[box])
+        _, _, blocked = _wait_state(planner, seq, 'blocked', timeout=5)
+        state, values, message = _after_blocked(planner, seq)
+    finally:
+        _slow_motion(planner, 1.0)
+    assert 'collide with the rest of its trajectory' in blocked and 'braking' in blocked
     assert state == 'stopped' and values['status'] == 'goal_in_collision', message
-    assert 'holding the current position' in message
-    assert planner.trajectory.wait_for(lambda m: len(m) >= count + 1, 5)
-    hold = planner.trajectory.messages[count]
-    assert len(hold.points) == 1 and list(hold.joint_names) == JOINTS
-    np.testing.assert_allclose(hold.points[0].positions, START, atol=1e-9)
-    assert list(hold.points[0].velocities) == [0.0, 0.0]
-    FAULTS['a box dropped on the goal after the trajectory was published'] = \
-        'status blocked, then stopped: one-point hold trajectory at the current state'
+    assert 'the arm stays where the brake brings it to rest' in message
+    obstacle = Obstacle('box', 'box', conv.pose_to_matrix(box.pose), size=(0.3, 0.3, 1.0))
+    world = CollisionWorld(RobotGeometry(model), [obstacle])
+    stop = _check_brake(planner, robot, model, count, world, since)
+    np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+    check_executed(robot.controller.steps, model, since)
+    time.sleep(0.3)
+    assert len(planner.trajectory.messages) == count + 1 and robot.refusals() == []
+    FAULTS['a box dropped on the goal while the arm moves'] = \
+        'status blocked, then stopped (goal_in_collision): one stop point along the motion, ' \
+        'taken by the emulated controller; the arm comes to rest there without a jump'
     robot.markers = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
     time.sleep(0.3)
 
 
-def test_obstacle_change_without_a_fresh_state_stops_with_an_empty_trajectory(system, model):
-    """Show a blocked trajectory is not replanned from a stale state: empty trajectory, stop."""
+def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, model):
+    """Show a blocked trajectory is not replanned from a stale state: braked, 'stopped'."""
     planner, robot = system
     robot.markers = MarkerArray()
+    robot.wait_at_rest()
     time.sleep(0.2)
-    seq, trajectory, count = _reach(planner, robot, GOAL)
-    robot.state = None  # the joint states stop (joint_state_timeout is 0.5 s)
-    time.sleep(0.8)
-    tip = _tip(model, GOAL)
-    robot.obstacles.publish(MarkerArray(markers=[_box_marker('moved', 0, tip, (0.3, 0.3, 1.0))]))
+    _slow_motion(planner, 0.3)
     try:
+        since = robot.now()
+        seq, trajectory, count = _reach(planner, robot, GOAL)
+        robot.reporting = False  # the joint states stop (joint_state_timeout is 0.5 s)
+        time.sleep(0.8)
+        tip = _tip(model, GOAL)
+        robot.obstacles.publish(MarkerArray(markers=[_box_marker('moved', 0, tip,
+                                                                 (0.3, 0.3, 1.0))]))
         state, values, message = _wait_state(planner, seq, 'stopped', timeout=5)
         assert values['status'] == 'stale_joint_state', message
         assert 'collide with the rest of its trajectory' in message
         assert 'cannot be replanned' in message and 's old' in message
-        assert planner.trajectory.wait_for(lambda m: len(m) >= count + 1, 5)
-        stop = planner.trajectory.messages[count]
-        assert len(stop.points) == 0 and list(stop.joint_names) == JOINTS
+        assert 'braking to rest along its motion' in message
+        stop = _check_brake(planner, robot, model, count,
+                            CollisionWorld(RobotGeometry(model), ()), since)
+        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+        check_executed(robot.controller.steps, model, since)
         assert not any(s[0] == 'replanning' for s in planner.statuses(seq))
+        assert len(planner.trajectory.messages) == count + 1 and robot.refusals() == []
     finally:
-        robot.state = list(START)
+        robot.reporting = True
+        _slow_motion(planner, 1.0)
         robot.markers = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
         time.sleep(0.5)
     FAULTS['a box dropped on the goal after the joint states stopped'] = \
-        'status stopped (stale_joint_state): empty trajectory, no replan'
+        'status stopped (stale_joint_state), no replan: one stop point along the motion, ' \
+        'the arm comes to rest there'
 
 
 def test_obstacle_across_the_path_after_publication_replans(system, model):
-    """Show a ball dropped mid-path gives a replanned, verified trajectory from the state."""
+    """Show a ball dropped mid-path brakes the arm, then a verified replan behind the brake."""
     planner, robot = system
-    seq, trajectory, count = _reach(planner, robot, GOAL)
-    q = np.array([list(p.positions) for p in trajectory.points])
-    middle = _tip(model, q[len(q) * 2 // 3])
-    ball = Marker(ns='moved', id=1, type=Marker.SPHERE, action=Marker.ADD)
-    ball.header.frame_id = 'base_link'
-    ball.pose.position.x, ball.pose.position.y = float(middle[0]), float(middle[1])
-    ball.pose.orientation.w = 1.0
-    ball.scale.x = ball.scale.y = ball.scale.z = 0.2
-    robot.markers = MarkerArray(markers=[ball])
-    _wait_state(planner, seq, 'blocked', timeout=5)
-    _wait_state(planner, seq, 'replanning', timeout=5)
-    state, values, message = _after_blocked(planner, seq)
-    assert planner.trajectory.wait_for(lambda m: len(m) > count, 5)
-    new = planner.trajectory.messages[count]
+    robot.wait_at_rest()
+    _slow_motion(planner, 0.3)
+    try:
+        since = robot.now()
+        seq, trajectory, count = _reach(planner, robot, GOAL)
+        _, q, _ = executed_samples(trajectory, robot.start_of(trajectory))
+        middle = _tip(model, q[len(q) * 2 // 3])
+        ball = Marker(ns='moved', id=1, type=Marker.SPHERE, action=Marker.ADD)
+        ball.header.frame_id = 'base_link'
+        ball.pose.position.x, ball.pose.position.y = float(middle[0]), float(middle[1])
+        ball.pose.orientation.w = 1.0
+        ball.scale.x = ball.scale.y = ball.scale.z = 0.2
+        robot.markers = MarkerArray(markers=[ball])
+        _wait_state(planner, seq, 'blocked', timeout=5)
+        _wait_state(planner, seq, 'replanning', timeout=5)
+        state, values, message = _after_blocked(planner, seq)
+    finally:
+        _slow_motion(planner, 1.0)
     obstacle = Obstacle('ball', 'sphere', conv.pose_to_matrix(ball.pose), radius=0.1)
     world = CollisionWorld(RobotGeometry(model), [obstacle])
+    stop = _check_brake(planner, robot, model, count, world, since)
     if state == 'reached':
         assert values.get('replanned') == 'true' and 'replanned' in message
-        check_trajectory(new, world, model, np.array(GOAL))
-        np.testing.assert_allclose(new.points[0].positions, START, atol=1e-9)
-        outcome = 'status blocked, replanning, then reached: new verified trajectory'
+        assert planner.trajectory.wait_for(lambda m: len(m) >= count + 2, 5)
+        new = planner.trajectory.messages[count + 1]
+        check_trajectory(new, world, model, np.array(GOAL), robot.start_of(new))
+        if len(new.points) > 1 and np.abs(robot.start_of(new).velocities).max() > 1e-6:
+            # Published while the brake still ran: the stop point comes first.
+            np.testing.assert_allclose(new.points[0].positions, stop.points[0].positions)
+        np.testing.assert_allclose(robot.wait_at_rest(), GOAL, atol=0.01)
+        outcome = 'status blocked (braked), replanning, then reached: a verified trajectory ' \
+            'behind the brake, executed to the goal'
     else:
-        assert len(new.points) == 1
-        outcome = 'status blocked, replanning, then stopped: hold trajectory'
-    FAULTS['a ball dropped across the rest of the path after publication'] = outcome
+        assert state == 'stopped' and 'brake brings it to rest' in message, message
+        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+        outcome = 'status blocked (braked), replanning, then stopped at the stop point'
+    # What the arm did, cycle by cycle, from the drop on: no jump, never into the ball.
+    check_executed(robot.controller.steps, model, since)
+    assert not any(world.in_collision(s.positions) for s in robot.controller.steps
+                   if s.time >= since)
+    assert robot.refusals() == []
+    FAULTS['a ball dropped across the rest of the path while the arm moves'] = outcome
     robot.markers = MarkerArray(markers=[Marker(action=Marker.DELETEALL)])
     time.sleep(0.3)
 
@@ -329,21 +473,87 @@ def test_obstacle_across_the_path_after_publication_replans(system, model):
 def test_unchanged_obstacles_do_not_trigger_a_replan(system):
     """Show obstacles republished unchanged (20 Hz) during a trajectory cause no re-plan."""
     planner, robot = system
+    robot.wait_at_rest()
     robot.markers = MarkerArray(markers=[_box_marker('still', 0, (0.0, -1.5, 0.0),
                                                      (0.2, 0.2, 1.0))])
     time.sleep(0.3)
-    seq, trajectory, count = _reach(planner, robot, GOAL)
-    time.sleep(1.0)
-    assert [s[0] for s in planner.statuses(seq)] == ['accepted', 'planning', 'reached']
+    seq, trajectory, count = _reach(planner, robot, [-0.8, 0.4])
+    _wait_state(planner, seq, 'succeeded')
+    time.sleep(0.5)
+    assert [s[0] for s in planner.statuses(seq)] == ['accepted', 'planning', 'reached',
+                                                     'executing', 'succeeded']
     assert len(planner.trajectory.messages) == count
+
+
+def test_new_goal_while_the_arm_moves_brakes_it_first(system, model):
+    """Show a goal during an execution stops the arm along its motion, then goes on from there.
+
+    The running execution is pre-empted; the new trajectory starts at the stop point behind
+    the brake, and the arm reaches the new goal without a jump.
+    """
+    planner, robot = system
+    robot.wait_at_rest()
+    robot.markers = MarkerArray()
+    time.sleep(0.2)
+    _slow_motion(planner, 0.3)
+    try:
+        since = robot.now()
+        first, trajectory, count = _reach(planner, robot, GOAL)
+        _wait_state(planner, first, 'executing')
+        time.sleep(0.5)
+        second = _send_goal(planner, robot, START)
+        state, _, message = planner.final(second)
+    finally:
+        _slow_motion(planner, 1.0)
+    assert state == 'reached', message
+    world = CollisionWorld(RobotGeometry(model), ())
+    stop = _check_brake(planner, robot, model, count, world, since)
+    preempted = _wait_state(planner, first, 'preempted')
+    assert f'execution stopped along its motion for goal {second}' in preempted[2]
+    assert planner.trajectory.wait_for(lambda m: len(m) >= count + 2, 5)
+    new = planner.trajectory.messages[count + 1]
+    check_trajectory(new, world, model, np.array(START), robot.start_of(new))
+    if np.abs(robot.start_of(new).velocities).max() > 1e-6:
+        np.testing.assert_allclose(new.points[0].positions, stop.points[0].positions)
+    _wait_state(planner, second, 'succeeded', timeout=15)
+    np.testing.assert_allclose(robot.wait_at_rest(), START, atol=0.01)
+    check_executed(robot.controller.steps, model, since)
+    assert robot.refusals() == []
+    FAULTS['a new goal while the arm moves'] = \
+        'the execution is pre-empted: a stop point along the motion, then the new trajectory ' \
+        'behind it; the arm reaches the new goal without a jump'
+
+
+def test_arm_that_stops_following_aborts_the_execution(system, model):
+    """Show an arm that stalls while commanded to move gives 'aborted' (path_tolerance)."""
+    planner, robot = system
+    robot.wait_at_rest()
+    seq, trajectory, count = _reach(planner, robot, GOAL)
+    _wait_state(planner, seq, 'executing')
+    with robot.lock:
+        stalled = robot.controller.command.positions.copy()
+    robot.stalled = stalled
+    try:
+        state, values, message = _wait_state(planner, seq, 'aborted', timeout=10)
+    finally:
+        robot.stalled = None
+    assert 'beyond the path tolerance 0.1000' in message, message
+    assert not any(s[0] == 'succeeded' for s in planner.statuses(seq))
+    # Measured at rest, the stalled arm needs no brake: nothing more is published.
+    time.sleep(0.3)
+    assert len(planner.trajectory.messages) == count
+    robot.wait_at_rest()
+    FAULTS['the arm stops following the command'] = f'execution aborted: {message}'
 
 
 def test_new_robot_description_abandons_the_plan_in_flight(system):
     """Show a robot description during a plan abandons it; the next goal uses the new robot."""
     planner, robot = system
+    here = robot.wait_at_rest()
+    far = max((GOAL, START), key=lambda q: np.abs(np.subtract(q, here)).max())
     _slow(planner)
     try:
-        seq = _send_goal(planner, robot, GOAL)
+        seq = _send_goal(planner, robot, far)
         _wait_state(planner, seq, 'planning')
         robot.description.publish(String(data=URDF.replace('<robot name="two_link">',
                                                            '<robot name="two_link_b">')))
@@ -352,7 +562,7 @@ def test_new_robot_description_abandons_the_plan_in_flight(system):
         _fast(planner)
     assert state == 'preempted' and 'a new robot description arrived' in message
     planner.wait_idle()
-    seq2 = _send_goal(planner, robot, GOAL)
+    seq2 = _send_goal(planner, robot, far)
     state2, _, message2 = planner.final(seq2)
     assert state2 == 'reached', message2
     with planner.status.cond:

@@ -8,10 +8,14 @@ from pathlib import Path
 import threading
 import time
 
+from builtin_interfaces.msg import Time as TimeMsg
 import numpy as np
 import rclpy
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
 
+from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
+from workspace_pf_planner.emulator.jtc_rules import EmulatedController
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.planner_node import PlannerNode
@@ -197,6 +201,36 @@ def check_executed(steps, model, since=0.0):
     # Samples one period ahead of irregular cycles: allow the next cycle's period too.
     allowed = model.velocity_limits * (np.diff(t)[:, None] + 0.01) * 1.001 + 1e-9
     assert np.all(np.abs(np.diff(q, axis=0)) <= allowed), 'the command jumps'
+
+
+def execute(node, msg, start, published_at, joints, period=0.01):
+    """Run ``msg`` on an emulated controller at rest at ``start``; feed its states to ``node``.
+
+    The controller (``EmulatedController``) takes the message at ``published_at`` (the node
+    clock, from the 'reached' status) and runs to its end and a few cycles beyond, in real
+    time on the node's clock; each cycle's state goes to the node's joint-state callback,
+    stamped with the cycle's time, as a joint_state_broadcaster publishes it.
+
+    Returns:
+        The controller, with its refusals and command steps.
+    """
+    controller = EmulatedController(tuple(joints), np.asarray(start, dtype=float), period)
+    now = published_at
+    controller.receive(trajectory_from_msg(msg), now)
+    extra = 20  # cycles at rest after the end
+    while extra > 0:
+        now += period
+        time.sleep(max(0.0, now - node.get_clock().now().nanoseconds * 1e-9))
+        measured = controller.command
+        controller.update(now)
+        state = JointState(name=list(joints), position=measured.positions.tolist(),
+                           velocity=measured.velocities.tolist())
+        state.header.stamp = TimeMsg(sec=int(now), nanosec=int(round((now % 1.0) * 1e9)) %
+                                     1_000_000_000)
+        node._on_joint_state(state)
+        if controller.finished(now):
+            extra -= 1
+    return controller
 
 
 def record_counts(module: str, counts: dict) -> None:

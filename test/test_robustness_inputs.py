@@ -25,10 +25,11 @@ from geometry_msgs.msg import Point
 import yaml
 
 from robustness_support import init_context, InProcessNode, record_counts, TWO_LINK_URDF
-from robustness_support import check_trajectory
+from robustness_support import check_trajectory, execute
 from workspace_pf_planner import planner_node as pn
 from workspace_pf_planner import ros_conversions as conv
 from workspace_pf_planner.exceptions import PlannerError
+from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
 from workspace_pf_planner.params import PARAMETERS, PlannerParameters
 from workspace_pf_planner.robot_model import RobotModel
@@ -39,6 +40,7 @@ JOINTS = ('joint1', 'joint2')
 MESH_MAX_FILE_SIZE = 60_000  # [bytes], small so that a generated file can exceed it
 MESH_MAX_TRIANGLES = 300
 COUNTS = collections.Counter()  # generated inputs per test
+ARM = np.zeros(2)  # where the goal tests' emulated arm is at rest [rad]
 
 
 def _settings(n):
@@ -374,7 +376,9 @@ def test_every_goal_is_answered_on_status_with_its_reason(planner, model, blocke
     """Show that every goal gets one final status with the right reason; reached ones verify."""
     COUNTS['goals'] += 1
     node = planner.node
-    node._on_joint_state(JointState(name=list(JOINTS), position=[0.0, 0.0]))
+    # The arm is where its last execution brought it (at rest; [0, 0] at first).
+    here = ARM.copy()
+    node._on_joint_state(JointState(name=list(JOINTS), position=here.tolist()))
     with node._lock:
         seq = node._goal_seq + 1
     published = len(planner.trajectory.messages)
@@ -387,9 +391,18 @@ def test_every_goal_is_answered_on_status_with_its_reason(planner, model, blocke
         assert state in ('rejected', 'failed')
         assert len(planner.trajectory.messages) == published
     elif state == 'reached':
-        planner.trajectory.wait_for(lambda m: len(m) > published, 5.0)
+        assert planner.trajectory.wait_for(lambda m: len(m) > published, 5.0)
+        assert len(planner.trajectory.messages) == published + 1
         goal = np.array([dict(zip(msg.name, msg.position))[n] for n in JOINTS])
-        check_trajectory(planner.trajectory.messages[-1], blocked, model, goal)
+        trajectory = planner.trajectory.messages[-1]
+        check_trajectory(trajectory, blocked, model, goal, KinematicState.at_rest(here))
+        # The arm executes it (an emulated controller): accepted, followed to 'succeeded'.
+        planner.wait_idle()  # the node follows the execution once 'reached' is said
+        controller = execute(node, trajectory, here, float(values['published_at']), JOINTS)
+        assert controller.refusals == []
+        np.testing.assert_allclose(controller.command.positions, goal, atol=0.01)
+        ARM[:] = controller.command.positions
+        assert [s[0] for s in planner.statuses(seq)][-2:] == ['executing', 'succeeded']
     else:
         assert state == 'failed' and values['status'] in (
             'local_minimum', 'max_iterations', 'timeout'), (values, message)

@@ -4,17 +4,19 @@
 
 The node runs as its own process (``python -m workspace_pf_planner.planner_node``, two-link
 robot); this process publishes joint states at 500 Hz, a MarkerArray of 500 obstacles at
-50 Hz and a goal every 0.5 s, follows each published trajectory like a robot would, and
-checks every trajectory received against the obstacles with its own CollisionWorld.
+50 Hz and a goal every 0.5 s, executes each published trajectory on an emulated
+joint_trajectory_controller (``EmulatedController``, one update per joint state) and checks
+the spline it runs of every trajectory against the limits and the obstacles with its own
+CollisionWorld.
 
     python benchmarks/load_test.py [--duration 60] [--json out.json]
 
 Prints rates, duration, the node's CPU and peak RSS (from /proc), goal-to-trajectory
 latency median/p95 (goal sent to reached status received here, and goal sent to the
-trajectory's stamp, which the node sets as it publishes: the first also counts how late
-this busy process takes the node's messages), and whether anything invalid was published.
-Exit status 0 when the node kept up, answered every goal and published only valid
-trajectories.
+status's ``published_at``, the node's clock as it publishes: the first also counts how late
+this busy process takes the node's messages), and whether anything invalid was published or
+refused by the controller. Exit status 0 when the node kept up, answered every goal and
+published only valid trajectories that the controller took.
 """
 
 import argparse
@@ -41,7 +43,11 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO_ROOT))
 
 from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
+from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
+from workspace_pf_planner.ros.conversions import msg_to_trajectory  # noqa: E402
 from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.execution.interpolation import KinematicState  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
 from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
 
@@ -50,6 +56,7 @@ PARAMS = REPO_ROOT / 'config' / 'two_link.yaml'
 JOINTS = ['joint1', 'joint2']
 GOALS = [[1.6, -0.6], [-0.8, 0.4], [0.5, 1.2], [-1.5, -0.9]]
 FINAL = ('reached', 'failed', 'rejected', 'preempted', 'stopped')
+EXECUTION = ('succeeded', 'aborted')  # how a reached goal's execution ends, when it does
 JOINT_STATE_TIMEOUT = 0.5  # the node's joint_state_timeout in this test [s]
 PAGE = os.sysconf('SC_PAGE_SIZE')
 TICKS = os.sysconf('SC_CLK_TCK')
@@ -104,15 +111,18 @@ class Load:
         self.running = False
         self.sent = {'joint_states': 0, 'obstacles': 0, 'goals': 0}
         self.goal_time, self.final, self.accepted = {}, {}, {}
-        # Wall-clock time each goal was sent and its trajectory's stamp (the node's clock,
-        # the same machine's wall clock): the node's own share of the latency.
+        # Wall-clock time each goal was sent and when the node published its trajectory
+        # (the node's clock, the same machine's wall clock): the node's own share.
         self.goal_wall, self.published = {}, {}
         # What had been sent when each goal went out: the node's counts come with its
         # answer to a goal, so the last goal's counts compare with these, not the totals.
         self.sent_at_goal = {}
         self.trajectories, self.traj_time = [], []
-        self.follow = None  # (t0, times, positions) of the trajectory being followed
-        self.state = np.zeros(2)
+        # The arm: a controller that runs one update per joint state; each message received
+        # is kept with the controller's state at the update that took it.
+        self.controller = EmulatedController(tuple(JOINTS), np.zeros(2), 1 / 500)
+        self.taken = []  # [message, start state or None]
+        self.executions = {}  # goal -> 'succeeded' or 'aborted'
         # Longest pause of this process's own joint-state stream [s]: when the machine
         # starves the generator, the node is right to refuse a goal for a stale state.
         self.last_state_time = None
@@ -128,13 +138,18 @@ class Load:
     def _joint_tick(self):
         if not self.running:
             return
+        stamp = self.node.get_clock().now()
         with self.lock:
-            follow = self.follow
-        if follow is not None:
-            t0, times, q = follow
-            t = time.monotonic() - t0
-            self.state = np.array([np.interp(t, times, q[:, j]) for j in range(q.shape[1])])
-        self.joint_pub.publish(JointState(name=JOINTS, position=self.state.tolist()))
+            measured = self.controller.command
+            for entry in self.taken:
+                if entry[1] is None:
+                    entry[1] = measured
+            self.controller.update(stamp.nanoseconds * 1e-9)
+            self.controller.steps.clear()  # not needed here; would grow 500 a second
+        msg = JointState(name=JOINTS, position=measured.positions.tolist(),
+                         velocity=measured.velocities.tolist())
+        msg.header.stamp = stamp.to_msg()
+        self.joint_pub.publish(msg)
         self.sent['joint_states'] += 1
         now = time.monotonic()
         if self.last_state_time is not None:
@@ -165,17 +180,19 @@ class Load:
                 self.accepted[seq] = values
             if values['state'] in FINAL and seq not in self.final:
                 self.final[seq] = (values['state'], values['status'], time.monotonic())
-                if 'trajectory_stamp' in values:
-                    self.published[seq] = float(values['trajectory_stamp'])
+                if 'published_at' in values:
+                    self.published[seq] = float(values['published_at'])
+            if values['state'] in EXECUTION:
+                self.executions[seq] = values['state']
 
     def _trajectory(self, msg):
         now = time.monotonic()
-        times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-        q = np.array([list(p.positions) for p in msg.points])
+        clock = self.node.get_clock().now().nanoseconds * 1e-9
         with self.lock:
+            self.controller.receive(trajectory_from_msg(msg), clock)
             self.trajectories.append(msg)
+            self.taken.append([msg, None])
             self.traj_time.append(now)
-            self.follow = (now, times, q)
 
 
 def _median_p95_ms(seconds):
@@ -186,18 +203,34 @@ def _median_p95_ms(seconds):
             'p95': round(1e3 * float(np.percentile(seconds, 95)), 1)}
 
 
-def verify(msg, model, world, step=0.005):
-    """Why a trajectory is invalid (times, limits, collisions), or None when it is valid."""
-    times = np.array([conv.duration_to_seconds(p.time_from_start) for p in msg.points])
-    q = np.array([list(p.positions) for p in msg.points])
-    if len(times) == 0 or times[0] != 0 or np.any(np.diff(times) <= 0):
+def verify(msg, start, model, world, step=0.005):
+    """Why a trajectory is invalid, or None when it is valid.
+
+    The message: stamp 0, first point after 0, strictly increasing times, quintics ending at
+    rest ('times'); the spline the controller runs from ``start`` (its state when it took
+    the message; None: not taken, at rest at the first point), sampled at most ``step``
+    [rad] apart: within the position and velocity limits ('limits'), free ('collision').
+    """
+    trajectory = msg_to_trajectory(msg)
+    times = trajectory.times
+    if (msg.header.stamp.sec, msg.header.stamp.nanosec) != (0, 0) or times[0] <= 0 or \
+            np.any(np.diff(times) <= 0) or trajectory.degree != 5 or \
+            np.any(trajectory.velocities[-1] != 0):
         return 'times'
-    if not np.all(np.isfinite(q)) or not all(model.within_limits(x) for x in q):
+    if start is None:
+        start = KinematicState.at_rest(trajectory.positions[0])
+    count = 64
+    while True:
+        ts = np.union1d(np.linspace(0.0, trajectory.duration, count), times)
+        q, v, _ = trajectory.sample_many(ts, start)
+        if np.abs(np.diff(q, axis=0)).max(initial=0.0) <= step or count > 100_000:
+            break
+        count *= 4
+    if not np.all(np.isfinite(q)) or not all(model.within_limits(x, 1e-9) for x in q) or \
+            np.any(np.abs(v) > model.velocity_limits * 1.001 + 1e-9):
         return 'limits'
-    for a, b in zip(q[:-1], q[1:]):
-        for s in np.linspace(0, 1, max(2, int(math.ceil(np.abs(b - a).max() / step)) + 1)):
-            if world.in_collision(a + s * (b - a)):
-                return 'collision'
+    if any(world.in_collision(x) for x in q):
+        return 'collision'
     return None
 
 
@@ -253,11 +286,14 @@ def run(duration=60.0, obstacles=500, log_path=None):
         with load.lock:
             finals = dict(load.final)
             accepted = dict(load.accepted)
+            taken = [(m, start) for m, start in load.taken]
+            refusals = [r.reason for r in load.controller.refusals]
+            executions = dict(load.executions)
             trajectories = list(load.trajectories)
             goal_time = dict(load.goal_time)
             published = dict(load.published)
             goal_wall = dict(load.goal_wall)
-        invalid = [reason for reason in (verify(t, model, world) for t in trajectories)
+        invalid = [reason for reason in (verify(m, start, model, world) for m, start in taken)
                    if reason]
         latencies = sorted(finals[s][2] - goal_time[s] for s in finals
                            if finals[s][0] == 'reached' and s in goal_time)
@@ -287,8 +323,10 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'joint_state_max_gap_s': round(load.max_state_gap, 3),
             'trajectories': len(trajectories),
             'invalid_trajectories': len(invalid),
+            'controller_refusals': len(refusals),
+            'executions': {k: list(executions.values()).count(k) for k in EXECUTION},
             'latency_ms': _median_p95_ms(latencies),
-            # Goal sent -> trajectory stamped by the node: without the time this process
+            # Goal sent -> trajectory published by the node: without the time this process
             # takes to receive the node's messages (it is the busier of the two).
             'node_latency_ms': _median_p95_ms(node_latencies),
             'node_cpu_percent': round(100 * (cpu1 - cpu0) / elapsed, 1),
@@ -314,6 +352,9 @@ def judge(figures):
         problems.append(f'{sent["goals"] - figures["goals_answered"]} goals unanswered')
     if figures['invalid_trajectories']:
         problems.append(f'{figures["invalid_trajectories"]} invalid trajectories')
+    if figures['controller_refusals']:
+        problems.append(f'{figures["controller_refusals"]} trajectories refused by the '
+                        'controller')
     # A stale-state refusal is the node's specified answer when the states really paused
     # (the generator itself stalled for half the node's 0.5 s timeout or more).
     excused = figures['joint_state_max_gap_s'] >= 0.5 * JOINT_STATE_TIMEOUT

@@ -10,8 +10,10 @@ config/panda.yaml -p urdf_path:=<example-robot-data panda.urdf> -p package_paths
 as its own process (DDS domain from this pid, discovery on localhost only) and plays the rest
 of the graph from this process: joint_states at 50 Hz, the Panda demo scene's obstacles
 (config/panda_scene.yaml as a MarkerArray on ``obstacles``) and goals on ``~/goal``,
-alternating between the scene's goal and start. After each trajectory the published joint
-state jumps to its last point, so every goal is a real plan from the other end.
+alternating between the scene's goal and start. The arm's joint states come from an emulated
+joint_trajectory_controller (``EmulatedController``, one update per joint state) that
+executes each trajectory; the next goal goes out once the arm is at rest, so every goal is a
+real plan from the other end.
 
 Latency is the time from just before ``goal.publish`` to the arrival of the JointTrajectory in
 this process's callback; one warm-up goal (it builds the robot geometry) is shown apart. The
@@ -50,6 +52,8 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 import robots  # noqa: E402
 
 from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
+from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
 
 NODE = '/workspace_pf_planner'
@@ -69,6 +73,10 @@ class Client:
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         n = self.node
         self.state = dict(state)
+        # The arm's controller: the planned joints (the fingers have a gripper of their own).
+        self.controller = EmulatedController(
+            tuple(robots.PANDA_JOINTS), np.array([state[n] for n in robots.PANDA_JOINTS]),
+            0.02)
         self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
         self.obstacles = n.create_publisher(MarkerArray, 'obstacles', reliable)
         self.goal = n.create_publisher(JointState, f'{NODE}/goal', reliable)
@@ -92,12 +100,20 @@ class Client:
         tick = time.monotonic()
         rng = np.random.default_rng(0)
         while self.node.context.ok():
+            now = self.node.get_clock().now()
             with self.cond:
+                measured = self.controller.command
+                self.controller.update(now.nanoseconds * 1e-9)
+                self.controller.steps.clear()  # not needed here
+                self.state.update(zip(robots.PANDA_JOINTS, measured.positions.tolist()))
                 state = dict(self.state)
+            velocity = dict.fromkeys(state, 0.0)
+            velocity.update(zip(robots.PANDA_JOINTS, measured.velocities.tolist()))
             for name in FINGERS:  # a gripper encoder's noise, when asked for
                 state[name] += self.finger_jitter * rng.uniform(-1.0, 1.0)
-            msg = JointState(name=list(state), position=list(state.values()))
-            msg.header.stamp = self.node.get_clock().now().to_msg()
+            msg = JointState(name=list(state), position=list(state.values()),
+                             velocity=[velocity[n] for n in state])
+            msg.header.stamp = now.to_msg()
             try:
                 self.joint_states.publish(msg)
             except Exception:  # the context is shutting down
@@ -113,7 +129,9 @@ class Client:
 
     def _on_trajectory(self, msg):
         now = time.perf_counter()
+        clock = self.node.get_clock().now().nanoseconds * 1e-9
         with self.cond:
+            self.controller.receive(trajectory_from_msg(msg), clock)
             self.trajectories.append((now, msg))
             self.cond.notify_all()
 
@@ -121,6 +139,17 @@ class Client:
         """Wait until ``predicate()`` (under the lock) holds; returns it."""
         with self.cond:
             return self.cond.wait_for(predicate, timeout)
+
+    def wait_at_rest(self):
+        """Wait until the controller has run its trajectory to the end and the arm is still."""
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline:
+            with self.cond:
+                done = self.controller.finished(self.node.get_clock().now().nanoseconds * 1e-9)
+                still = float(np.max(np.abs(self.controller.command.velocities))) < 1e-9
+            if done and still:
+                return
+            time.sleep(0.02)
 
     def away(self, a, b):
         """Return whichever of goals ``a`` and ``b`` is farther from the published state."""
@@ -132,7 +161,7 @@ class Client:
     def run_goal(self, goal):
         """Send one goal; returns (latency [s] or None, final status values, accepted values).
 
-        After a trajectory, the joint state moves to its last point (the robot is there).
+        After a trajectory, it waits until the emulated arm has executed it and is at rest.
         """
         with self.cond:
             status_mark, trajectory_mark = len(self.statuses), len(self.trajectories)
@@ -154,8 +183,7 @@ class Client:
                 with self.cond:
                     received, trajectory = self.trajectories[trajectory_mark]
                     latency = received - sent
-                    last = trajectory.points[-1].positions
-                    self.state.update(zip(trajectory.joint_names, last))
+                self.wait_at_rest()
         # Let a few joint states at the new position reach the node before the next goal.
         time.sleep(0.15)
         return latency, values, accepted
@@ -265,6 +293,10 @@ def main(argv=None):
                       f'{max(values) * 1e3:.0f} |')
         print(f'\nreached {states.count("reached")} of {args.goals}'
               + ('' if states.count('reached') == args.goals else f' (states {states})'))
+        with client.cond:
+            refusals = [r.reason for r in client.controller.refusals]
+        print(f'trajectories refused by the emulated controller: {len(refusals)}'
+              + (f' ({refusals[0]})' if refusals else ''))
 
         far = robots.far_boxes(max(0, args.obstacles - len(scene_obstacles)))
         large = conv.obstacles_to_marker_array(scene_obstacles + far, FRAME, ns='scene')

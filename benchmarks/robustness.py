@@ -98,11 +98,14 @@ def main():
          f'{figures["goals_answered"]}'),
         ('final states', ', '.join(f'{k} {v}' for k, v in sorted(
             figures['final_states'].items()))),
-        ('trajectories published / invalid', f'{figures["trajectories"]} / '
-         f'{figures["invalid_trajectories"]}'),
+        ('trajectories published / invalid / refused by the emulated controller',
+         f'{figures["trajectories"]} / {figures["invalid_trajectories"]} / '
+         f'{figures["controller_refusals"]}'),
+        ('executions succeeded / aborted (the others pre-empted by the next goal)',
+         f'{figures["executions"]["succeeded"]} / {figures["executions"]["aborted"]}'),
         ('goal-to-trajectory latency median / p95 (goal sent -> reached status received)',
          f'{figures["latency_ms"]["median"]} ms / {figures["latency_ms"]["p95"]} ms'),
-        ('goal sent -> trajectory stamped by the node, median / p95',
+        ('goal sent -> trajectory published by the node (published_at), median / p95',
          f'{figures["node_latency_ms"]["median"]} ms / {figures["node_latency_ms"]["p95"]} ms'),
         ('node CPU (of one core)', f'{figures["node_cpu_percent"]} %'),
         ('node RSS start / peak / growth in the 2nd half', f'{figures["rss_mb"]["start"]} / '

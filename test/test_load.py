@@ -24,7 +24,7 @@ def load_test():
 
 
 def test_node_holds_the_load(load_test, monkeypatch):
-    """Show 500 Hz states, 50 Hz x 500 obstacles, 2 Hz goals: kept up, answered, valid."""
+    """Show 500 Hz states, 50 Hz x 500 obstacles, 2 Hz goals: kept up, answered, executed."""
     monkeypatch.setenv('ROS_DOMAIN_ID', str(robustness_domain()))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     figures = load_test.run(DURATION, 500)
@@ -37,5 +37,6 @@ def test_node_holds_the_load(load_test, monkeypatch):
     assert got['joint_states'] >= 0.8 * sent['joint_states'] - 1000, figures
     assert got['obstacle_messages'] >= 0.8 * sent['obstacles'] - 100, figures
     assert figures['goals_answered'] == sent['goals'] and figures['trajectories'] > 0
-    assert figures['invalid_trajectories'] == 0
+    # Every trajectory's executed spline is valid, and the emulated controller took them all.
+    assert figures['invalid_trajectories'] == 0 and figures['controller_refusals'] == 0
     assert figures['rss_mb']['second_half_growth'] < 20

@@ -1,10 +1,12 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Injected faults: stale state, long plans, pre-emption, moved obstacles, a new robot.
+"""Injected faults: stale state, long plans, pre-emption, moved obstacles, a stalled arm.
 
 The PlannerNode runs in this process on its own executor thread; a client node in the same
-context publishes joint states, obstacles, goals and robot descriptions over Fast DDS
-(loopback, this module's domain), as a robot would. What the node publishes is recorded.
+context, on another, is the robot: an arm under an emulated joint_trajectory_controller that
+executes the trajectories and publishes its joint states, and the source of obstacles, goals
+and robot descriptions, over Fast DDS (loopback, this module's domain). What the node
+publishes is recorded; what the controller took and commanded is checked.
 """
 
 import collections

@@ -35,8 +35,8 @@ import numpy as np
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import (
     count_stops, smooth_trajectory, time_optimal_duration)
-from workspace_pf_planner.geometry import CollisionWorld, parse_srdf_disabled_pairs, \
-    RobotGeometry
+from workspace_pf_planner.geometry import (
+    CollisionWorld, parse_srdf_disabled_pairs, RobotGeometry)
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planner import load_compiled_kernels, Planner
 from workspace_pf_planner.planning.timing import time_parameterize

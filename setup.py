@@ -30,7 +30,8 @@ setup(
     entry_points={
         'console_scripts': [
             'workspace-pf-plan = workspace_pf_planner.cli:main',
-            'planner_node = workspace_pf_planner.planner_node:main',
+            'planner_node = workspace_pf_planner.ros.node:main',
+            'jtc_emulator = workspace_pf_planner.emulator.jtc_node:main',
             'pf_planner_demo = workspace_pf_planner.demo:main',
         ],
     },

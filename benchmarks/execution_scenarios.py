@@ -50,13 +50,15 @@ sys.path.insert(0, str(REPO_ROOT))
 sys.path.insert(0, str(REPO_ROOT / 'benchmarks'))
 
 import generate_problems  # noqa: E402
-from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.ros import conversions as conv  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
-from workspace_pf_planner.geometry import (  # noqa: E402
-    CollisionWorld, Obstacle, RobotGeometry, pose_matrix)
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
-from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 from workspace_pf_planner.supervisor.descriptions import parse_semantic  # noqa: E402
 
@@ -158,7 +160,7 @@ def start_processes(urdf, share, start, log_dir, tag):
                      f'joints:={[f"panda_joint{i}" for i in range(1, 8)]}', '-p',
                      f'initial_positions:={[float(x) for x in start]}',
                      '-p', f'state_rate:={STATE_RATE}'],
-        'node': ['workspace_pf_planner.planner_node', '--ros-args', '--params-file',
+        'node': ['workspace_pf_planner.ros.node', '--ros-args', '--params-file',
                  str(REPO_ROOT / 'config' / 'panda.yaml'), '-p', f'urdf_path:={urdf}',
                  '-p', f'srdf_path:={srdf}', '-p', f'package_paths:=[{share}]']}
     processes = []

@@ -30,9 +30,11 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from workspace_pf_planner.geometry import (  # noqa: E402
-    CollisionWorld, Obstacle, RobotGeometry, pose_matrix)
-from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
+from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 
 SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
 ROBOTS_DIR = os.path.join(SHARE, 'example-robot-data', 'robots')

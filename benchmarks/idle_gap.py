@@ -21,8 +21,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 import robots  # noqa: E402
 
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
-from workspace_pf_planner.planner import Planner  # noqa: E402
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.planning.planner import Planner  # noqa: E402
 
 MODES = ('back to back', 'after 0.15 s asleep', 'after 0.15 s spinning')
 

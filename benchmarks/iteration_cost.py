@@ -44,14 +44,16 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from workspace_pf_planner import kernels  # noqa: E402
-from workspace_pf_planner.geometry import (  # noqa: E402
-    CollisionWorld, Obstacle, pose_matrix, RobotGeometry)
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
 from workspace_pf_planner.planning.budget import Budget  # noqa: E402
 from workspace_pf_planner.planning.descent import descend  # noqa: E402
 from workspace_pf_planner.planning.field import PotentialField  # noqa: E402
 from workspace_pf_planner.planning.motion_check import MotionChecker  # noqa: E402
-from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 
 SHARE = os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix', 'share')
 PANDA = os.path.join(SHARE, 'example-robot-data', 'robots', 'panda_description', 'urdf',

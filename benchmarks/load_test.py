@@ -2,7 +2,7 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Load the planner node on loopback and print what it held.
 
-The node runs as its own process (``python -m workspace_pf_planner.planner_node``, two-link
+The node runs as its own process (``python -m workspace_pf_planner.ros.node``, two-link
 robot); this process publishes joint states at 500 Hz, a MarkerArray of 500 obstacles at
 50 Hz and a goal every 0.5 s, executes each published trajectory on an emulated
 joint_trajectory_controller (``EmulatedController``, one update per joint state) and checks
@@ -42,14 +42,15 @@ from visualization_msgs.msg import Marker, MarkerArray
 REPO_ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO_ROOT))
 
-from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.ros import conversions as conv  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.ros.conversions import msg_to_trajectory  # noqa: E402
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
 from workspace_pf_planner.execution.interpolation import KinematicState  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
-from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 
 URDF = REPO_ROOT / 'config' / 'two_link.urdf'
 PARAMS = REPO_ROOT / 'config' / 'two_link.yaml'
@@ -240,7 +241,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
     env['PYTHONPATH'] = str(REPO_ROOT) + os.pathsep + env.get('PYTHONPATH', '')
     log = open(log_path or os.devnull, 'w')
     node = subprocess.Popen(
-        [sys.executable, '-m', 'workspace_pf_planner.planner_node', '--ros-args',
+        [sys.executable, '-m', 'workspace_pf_planner.ros.node', '--ros-args',
          '--params-file', str(PARAMS), '-p', f'urdf_path:={URDF}', '-p',
          'publish_markers:=false', '-p', f'joint_state_timeout:={JOINT_STATE_TIMEOUT}'],
         env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)

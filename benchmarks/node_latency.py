@@ -5,7 +5,7 @@
     python benchmarks/node_latency.py [--goals 20] [--obstacles 1000] [--large-goals 2]
         [--finger-jitter 0.0] [--srdf]
 
-Starts ``python -m workspace_pf_planner.planner_node --ros-args --params-file
+Starts ``python -m workspace_pf_planner.ros.node --ros-args --params-file
 config/panda.yaml -p urdf_path:=<example-robot-data panda.urdf> -p package_paths:=[<share>]``
 as its own process (DDS domain from this pid, discovery on localhost only) and plays the rest
 of the graph from this process: joint_states at 50 Hz, the Panda demo scene's obstacles
@@ -51,7 +51,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 import robots  # noqa: E402
 
-from workspace_pf_planner import ros_conversions as conv  # noqa: E402
+from workspace_pf_planner.ros import conversions as conv  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
@@ -237,7 +237,7 @@ def main(argv=None):
     a = dict(zip(robots.PANDA_JOINTS, start.tolist()))
     b = dict(zip(robots.PANDA_JOINTS, goal.tolist()))
     state = dict(a, panda_finger_joint1=0.02, panda_finger_joint2=0.02)  # the scene's fixed
-    command = [sys.executable, '-m', 'workspace_pf_planner.planner_node', '--ros-args',
+    command = [sys.executable, '-m', 'workspace_pf_planner.ros.node', '--ros-args',
                '--params-file', os.path.join(robots.CONFIG, 'panda.yaml'),
                '-p', f'urdf_path:={robots.PANDA_URDF}',
                '-p', f'package_paths:=[{robots.SHARE}]']

@@ -16,9 +16,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from workspace_pf_planner.geometry import Obstacle, pose_matrix
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

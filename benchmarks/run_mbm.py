@@ -36,9 +36,10 @@ sys.path.insert(0, HERE)
 
 from check_mbm_scenes import build_obstacles, PandaChecker  # noqa: E402
 from workspace_pf_planner import cli  # noqa: E402
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
-from workspace_pf_planner.planner import load_compiled_kernels  # noqa: E402
-from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: E402
+from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 
 

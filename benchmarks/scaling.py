@@ -43,8 +43,10 @@ sys.path.insert(0, BENCHMARKS)
 import robots  # noqa: E402
 from iteration_cost import descent_pairs, fcl_timer, measure  # noqa: E402
 
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
-from workspace_pf_planner.planner import attractive_control_points, Planner  # noqa: E402
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
+from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.planning.control_points import attractive_control_points  # noqa: E402
+from workspace_pf_planner.planning.planner import Planner  # noqa: E402
 
 
 def free_configurations(world, count, rng):

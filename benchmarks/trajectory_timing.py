@@ -35,12 +35,14 @@ import numpy as np
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import (
     count_stops, smooth_trajectory, time_optimal_duration)
-from workspace_pf_planner.geometry import (
-    CollisionWorld, parse_srdf_disabled_pairs, RobotGeometry)
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.srdf import parse_srdf_disabled_pairs
 from workspace_pf_planner.params import PlannerParameters
-from workspace_pf_planner.planner import load_compiled_kernels, Planner
+from workspace_pf_planner.planning.planner import Planner
+from workspace_pf_planner.planning.warmup import load_compiled_kernels
 from workspace_pf_planner.planning.timing import time_parameterize
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene, resolve_problem
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))

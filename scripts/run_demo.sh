@@ -15,6 +15,6 @@ source "${REPO_ROOT}/scripts/ros_env.sh"
 # (~1 s), so that no node's first plan waits for the compiler.
 echo "${0##*/}: loading the planner's compiled kernels (the first run compiles them)" >&2
 "${REPO_ROOT}/.venv/bin/python" -c \
-    'from workspace_pf_planner.planner import load_compiled_kernels; load_compiled_kernels()'
+    'from workspace_pf_planner.planning.warmup import load_compiled_kernels; load_compiled_kernels()'
 
 exec "${REPO_ROOT}/.venv/bin/python" -m workspace_pf_planner.demo "$@"

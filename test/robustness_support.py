@@ -18,7 +18,7 @@ from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
-from workspace_pf_planner.planner_node import PlannerNode
+from workspace_pf_planner.ros.node import PlannerNode
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 TWO_LINK_URDF = REPO_ROOT / 'config' / 'two_link.urdf'

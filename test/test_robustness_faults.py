@@ -29,8 +29,10 @@ from robustness_support import check_executed, executed_samples, TWO_LINK_URDF
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, RobotGeometry
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.robot_model import RobotModel
 
 URDF = TWO_LINK_URDF.read_text()
 JOINTS = ['joint1', 'joint2']

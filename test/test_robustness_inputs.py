@@ -26,13 +26,15 @@ import yaml
 
 from robustness_support import init_context, InProcessNode, record_counts, TWO_LINK_URDF
 from robustness_support import check_trajectory, execute
-from workspace_pf_planner import planner_node as pn
-from workspace_pf_planner import ros_conversions as conv
+from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.supervisor.geometry_cache import PAIR_REUSE_TOLERANCE
+from workspace_pf_planner.supervisor.rate_limited_log import LOG_INTERVAL, log_cause
 from workspace_pf_planner.exceptions import PlannerError
 from workspace_pf_planner.execution.interpolation import KinematicState
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.params import PARAMETERS, PlannerParameters
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
 URDF = TWO_LINK_URDF.read_text()
@@ -117,11 +119,11 @@ def geometry(model):
     return RobotGeometry(model)
 
 
-def _causes_logged_once(log, prefix, interval=pn.LOG_INTERVAL, elapsed=None):
+def _causes_logged_once(log, prefix, interval=LOG_INTERVAL, elapsed=None):
     """Assert each cause of the recorded messages was logged at most once per interval."""
     with log.lock:
         records = [m for _, m in log.records if m.startswith(prefix)]
-    per_cause = collections.Counter(pn._cause('', re.sub(r' \(\d+ more like this.*', '', m))
+    per_cause = collections.Counter(log_cause('', re.sub(r' \(\d+ more like this.*', '', m))
                                     for m in records)
     allowed = 1 + (math.ceil(elapsed / interval) if elapsed else 0)
     assert all(n <= allowed for n in per_cause.values()), per_cause.most_common(3)
@@ -202,7 +204,7 @@ def test_joint_state_refusals_are_logged_once_per_cause(planner):
     try:
         planner.node._on_joint_state(bad)
     finally:
-        limiter._interval = pn.LOG_INTERVAL
+        limiter._interval = LOG_INTERVAL
     with log.lock:
         assert '199 more like this' in log.records[-1][1]
 
@@ -618,7 +620,7 @@ def test_held_joint_jitter_rebuilds_the_geometry_but_keeps_the_sampled_pairs(con
         jittered, kept = geometry_for(0.3 + 1e-5)
         assert jittered is not first and kept is sampled
         assert jittered.self_pairs == first.self_pairs
-        moved, resampled = geometry_for(0.3 + 10 * pn.PAIR_REUSE_TOLERANCE)
+        moved, resampled = geometry_for(0.3 + 10 * PAIR_REUSE_TOLERANCE)
         assert resampled is not sampled and resampled[1] == {'joint2': 0.3 + 0.01}
     finally:
         node.destroy()

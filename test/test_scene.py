@@ -8,7 +8,7 @@ import trimesh
 
 from conftest import config_path, PANDA_URDF, two_link_scene, write_yaml
 from workspace_pf_planner.exceptions import InputError
-from workspace_pf_planner.planner import PlanResult
+from workspace_pf_planner.planning.result import PlanResult
 from workspace_pf_planner.scene import load_scene, resolve_problem, result_to_dict
 
 RESULT_KEYS = {'status', 'message', 'joint_names', 'path', 'trajectory', 'iterations',

@@ -12,10 +12,12 @@ import sys
 from typing import List, Optional
 
 from .exceptions import InputError, PlannerError
-from .geometry import CollisionWorld, parse_srdf_disabled_pairs, RobotGeometry
+from .collision.robot_geometry import RobotGeometry
+from .collision.world import CollisionWorld
+from .model.srdf import parse_srdf_disabled_pairs
 from .params import PlannerParameters
-from .planner import Planner
-from .robot_model import RobotModel
+from .planning.planner import Planner
+from .model.robot_model import RobotModel
 from .scene import input_error_result, load_scene, resolve_problem, result_to_dict
 
 EXIT_REACHED, EXIT_NOT_REACHED, EXIT_INPUT_ERROR = 0, 1, 2

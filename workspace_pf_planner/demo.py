@@ -35,10 +35,10 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from . import ros_conversions as conv
+from .ros import conversions as conv
 from .emulator.jtc_node import ControllerEmulator
 from .processes import stop_process
-from .robot_model import RobotModel
+from .model.robot_model import RobotModel
 from .scene import load_scene, resolve_problem
 
 NODE = '/workspace_pf_planner'
@@ -348,7 +348,7 @@ def run(argv=None) -> int:
     state = {n: v for n, v in problem.model.variable_values(problem.start).items()
              if n not in problem.model.mimic}
 
-    node_cmd = [sys.executable, '-m', 'workspace_pf_planner.planner_node', '--ros-args',
+    node_cmd = [sys.executable, '-m', 'workspace_pf_planner.ros.node', '--ros-args',
                 '--params-file', str(config / params_name),
                 '-p', f'planned_joints:={list(problem.model.joint_names)}',
                 '-p', f'package_paths:={package_paths}']

@@ -12,7 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .planner import attractive_control_points, PlanResult
+from .planning.control_points import attractive_control_points
+from .planning.result import PlanResult
 
 # Tolerance of the planarity test [m, or a unit-vector component].
 _PLANAR_TOLERANCE = 1e-6
@@ -64,7 +65,7 @@ def _obstacle_patch(patches, obstacle, **style):
                                  angle=np.degrees(yaw), **style)
     if obstacle.kind in ('sphere', 'cylinder'):
         return patches.Circle(centre, obstacle.radius, **style)
-    from .geometry import load_mesh  # A mesh: its x-y bounding box, in the world frame.
+    from .collision.shapes import load_mesh  # A mesh: its x-y bounding box, in the world frame.
     vertices, _ = load_mesh(obstacle.mesh_path, tuple(obstacle.mesh_scale))
     world = vertices @ T[:3, :3].T + T[:3, 3]
     low, high = world[:, :2].min(axis=0), world[:, :2].max(axis=0)

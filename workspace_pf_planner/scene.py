@@ -11,10 +11,11 @@ import numpy as np
 
 from .collision.attached import attach, AttachedObject
 from .exceptions import InputError, PlannerError
-from .geometry import Obstacle, OBSTACLE_KINDS, pose_matrix
+from .collision.shapes import Obstacle, OBSTACLE_KINDS
+from .model.transforms import pose_matrix
 from .planning.result import PlanResult, Status
 from .resources import load_yaml_file, resolve_uri
-from .robot_model import RobotModel
+from .model.robot_model import RobotModel
 
 _SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles', 'attached'}
 _OBSTACLE_KEYS = {'name', 'type', 'size', 'radius', 'length', 'file', 'scale', 'position',

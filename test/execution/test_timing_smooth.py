@@ -10,8 +10,11 @@ from workspace_pf_planner.exceptions import ParameterError
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import (
     BlendedPath, count_stops, smooth_trajectory, TrajectoryVerificationError)
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
-from workspace_pf_planner.trajectory import time_parameterize
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
+from workspace_pf_planner.planning.timing import time_parameterize
 
 STEP = 1e-3  # [s] sampling of the executed spline for the finite differences
 

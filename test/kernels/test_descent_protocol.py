@@ -14,10 +14,13 @@ import yourdfpy
 
 from conftest import config_path, PANDA_READY
 from workspace_pf_planner import kernels
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.kernels import Counter, Event, Resume
 from workspace_pf_planner.params import PlannerParameters
-from workspace_pf_planner.planner import PotentialField
+from workspace_pf_planner.planning.field import PotentialField
 
 NO_ROWS = kernels.RepulsiveRows(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0),
                                 np.zeros((0, 3)), np.zeros(0), np.zeros(0))

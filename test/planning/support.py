@@ -8,10 +8,11 @@ import numpy as np
 
 from conftest import config_path, PANDA_SHARE, PANDA_URDF, REPO_ROOT
 from workspace_pf_planner.execution.interpolation import KinematicState
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.planner import Planner
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene, resolve_problem
 
 # A collision-free Panda goal away from PANDA_READY [rad].

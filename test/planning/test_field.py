@@ -6,10 +6,13 @@ import numpy as np
 import pytest
 
 from conftest import config_path, PANDA_READY
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.field import PotentialField
-from workspace_pf_planner.planning.potentials import repulsive
+from workspace_pf_planner.kernels.potentials import repulsive
 
 from .support import PANDA_GOAL
 

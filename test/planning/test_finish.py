@@ -5,7 +5,10 @@
 import numpy as np
 
 from conftest import config_path, PANDA_READY
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.budget import Budget
 from workspace_pf_planner.planning.field import PotentialField

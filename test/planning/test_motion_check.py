@@ -5,7 +5,8 @@
 import numpy as np
 import pytest
 
-from workspace_pf_planner.geometry import Obstacle, pose_matrix
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.model.transforms import pose_matrix
 
 from .support import panda_scene_planner, two_link_planner_with
 

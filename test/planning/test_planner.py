@@ -9,10 +9,13 @@ import numpy as np
 import pytest
 
 from conftest import config_path, PANDA_READY
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.planner import Planner
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 
 from .support import (cage_planner, check_reached_plan, PANDA_GOAL, panda_scene_planner,
                       scene_planner, two_link_planner_with)

@@ -8,9 +8,12 @@ from geometry_msgs.msg import Point
 import numpy as np
 from visualization_msgs.msg import Marker
 
-from workspace_pf_planner.geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
-from workspace_pf_planner.planner import Planner
+from workspace_pf_planner.planning.planner import Planner
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 

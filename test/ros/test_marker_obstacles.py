@@ -11,7 +11,7 @@ import trimesh
 from visualization_msgs.msg import Marker
 
 from workspace_pf_planner.exceptions import InputError
-from workspace_pf_planner.geometry import pose_matrix
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.ros.marker_obstacles import marker_to_obstacles
 
 

@@ -32,10 +32,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
-from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry
+from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.processes import stop_process
-from workspace_pf_planner.robot_model import RobotModel
+from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
 REPO_ROOT = Path(__file__).resolve().parents[2]

@@ -7,7 +7,8 @@ import pytest
 from ros_test_support import reached_plan
 from visualization_msgs.msg import Marker
 
-from workspace_pf_planner.geometry import Obstacle, pose_matrix
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.ros.marker_obstacles import marker_to_obstacles
 from workspace_pf_planner.ros import visualization as vis
 

@@ -12,7 +12,7 @@ from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import smooth_trajectory
 from workspace_pf_planner.params import PlannerParameters
-from workspace_pf_planner.planner import PlanResult
+from workspace_pf_planner.planning.result import PlanResult
 from workspace_pf_planner.supervisor import goals
 from workspace_pf_planner.supervisor.goal_state import FINAL_STATES, GoalState
 from workspace_pf_planner.supervisor.goals import Goal

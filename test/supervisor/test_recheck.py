@@ -6,7 +6,8 @@ import numpy as np
 
 from workspace_pf_planner.execution.commanded import CommandedMotion
 from workspace_pf_planner.execution.interpolation import KinematicState, PointTrajectory
-from workspace_pf_planner.geometry import Obstacle, pose_matrix
+from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.supervisor.goal_state import GoalState
 from workspace_pf_planner.supervisor.goals import Goal, Refusal

@@ -13,7 +13,7 @@ from .arrays import RepulsiveRows
 from .kinematics import variable_jacobian, world_points
 from .sphere_distances import (point_obstacle_proximities, sphere_obstacle_proximities,
                                sphere_self_proximities)
-from .. import potentials
+from . import potentials
 
 
 @numba.njit(cache=True)

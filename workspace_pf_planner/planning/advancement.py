@@ -19,7 +19,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from ..geometry import CollisionWorld
+from ..collision.world import CollisionWorld
 
 # Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
 MIN_VERIFIED_CLEARANCE = 1e-4

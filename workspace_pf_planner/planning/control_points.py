@@ -8,7 +8,7 @@ from typing import List, Optional
 import numpy as np
 
 from ..params import PlannerParameters
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ from typing import List, NamedTuple
 import numpy as np
 
 from .. import kernels
-from ..geometry import away, CollisionWorld
+from ..collision.distances import away
+from ..collision.world import CollisionWorld
 from ..params import PlannerParameters
 from .control_points import attractive_control_points, repulsive_control_points
 

@@ -13,7 +13,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from ..geometry import CollisionWorld
+from ..collision.world import CollisionWorld
 from ..params import PlannerParameters
 from .advancement import MotionVerifier
 

@@ -13,7 +13,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CollisionWorld
+from ..collision.world import CollisionWorld
 from ..execution.limits import joint_limits
 from ..execution.interpolation import KinematicState, PointTrajectory
 from ..execution.timing import dense_samples, smooth_trajectory

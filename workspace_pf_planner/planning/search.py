@@ -7,9 +7,9 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CollisionWorld
+from ..collision.world import CollisionWorld
 from ..params import PlannerParameters
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 from .budget import Budget
 from .control_points import ControlPoints
 from .descent import descend

@@ -4,9 +4,12 @@
 
 import numpy as np
 
-from ..geometry import CollisionWorld, Obstacle, pose_matrix, RobotGeometry
+from ..collision.robot_geometry import RobotGeometry
+from ..collision.shapes import Obstacle
+from ..collision.world import CollisionWorld
+from ..model.transforms import pose_matrix
 from ..params import PlannerParameters
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 from .budget import Budget
 from .descent import descend
 from .field import PotentialField

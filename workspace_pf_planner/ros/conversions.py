@@ -18,7 +18,7 @@ from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ..exceptions import InputError
-from ..geometry import pose_matrix
+from ..model.transforms import pose_matrix
 from ..execution.interpolation import PointTrajectory
 from ..supervisor.goal_state import GoalState
 

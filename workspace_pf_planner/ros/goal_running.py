@@ -14,10 +14,13 @@ from typing import Optional, Tuple
 import numpy as np
 
 from ..exceptions import PlannerError
-from ..geometry import CollisionWorld, RobotGeometry
-from ..planner import load_compiled_kernels, Planner, PlanResult, PREEMPTED
+from ..collision.robot_geometry import RobotGeometry
+from ..collision.world import CollisionWorld
+from ..planning.planner import Planner
+from ..planning.result import PlanResult, Status
+from ..planning.warmup import load_compiled_kernels
 from ..execution.commanded import CommandedMotion
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 from ..supervisor import descriptions, execution, goals
 from ..supervisor.goal_state import GoalState
 from ..supervisor.goals import Goal
@@ -161,7 +164,7 @@ class GoalRunning:
     def _say_moot(self, goal: Goal, result=None) -> None:
         reason = goals.moot_reason(goal, self._closing, self._latest_accepted,
                                    self._description_version)
-        self._publish_status(GoalState.PREEMPTED, goal.seq, PREEMPTED, reason, result)
+        self._publish_status(GoalState.PREEMPTED, goal.seq, Status.PREEMPTED, reason, result)
 
     def _run_goal(self, goal: Goal) -> None:
         if self._moot(goal):
@@ -192,7 +195,7 @@ class GoalRunning:
             start = self._plan_start(goal.seq, model, limits, measured)
             result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
                                   measure_clearance=False)
-        if result.status == PREEMPTED or (not result.reached and self._moot(goal)):
+        if result.status == Status.PREEMPTED or (not result.reached and self._moot(goal)):
             self._say_moot(goal, result)
             return
         if result.reached:
@@ -245,7 +248,7 @@ class GoalRunning:
             self._published = self._execution = None
         self._trajectory_pub.publish(msg)
         if previous is not None and superseding is not None and previous.seq != superseding:
-            self._publish_status(GoalState.PREEMPTED, previous.seq, PREEMPTED,
+            self._publish_status(GoalState.PREEMPTED, previous.seq, Status.PREEMPTED,
                                  f'execution stopped along its motion for goal {superseding}')
 
     def _stamp(self):
@@ -275,7 +278,7 @@ class GoalRunning:
             self._lock.notify_all()
         self._trajectory_pub.publish(msg)
         if previous is not None and previous.seq != goal.seq:
-            self._publish_status(GoalState.PREEMPTED, previous.seq, PREEMPTED,
+            self._publish_status(GoalState.PREEMPTED, previous.seq, Status.PREEMPTED,
                                  f'execution pre-empted by goal {goal.seq}')
         # Measured once the trajectory is out: the status reports it, the robot need not
         # wait for it.

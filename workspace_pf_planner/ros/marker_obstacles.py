@@ -30,7 +30,7 @@ import numpy as np
 from visualization_msgs.msg import Marker
 
 from ..exceptions import InputError
-from ..geometry import load_mesh, Obstacle
+from ..collision.shapes import load_mesh, Obstacle
 from .conversions import pose_to_matrix
 from .mesh_policy import MeshLimits, resolve_marker_mesh
 

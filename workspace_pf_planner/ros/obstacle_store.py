@@ -17,7 +17,7 @@ import numpy as np
 from visualization_msgs.msg import Marker
 
 from ..exceptions import InputError
-from ..geometry import Obstacle
+from ..collision.shapes import Obstacle
 from .conversions import duration_to_seconds
 from .marker_obstacles import (marker_content, marker_name, marker_to_obstacles,
                                OBSTACLE_MARKER_TYPES, place_obstacle)

@@ -12,9 +12,10 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..geometry import Obstacle
-from ..planner import default_attractive_links, PotentialField
-from ..potentials import attractive, repulsive
+from ..collision.shapes import Obstacle
+from ..planning.control_points import default_attractive_links
+from ..planning.field import PotentialField
+from ..kernels.potentials import attractive, repulsive
 from .conversions import matrix_to_pose
 
 _COLORS = {

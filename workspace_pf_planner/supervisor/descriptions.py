@@ -5,8 +5,8 @@
 from typing import FrozenSet, NamedTuple, Optional, Sequence, Tuple
 
 from ..exceptions import InputError, PlannerError
-from ..geometry import parse_srdf_disabled_pairs
-from ..robot_model import RobotModel
+from ..model.srdf import parse_srdf_disabled_pairs
+from ..model.robot_model import RobotModel
 
 
 class Description(NamedTuple):

@@ -10,8 +10,8 @@ serve held values nearby, since sampling them is the costly part of a build.
 import time
 from typing import Any, Dict, FrozenSet, List, NamedTuple, Optional, Tuple
 
-from ..geometry import RobotGeometry
-from ..robot_model import RobotModel
+from ..collision.robot_geometry import RobotGeometry
+from ..model.robot_model import RobotModel
 from .goals import Goal
 
 # Held joints whose values change less than this keep the robot geometry [rad or m].

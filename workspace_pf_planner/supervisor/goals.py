@@ -10,9 +10,9 @@ from typing import Dict, FrozenSet, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from ..exceptions import InputError
-from ..geometry import Obstacle
+from ..collision.shapes import Obstacle
 from ..params import PlannerParameters
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 from .goal_state import GoalState
 
 

@@ -13,9 +13,11 @@ from typing import NamedTuple, Optional, Sequence
 
 from ..exceptions import PlannerError
 from ..execution.commanded import CommandedMotion
-from ..geometry import CollisionWorld, Obstacle, RobotGeometry
-from ..planner import Planner
-from ..robot_model import RobotModel
+from ..collision.robot_geometry import RobotGeometry
+from ..collision.shapes import Obstacle
+from ..collision.world import CollisionWorld
+from ..planning.planner import Planner
+from ..model.robot_model import RobotModel
 from .goal_state import GoalState
 from .goals import Goal, Refusal
 

@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from workspace_pf_planner.planning.potentials import attractive, repulsive
+from workspace_pf_planner.kernels.potentials import attractive, repulsive
 
 
 def _fd_gradient(f, x, h=1e-7):

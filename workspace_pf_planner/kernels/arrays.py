@@ -143,6 +143,15 @@ class Settings(NamedTuple):
     connect_below: float  # NEAR_GOAL only below this distance (after a failed straight move)
     window: int  # steps over which a stall is judged
     rows_from_caller: bool  # whether the caller measures each candidate's rows (NEEDS_ROWS)
+    # A pose goal (``pose_link`` >= 0) replaces the joint-space goal test: q is there when
+    # the link's origin is within ``position_tolerance`` of ``pose_position`` and the angle of
+    # R_goalᵀ R within ``orientation_tolerance``; no straight move (NEAR_GOAL) is asked for.
+    pose_link: int = -1  # link whose pose is the goal, or -1: the goal is a configuration
+    pose_rotation: np.ndarray = np.eye(3)  # (3, 3): R_world_goal
+    pose_position: np.ndarray = np.zeros(3)  # (3,) [m]: p_world_goal
+    position_tolerance: float = 0.0  # [m]
+    orientation_tolerance: float = 0.0  # [rad]; π or more: position only
+    pose_lever: float = 0.0  # [m]: weight of the angle in the stall test's pose distance
 
 
 class DescentState(NamedTuple):

@@ -18,6 +18,39 @@ from .kinematics import forward_kinematics
 
 # Internal phase: place the candidate q + step.
 _PLACE = -1
+# Internal phase: compute the step at q.
+_STEP = -2
+
+
+@numba.njit(cache=True, nogil=True)
+def pose_errors(T_link, rotation, position):
+    """Position error [m] and rotation angle [rad] of a link pose (4, 4) from a goal pose.
+
+    The angle is that of R_goalᵀ R, by atan2 of its axis part and its cosine (accurate near
+    zero, where acos of the trace is not).
+    """
+    dx = T_link[0, 3] - position[0]
+    dy = T_link[1, 3] - position[1]
+    dz = T_link[2, 3] - position[2]
+    E = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                E[i, j] += rotation[k, i] * T_link[k, j]
+    cosine = 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)
+    sx, sy, sz = E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]
+    sine = 0.5 * math.sqrt(sx * sx + sy * sy + sz * sz)
+    return math.sqrt(dx * dx + dy * dy + dz * dz), math.atan2(sine, cosine)
+
+
+@numba.njit(cache=True, nogil=True)
+def _pose_distance(q, settings, kinematics, Q):
+    """Return (position error, angle, position error + lever × angle) at ``q``."""
+    Q[0] = q
+    T, _, _ = forward_kinematics(Q, kinematics)
+    position, angle = pose_errors(T[0, settings.pose_link], settings.pose_rotation,
+                                  settings.pose_position)
+    return position, angle, position + settings.pose_lever * angle
 
 
 @numba.njit(cache=True, nogil=True)
@@ -37,7 +70,10 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
     length α without the metric), clipped to the joint limits; a candidate that touches is
     halved up to three times. The window test: over the last ``window`` steps, little
     motion (under a tenth of window·α) and little approach to the goal (under a tenth of
-    window·α) is a stall.
+    window·α) is a stall. With a pose goal (``settings.pose_link`` >= 0) q is at the goal
+    when the link's pose is within the tolerances, and the approach in the window test is
+    that of the pose distance (position error + lever × angle), little when under a tenth of
+    the distance at the window's start.
 
     Returns the ``Event`` and, with NEEDS_VERDICT, the pairs FCL must decide (the contact
     pairs of ``sphere_descent_field``).
@@ -51,7 +87,17 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
     Q = np.empty((1, n))
     phase = resume
     while True:
-        if phase == Resume.FROM_Q:
+        if phase == Resume.FROM_Q and settings.pose_link >= 0:
+            position, angle, _ = _pose_distance(q, settings, kinematics, Q)
+            if position <= settings.position_tolerance and \
+                    angle <= settings.orientation_tolerance:
+                return Event.AT_GOAL, no_pairs, no_pairs, no_pairs
+            if counters[Counter.STEPS] >= counters[Counter.STEP_LIMIT] or \
+                    counters[Counter.FILLED] >= path.shape[0]:
+                return Event.STEPPED, no_pairs, no_pairs, no_pairs
+            counters[Counter.STEPS] += 1
+            phase = _STEP
+        elif phase == Resume.FROM_Q:
             error = 0.0
             for i in range(n):
                 error += (goal[i] - q[i]) ** 2
@@ -64,6 +110,8 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
                     counters[Counter.FILLED] >= path.shape[0]:
                 return Event.STEPPED, no_pairs, no_pairs, no_pairs
             counters[Counter.STEPS] += 1
+            phase = _STEP
+        elif phase == _STEP:
             if use_metric:
                 damped = metric.copy()
                 for i in range(n):
@@ -111,7 +159,13 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
             path[filled] = q
             counters[Counter.FILLED] = filled + 1
             phase = Resume.FROM_Q
-            if filled >= window:
+            if filled >= window and settings.pose_link >= 0:
+                progress = math.sqrt(np.sum((q - path[filled - window]) ** 2))
+                before = _pose_distance(path[filled - window], settings, kinematics, Q)[2]
+                approach = before - _pose_distance(q, settings, kinematics, Q)[2]
+                if progress < 0.1 * window * alpha and approach < 0.1 * before:
+                    return Event.STALLED, no_pairs, no_pairs, no_pairs
+            elif filled >= window:
                 before = path[filled - window]
                 progress = math.sqrt(np.sum((q - before) ** 2))
                 approach = math.sqrt(np.sum((goal - before) ** 2)) - \

@@ -14,16 +14,23 @@ from .. import kernels
 from .budget import Budget
 from .field import NO_ROWS, PotentialField
 from .motion_check import MotionChecker
+from .pose_goal import PoseTest
 from .result import Status
 
 # Steps of one call of the compiled descent between the budget's checks (a few ms).
 DESCENT_CHUNK = 100
+# Least damping λ of a pose goal's metric step: the tool's points leave the metric singular
+# (rank 6 or 3), and less damping lets the rest of τ (repulsion) make the step jump.
+POSE_DAMPING = 0.01
 
 
 def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Budget,
-            motion: MotionChecker, max_iterations: Optional[int] = None
-            ) -> Tuple[List[np.ndarray], Status]:
+            motion: MotionChecker, max_iterations: Optional[int] = None,
+            pose: Optional[PoseTest] = None) -> Tuple[List[np.ndarray], Status]:
     """Descend on τ from ``q0`` (normalized steps); return (path, reason).
+
+    With ``pose``, the goal is that pose of the tool: the descent ends where the compiled
+    loop finds it within the tolerances (no straight move; ``goal`` is then only typed).
 
     Stops at the goal (``reached``, after a checked straight move once within
     ``goal_connect_distance``), on a stall (``local_minimum``), or when the budget ends.
@@ -55,9 +62,12 @@ def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Bu
         """Return kernels.descend's settings; a failed straight move is retried 30 % closer."""
         return kernels.Settings(
             model.lower_limits, model.upper_limits, float(params.step_size),
-            bool(params.use_metric), float(params.metric_damping),
+            bool(params.use_metric),
+            float(params.metric_damping) if pose is None else
+            max(float(params.metric_damping), POSE_DAMPING),
             float(params.goal_tolerance), float(params.goal_connect_distance),
-            connect_below, int(params.stall_window), world.has_mesh_obstacles)
+            connect_below, int(params.stall_window), world.has_mesh_obstacles,
+            *(pose or ()))
 
     current = settings(np.inf)
     extra = NO_ROWS
@@ -77,6 +87,8 @@ def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Bu
             field_.kernel_field, extra)
         budget.iterations += int(counters[slot.STEPS]) - steps
         resume = kernels.FROM_Q
+        if event == kernels.AT_GOAL and pose is not None:
+            return taken(), Status.REACHED
         if event == kernels.AT_GOAL:
             return taken() + [goal.copy()], Status.REACHED
         if event == kernels.NEAR_GOAL:

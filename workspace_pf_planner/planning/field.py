@@ -8,14 +8,15 @@ summed there. The descent's metric, the joint-space pull toward the goal configu
 smaller ρ0 and η of obstacles near the goal are parameters (``PlannerParameters``).
 """
 
-from typing import List, NamedTuple
+from typing import List, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from .. import kernels
 from ..geometry import away, CollisionWorld
 from ..params import PlannerParameters
-from .control_points import attractive_control_points, repulsive_control_points
+from .control_points import (attractive_control_points, ControlPoints,
+                             repulsive_control_points)
 
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 MIN_DISTANCE = 1e-4
@@ -48,16 +49,35 @@ class PotentialField:
     joint-space pull) together with the potential and the descent metric.
     """
 
-    def __init__(self, world: CollisionWorld, params: PlannerParameters, q_goal: np.ndarray):
-        """Place the attractive goals and the per-obstacle ρ0 and η."""
+    def __init__(self, world: CollisionWorld, params: PlannerParameters, q_goal: np.ndarray,
+                 targets: Optional[Tuple[ControlPoints, np.ndarray]] = None,
+                 joint_gain: Optional[float] = None, scale_at: Optional[np.ndarray] = None):
+        """Place the attractive goals and the per-obstacle ρ0 and η.
+
+        Args:
+            world: the collision world.
+            params: the planner's parameters.
+            q_goal: the goal configuration (n,); with ``targets``, the configuration that the
+                joint-space pull draws toward (a pose goal's posture).
+            targets: optional attractive points and their targets (P, 3) [m] in place of
+                the parameters' points at ``q_goal`` (a pose goal's tool points); obstacles
+                are then not scaled near the goal (there is no goal configuration to measure).
+            joint_gain: the joint-space pull's gain; None: ``joint_attraction_gain``.
+            scale_at: with ``targets``, a configuration near the targets (where a descent
+                stalled short of them): obstacles and link pairs near it get the smaller ρ0
+                and η that obstacles near a goal configuration get.
+        """
         self.world = world
         self.model = world.model
         self.params = params
         self.q_goal = np.ascontiguousarray(q_goal, dtype=float)
-        self.attractive_points = attractive_control_points(self.model, params)
+        if targets is None:
+            self.attractive_points = attractive_control_points(self.model, params)
+            self.goal_positions = self.attractive_points.positions(
+                self.model.link_pose_array(self.q_goal))
+        else:
+            self.attractive_points, self.goal_positions = targets
         self.repulsive_points = repulsive_control_points(self.model, params)
-        self.goal_positions = self.attractive_points.positions(
-            self.model.link_pose_array(self.q_goal))
         names = world.obstacle_names
         influence = np.full(len(names), params.influence_distance)
         for name, distance in zip(params.influence_override_names,
@@ -66,10 +86,22 @@ class PotentialField:
                 influence[world.obstacle_index[name]] = distance
         gain = np.full(len(names), params.repulsive_gain)
         self.goal_scaled_obstacles: List[str] = []
-        if params.goal_influence_scaling and len(names):
+        near_goal = self.q_goal if targets is None else scale_at
+        self_gain = float(params.repulsive_gain)
+        self.self_influence = params.influence_distance
+        if params.goal_influence_scaling and targets is not None and scale_at is not None \
+                and world.robot.self_collision:
+            # As for obstacles below: link pairs near the pose hold the tool off it otherwise.
+            near = [p.distance for p in world.robot.self_proximities(scale_at,
+                                                                     self.self_influence)]
+            if near:
+                reduced = max(0.5 * min(near), 1e-3)
+                self_gain *= (reduced / self.self_influence) ** 2
+                self.self_influence = reduced
+        if params.goal_influence_scaling and len(names) and near_goal is not None:
             # Textbook advice (5.3): obstacles near the goal get a smaller ρ0 and η, so they
             # do not hold the robot off it. ρ0 shrinks to half the goal clearance; η with it.
-            for proximity in world.obstacle_proximities(self.q_goal, influence):
+            for proximity in world.obstacle_proximities(near_goal, influence):
                 o = proximity.other
                 reduced = max(0.5 * proximity.distance, 1e-3)
                 if reduced < influence[o]:
@@ -78,7 +110,6 @@ class PotentialField:
                     self.goal_scaled_obstacles.append(names[o])
         self.influence = influence
         self.obstacle_gain = gain
-        self.self_influence = params.influence_distance
         # What the compiled field takes (``kernels.sphere_descent_field``): the attractive
         # points and goals, the spheres, ρ0 and η per active obstacle (the kernels' obstacle
         # columns), the self-proximities' ρ0 and η.
@@ -94,7 +125,8 @@ class PotentialField:
             np.ascontiguousarray(influence[world.active_obstacles]),
             np.ascontiguousarray(gain[world.active_obstacles]), bool(params.floating_repulsive),
             bool(world.robot.self_collision), float(self.self_influence),
-            float(params.repulsive_gain), MIN_DISTANCE, float(params.joint_attraction_gain),
+            self_gain, MIN_DISTANCE,
+            float(params.joint_attraction_gain if joint_gain is None else joint_gain),
             len(model.link_names), self.repulsive_points.links.astype(np.int64),
             np.ascontiguousarray(self.repulsive_points.points, dtype=float))
 

@@ -21,6 +21,8 @@ from .escapes import escape
 from .field import PotentialField
 from .finish import finish_path
 from .motion_check import MotionChecker
+from .pose_goal import PoseGoal
+from .pose_search import plan_pose
 from .result import PlanResult, Status
 from .search import Search
 from .timing import time_parameterize
@@ -108,12 +110,47 @@ class Planner:
             names, path, budget.iterations, budget.elapsed(), clearance, trajectory, length,
             stats)
 
-    def _check_endpoints(self, start: np.ndarray, goal: np.ndarray
+    def plan_pose(self, start: np.ndarray, goal: PoseGoal, should_stop=None,
+                  measure_clearance: bool = True) -> PlanResult:
+        """Plan from ``start`` to a pose of the tool, without inverse kinematics.
+
+        The tool's points are pulled to where the pose puts them (``pose_goal``); the
+        descent ends on the pose test. Where it stalls, goal configurations are found by
+        the same field from random seeds (``pose_search.goal_configurations``) and the
+        escapes join any of them. The path, when reached, is finished and verified as a
+        joint goal's.
+
+        Args:
+            start: start configuration (n,).
+            goal: the tool's pose and tolerances.
+            should_stop: optional callable; True pre-empts the plan.
+            measure_clearance: as for ``plan``.
+
+        Returns:
+            A PlanResult with the pose errors at the path's end; ``goal_unreachable`` when
+            the pose is outside the arm's reach (said before planning) or no collision-free
+            configuration found reaches it.
+        """
+        return plan_pose(self, start, goal, should_stop, measure_clearance)
+
+    @property
+    def tool_link(self) -> Optional[str]:
+        """Return the tool's link (that of the last attractive point), or None."""
+        if self.tool_points is None:
+            return None
+        return self.model.link_names[int(self.tool_points.links[0])]
+
+    def _check_endpoints(self, start: np.ndarray, goal: Optional[np.ndarray]
                          ) -> Optional[Tuple[Status, str]]:
-        """Return (status, message) when an endpoint is malformed, out of limits or touching."""
+        """Return (status, message) when an endpoint is malformed, out of limits or touching.
+
+        ``goal`` None checks the start only (a pose goal).
+        """
         model, world = self.model, self.world
         n = model.dof
         for label, q in (('start', start), ('goal', goal)):
+            if q is None:
+                continue
             if q.shape != (n,):
                 return Status.INVALID_INPUT, (f'{label} has {q.size} values but {n} joints '
                                               f'are planned ({list(model.joint_names)})')
@@ -121,6 +158,8 @@ class Planner:
                 return Status.INVALID_INPUT, f'{label} holds a non-finite value: {q.tolist()}'
         for label, q, status in (('start', start, Status.START_OUT_OF_LIMITS),
                                  ('goal', goal, Status.GOAL_OUT_OF_LIMITS)):
+            if q is None:
+                continue
             bad = [f'{name}={value:.4f} not in [{lo:.4f}, {hi:.4f}]' for name, value, lo, hi in
                    zip(model.joint_names, q, model.lower_limits, model.upper_limits)
                    if not lo <= value <= hi]
@@ -128,6 +167,8 @@ class Planner:
                 return status, f'{label} is outside the joint limits: ' + '; '.join(bad)
         for label, q, status in (('start', start, Status.START_IN_COLLISION),
                                  ('goal', goal, Status.GOAL_IN_COLLISION)):
+            if q is None:
+                continue
             if world.in_collision(q, exact=True):
                 return status, f'{label} configuration is in collision: {self._contact(q)}'
         return None

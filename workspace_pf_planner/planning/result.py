@@ -26,6 +26,7 @@ class Status(enum.StrEnum):
     GOAL_IN_COLLISION = 'goal_in_collision'
     START_OUT_OF_LIMITS = 'start_out_of_limits'
     GOAL_OUT_OF_LIMITS = 'goal_out_of_limits'
+    GOAL_UNREACHABLE = 'goal_unreachable'  # a pose goal that no free configuration reaches
     INVALID_INPUT = 'invalid_input'
     PREEMPTED = 'preempted'
 
@@ -44,6 +45,9 @@ class PlanResult:
     trajectory: Optional[Trajectory] = None
     path_length: float = 0.0  # joint space [rad]
     stats: Dict[str, float] = field(default_factory=dict)
+    # A pose goal's errors at the path's end (NaN for a joint goal).
+    goal_position_error: float = float('nan')  # [m]
+    goal_orientation_error: float = float('nan')  # [rad]
 
     @property
     def reached(self) -> bool:

@@ -15,6 +15,7 @@ from .control_points import ControlPoints
 from .descent import descend
 from .field import PotentialField
 from .motion_check import MotionChecker
+from .pose_goal import PoseTest
 from .result import Status
 
 
@@ -38,6 +39,8 @@ class Search:
     budget: Budget
     rng: np.random.Generator
     stats: Dict[str, int] = dataclasses.field(default_factory=_counters)
+    # A pose goal's further goal configurations (``goal`` is one): the tree's goal roots.
+    other_goals: List[np.ndarray] = dataclasses.field(default_factory=list)
 
     @property
     def params(self) -> PlannerParameters:
@@ -55,8 +58,9 @@ class Search:
         return self.motion.model
 
     def descend(self, field_: PotentialField, q0: np.ndarray, goal: np.ndarray,
-                max_iterations: Optional[int] = None) -> Tuple[List[np.ndarray], Status]:
+                max_iterations: Optional[int] = None, pose: Optional[PoseTest] = None
+                ) -> Tuple[List[np.ndarray], Status]:
         """Return (path, reason) of a descent from ``q0`` on ``field_``, counted in stats."""
-        result = descend(field_, q0, goal, self.budget, self.motion, max_iterations)
+        result = descend(field_, q0, goal, self.budget, self.motion, max_iterations, pose)
         self.stats['descents'] += 1
         return result

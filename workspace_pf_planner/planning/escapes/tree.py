@@ -134,7 +134,10 @@ def bidirectional_tree(search: Search, start_path: Sequence[np.ndarray]
     start_nodes = [np.asarray(q) for q in start_path[::max(1, len(start_path) // 50)]]
     if not np.array_equal(start_nodes[-1], start_path[-1]):
         start_nodes.append(np.asarray(start_path[-1]))
-    trees = [Tree.chain(start_nodes), Tree.chain([search.goal.copy()])]
+    # A pose goal's other goal configurations are roots of the goal tree too: reaching any
+    # of them reaches the pose.
+    goals = [search.goal.copy()] + [np.array(q) for q in search.other_goals]
+    trees = [Tree.chain(start_nodes), Tree(goals, [-1] * len(goals))]
     # Both trees also grow from their roots the way a gripper leaves a shelf (retreat)
     # or, where that is blocked sooner and the trees have not met by round LIFT_ROUND,
     # a cage (lift): the trees' random extensions rarely get out of a narrow goal. From

@@ -63,12 +63,16 @@ def run(argv: Optional[List[str]] = None) -> int:
         if args.output:
             _write(args.output, input_error_result(error))
         return EXIT_INPUT_ERROR
-    result = planner.plan(problem.start, problem.goal)
+    if problem.goal_pose is not None:
+        result = planner.plan_pose(problem.start, problem.goal_pose)
+    else:
+        result = planner.plan(problem.start, problem.goal)
     if args.output:
         _write(args.output, result_to_dict(result))
     if args.plot:
         from .plotting import plot_result
-        plot_result(args.plot, planner, result, problem.goal)
+        plot_result(args.plot, planner, result,
+                    result.path[-1] if problem.goal is None else problem.goal)
     if not (args.quiet and result.reached):
         print(f'{result.status}: {result.message} (planning {result.planning_time * 1e3:.1f} '
               f'ms, min clearance {result.min_clearance:.4f} m)')

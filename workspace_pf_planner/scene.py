@@ -11,11 +11,15 @@ import numpy as np
 
 from .exceptions import InputError, PlannerError
 from .geometry import Obstacle, OBSTACLE_KINDS, pose_matrix
+from .planning.pose_goal import PoseGoal
 from .planning.result import PlanResult, Status
 from .resources import load_yaml_file, resolve_uri
 from .robot_model import RobotModel
 
-_SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'fixed', 'obstacles'}
+_SCENE_KEYS = {'version', 'robot', 'joints', 'start', 'goal', 'goal_pose', 'fixed',
+               'obstacles'}
+_GOAL_POSE_KEYS = {'link', 'position', 'orientation', 'position_tolerance',
+                   'orientation_tolerance'}
 _OBSTACLE_KEYS = {'name', 'type', 'size', 'radius', 'length', 'file', 'scale', 'position',
                   'orientation'}
 # Tolerance for a mimic joint's value in ``fixed`` to agree with its master's (SCENE_FORMAT.md).
@@ -35,6 +39,7 @@ class Scene:
     goal: Dict[str, float]
     fixed: Dict[str, float]
     obstacles: Tuple[Obstacle, ...]
+    goal_pose: Optional[PoseGoal] = None  # in place of ``goal`` (then empty)
 
 
 @dataclass(frozen=True)
@@ -43,10 +48,11 @@ class Problem:
 
     model: RobotModel
     start: np.ndarray
-    goal: np.ndarray
+    goal: Optional[np.ndarray]  # None with a pose goal
     obstacles: Tuple[Obstacle, ...]
     warnings: Tuple[str, ...]
     srdf_text: Optional[str] = None
+    goal_pose: Optional[PoseGoal] = None
 
 
 def _number(value: Any, where: str) -> float:
@@ -144,9 +150,13 @@ def load_scene(path: str) -> Scene:
     if joints is not None and (not isinstance(joints, list) or not all(
             isinstance(j, str) for j in joints)):
         raise InputError('joints must be a list of joint names')
-    for key in ('start', 'goal'):
-        if key not in document:
-            raise InputError(f'scene file {path!r}: {key} is missing')
+    if 'start' not in document:
+        raise InputError(f'scene file {path!r}: start is missing')
+    if ('goal' in document) == ('goal_pose' in document):
+        raise InputError(f'scene file {path!r}: give either goal (joint values) or goal_pose '
+                         f'(the tool\'s pose), not ' + ('both' if 'goal' in document else
+                                                        'neither'))
+    goal_pose = _goal_pose(document['goal_pose']) if 'goal_pose' in document else None
     obstacles_entry = document.get('obstacles') or []
     if not isinstance(obstacles_entry, list):
         raise InputError('obstacles must be a list')
@@ -154,8 +164,28 @@ def load_scene(path: str) -> Scene:
                       for i, entry in enumerate(obstacles_entry))
     return Scene(os.path.abspath(path), urdf_path, package_paths, srdf_path,
                  None if joints is None else tuple(joints),
-                 _joint_map(document['start'], 'start'), _joint_map(document['goal'], 'goal'),
-                 _joint_map(document.get('fixed'), 'fixed'), obstacles)
+                 _joint_map(document['start'], 'start'),
+                 _joint_map(document.get('goal'), 'goal'),
+                 _joint_map(document.get('fixed'), 'fixed'), obstacles, goal_pose)
+
+
+def _goal_pose(entry: Any) -> PoseGoal:
+    """Return the scene's ``goal_pose`` (docs/SCENE_FORMAT.md)."""
+    if not isinstance(entry, dict):
+        raise InputError('goal_pose must be a mapping with position and orientation')
+    unknown = sorted(set(entry) - _GOAL_POSE_KEYS)
+    if unknown:
+        raise InputError(f'goal_pose: unknown keys {unknown}')
+    if 'position' not in entry:
+        raise InputError('goal_pose.position is missing')
+    link = entry.get('link')
+    if link is not None and not isinstance(link, str):
+        raise InputError('goal_pose.link must be a link name')
+    optional = {key: _number(entry[key], f'goal_pose.{key}')
+                for key in ('position_tolerance', 'orientation_tolerance') if key in entry}
+    return PoseGoal(tuple(_numbers(entry['position'], 3, 'goal_pose.position')),
+                    tuple(_numbers(entry.get('orientation', [0.0, 0.0, 0.0, 1.0]), 4,
+                                   'goal_pose.orientation')), link, **optional)
 
 
 def resolve_problem(scene: Scene, model: RobotModel,
@@ -209,13 +239,14 @@ def resolve_problem(scene: Scene, model: RobotModel,
             warnings.append(f'held joint {name!r} = {value} is outside its limits '
                             f'[{lower[name]}, {upper[name]}]; taken as given')
     missing_goal = [n for n in model.joint_names if n not in scene.goal]
-    if missing_goal:
+    if missing_goal and scene.goal_pose is None:
         raise InputError(f'goal has no value for planned joints {missing_goal}')
     missing_start = [n for n in model.joint_names if n not in scene.start]
     if missing_start:
         raise InputError(f'start has no value for planned joints {missing_start}')
     start = np.array([scene.start[n] for n in model.joint_names])
-    goal = np.array([scene.goal[n] for n in model.joint_names])
+    goal = None if scene.goal_pose is not None else \
+        np.array([scene.goal[n] for n in model.joint_names])
     srdf_text = None
     if scene.srdf_path:
         try:
@@ -223,7 +254,8 @@ def resolve_problem(scene: Scene, model: RobotModel,
                 srdf_text = stream.read()
         except OSError as error:
             raise InputError(f'cannot read SRDF {scene.srdf_path!r}: {error}') from error
-    return Problem(model, start, goal, scene.obstacles, tuple(warnings), srdf_text)
+    return Problem(model, start, goal, scene.obstacles, tuple(warnings), srdf_text,
+                   scene.goal_pose)
 
 
 def result_to_dict(result: PlanResult) -> Dict[str, Any]:
@@ -245,6 +277,9 @@ def result_to_dict(result: PlanResult) -> Dict[str, Any]:
         }
         document['path_length'] = float(result.path_length)
         document['duration'] = result.trajectory.duration
+    if math.isfinite(result.goal_position_error):
+        document['goal_position_error'] = float(result.goal_position_error)
+        document['goal_orientation_error'] = float(result.goal_orientation_error)
     return document
 
 

@@ -75,20 +75,20 @@ class PoseGoal:
         orientation = np.asarray(self.orientation, dtype=float)
         if position.shape != (3,) or not np.all(np.isfinite(position)):
             raise InputError(f'a pose goal position needs 3 finite numbers [m], got '
-                                 f'{list(np.ravel(position))}')
+                             f'{list(np.ravel(position))}')
         if orientation.shape != (4,) or not np.all(np.isfinite(orientation)):
             raise InputError(f'a pose goal orientation needs a quaternion of 4 finite '
-                                 f'numbers (x, y, z, w), got {list(np.ravel(orientation))}')
+                             f'numbers (x, y, z, w), got {list(np.ravel(orientation))}')
         norm = float(np.linalg.norm(orientation))
         if abs(norm - 1.0) > 1e-3:
             raise InputError(f'a pose goal orientation must be a unit quaternion '
-                                 f'(x, y, z, w); its norm is {norm:.6f}')
+                             f'(x, y, z, w); its norm is {norm:.6f}')
         if not self.position_tolerance > 0 or not math.isfinite(self.position_tolerance):
             raise InputError(f'position_tolerance must be positive [m], got '
-                                 f'{self.position_tolerance}')
+                             f'{self.position_tolerance}')
         if not self.orientation_tolerance > 0:
             raise InputError(f'orientation_tolerance must be positive [rad], got '
-                                 f'{self.orientation_tolerance}')
+                             f'{self.orientation_tolerance}')
         object.__setattr__(self, 'position', tuple(float(v) for v in position))
         object.__setattr__(self, 'orientation', tuple(float(v) for v in orientation / norm))
 

@@ -174,16 +174,21 @@ class GoalRunning:
         self._say(goal.seq, goals.planning(goal))
         try:
             model, geometry = self._planning_world(goal)
-            q_goal = conv.goal_configuration(goal.positions, model.joint_names,
-                                             model.variable_names)
+            q_goal = None if goal.pose is not None else conv.goal_configuration(
+                goal.positions, model.joint_names, model.variable_names)
             start = goals.start_configuration(goal, model.joint_names)
             world = CollisionWorld(geometry, goal.obstacles)
             planner = Planner(world, goal.params)
         except PlannerError as error:
             self._reject(goal.seq, 'invalid_input', str(error))
             return
-        result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
-                              measure_clearance=False)
+        if goal.pose is not None:
+            result = planner.plan_pose(start, goal.pose, should_stop=lambda: self._moot(goal),
+                                       measure_clearance=False)
+            q_goal = result.path[-1]
+        else:
+            result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
+                                  measure_clearance=False)
         if result.status == PREEMPTED or (not result.reached and self._moot(goal)):
             self._say_moot(goal, result)
             return

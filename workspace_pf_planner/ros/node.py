@@ -16,6 +16,7 @@ import time
 from typing import Dict, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -27,7 +28,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..exceptions import InputError, PlannerError
-from ..supervisor import descriptions, goals
+from ..supervisor import descriptions, goals, pose_goals
 from ..supervisor.geometry_cache import GeometryCache
 from ..supervisor.goals import Goal, Refusal
 from ..supervisor.rate_limited_log import log_cause, RateLimitedLog
@@ -111,6 +112,9 @@ class PlannerNode(GoalRunning, Node):
                                  raw=True)
         self.create_subscription(Marker, 'obstacle', self._on_marker, RELIABLE)
         self.create_subscription(JointState, '~/goal', self._on_goal, RELIABLE)
+        self._group_states: Dict[str, Dict[str, float]] = {}  # the SRDF's named goals
+        self.create_subscription(PoseStamped, '~/pose_goal', self._on_pose_goal, RELIABLE)
+        self.create_subscription(String, '~/named_goal', self._on_named_goal, RELIABLE)
         self._semantic_from_parameters()
         self._description = descriptions.initial_description(
             self.get_parameter('robot_description').value, self._params.urdf_path,
@@ -175,8 +179,10 @@ class PlannerNode(GoalRunning, Node):
             self._log('error', log_cause('robot_description_semantic', str(error)),
                       f'the SRDF from {source} cannot be used: {error}; self-collision pairs '
                       'are chosen by sampling alone until a valid one arrives')
+        states = pose_goals.group_states_or_none(text)
         with self._lock:
             self._disabled_pairs = pairs
+            self._group_states = states
         self.get_logger().info(f'SRDF from {source}: {len(pairs)} link pairs are never '
                                'checked for self-collision')
 
@@ -275,6 +281,59 @@ class PlannerNode(GoalRunning, Node):
         if superseded is not None:
             self._say(replaced.seq, superseded)
         self._say(seq, goals.accepted(goal), extra=counts)
+
+    def _on_named_goal(self, msg: String) -> None:
+        """Plan to an SRDF group_state: its planned joints' positions as a joint goal."""
+        with self._lock:
+            states, model = self._group_states, self._model
+            planned = self._params.planned_joints
+        try:
+            if model is None:
+                raise InputError('no robot model yet: a named goal needs its joints')
+            positions = pose_goals.named_goal_positions(states, msg.data,
+                                                        planned or model.joint_names)
+        except InputError as error:
+            with self._lock:
+                self._goal_seq += 1
+                seq = self._goal_seq
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        self._on_goal(JointState(name=list(positions), position=list(positions.values())))
+
+    def _on_pose_goal(self, msg: PoseStamped) -> None:
+        """Plan to a pose of the tool (supervisor.pose_goals), as ``_on_goal`` does."""
+        with self._lock:
+            self._goal_seq += 1
+            seq = self._goal_seq
+            resolve = self._resolver()
+            params = self._params
+        p, o = msg.pose.position, msg.pose.orientation
+        try:
+            pose = pose_goals.pose_goal_in_planning_frame(
+                msg.header.frame_id, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), resolve,
+                self.get_parameter('tool_link').value or None,
+                self.get_parameter('pose_position_tolerance').value,
+                self.get_parameter('pose_orientation_tolerance').value)
+        except InputError as error:
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        with self._lock:
+            refusal = self._refusal()
+            if refusal is None:
+                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
+                replaced, self._pending = self._pending, self._snapshot(
+                    seq, {}, obstacles)._replace(pose=pose, params=params)
+                goal, self._latest_accepted = self._pending, seq
+                self._lock.notify_all()
+        if refusal is not None:
+            self._reject(seq, *refusal)
+            return
+        for error in errors:
+            self._log('warning', f'obstacles:{error.cause}', error.message)
+        superseded = goals.superseded(replaced, seq)
+        if superseded is not None:
+            self._say(replaced.seq, superseded)
+        self._say(seq, goals.accepted(goal))
 
     def _snapshot(self, seq: int, positions, obstacles) -> Goal:
         """Return a goal of the current robot, state and parameters (call under the lock)."""

@@ -51,6 +51,15 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
     'recheck_interval': ParameterSpec(
         float, 0.05, 'shortest time between two re-checks of the executing trajectory '
         'against changed obstacles; 0 disables the re-check [s]', 0.0, 60.0),
+    'tool_link': ParameterSpec(
+        str, '', 'the link whose pose ~/pose_goal gives; empty: the link of the last '
+        'attractive point'),
+    'pose_position_tolerance': ParameterSpec(
+        float, 1e-3, 'distance from a pose goal\'s position within which it is reached [m]',
+        1e-6, 1.0),
+    'pose_orientation_tolerance': ParameterSpec(
+        float, 0.01, 'angle of the rotation from a pose goal\'s orientation within which it is '
+        'reached; pi: the position only [rad]', 1e-6, 3.14159265358979),
 }
 
 _TYPES = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,

@@ -12,6 +12,7 @@ import numpy as np
 from ..exceptions import InputError
 from ..geometry import Obstacle
 from ..params import PlannerParameters
+from ..planning.pose_goal import PoseGoal
 from ..robot_model import RobotModel
 from .goal_state import GoalState
 
@@ -29,6 +30,7 @@ class Goal(NamedTuple):
     description_version: int  # robot descriptions received when the goal arrived
     replan: bool = False  # re-planned because obstacles now block its trajectory
     disabled_pairs: FrozenSet[Tuple[str, str]] = frozenset()  # the SRDF's, by link name
+    pose: Optional[PoseGoal] = None  # a pose goal of the tool (``positions`` is then empty)
 
 
 class Refusal(NamedTuple):
@@ -152,6 +154,9 @@ def reached(goal: Goal, result, stamp: Tuple[int, int]) -> Tuple[Announcement, D
     if goal.replan:
         message = f'replanned around the changed obstacles: {message}'
         extra['replanned'] = 'true'
+    if goal.pose is not None:
+        extra['goal_position_error'] = f'{result.goal_position_error:.6f}'
+        extra['goal_orientation_error'] = f'{result.goal_orientation_error:.6f}'
     return Announcement(GoalState.REACHED, result.status, message), extra
 
 

@@ -41,6 +41,17 @@ def parse_group_states(text: str) -> Dict[str, Dict[str, float]]:
     return states
 
 
+def group_states_or_none(text: str) -> Dict[str, Dict[str, float]]:
+    """Return ``parse_group_states`` of the SRDF, or no states when it cannot be parsed.
+
+    The node reports an unparsable SRDF once, where it takes its disabled pairs.
+    """
+    try:
+        return parse_group_states(text)
+    except InputError:
+        return {}
+
+
 def named_goal_positions(states: Dict[str, Dict[str, float]], name: str,
                          planned_joints: Sequence[str]) -> Dict[str, float]:
     """Return the planned joints' positions of the named state.

@@ -54,6 +54,36 @@ def _pose_distance(q, settings, kinematics, Q):
 
 
 @numba.njit(cache=True, nogil=True)
+def _clamp_at_limits(step, q, damped, tau, lower, upper):
+    """Solve the step again without the joints it pushes past their limits (in place).
+
+    A pose goal's tool moves by the other joints then: clipped, the step would stall there
+    (a joint goal's joint-space pull leads it off the limit instead).
+    """
+    n = q.shape[0]
+    held = np.zeros(n, dtype=np.bool_)
+    for _ in range(3):
+        changed = False
+        for i in range(n):
+            if not held[i] and ((q[i] >= upper[i] and step[i] > 0.0) or
+                                (q[i] <= lower[i] and step[i] < 0.0)):
+                held[i] = True
+                changed = True
+        if not changed:
+            return
+        A = damped.copy()
+        b = tau.copy()
+        for i in range(n):
+            if held[i]:
+                for k in range(n):
+                    A[i, k] = 0.0
+                    A[k, i] = 0.0
+                A[i, i] = 1.0
+                b[i] = 0.0
+        step[:] = np.linalg.solve(A, b)
+
+
+@numba.njit(cache=True, nogil=True)
 def descend(resume, state, path, counters, goal, settings, kinematics, field, extra):
     """Normalized descent steps on τ, compiled: runs until an event needs the caller.
 
@@ -117,6 +147,8 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
                 for i in range(n):
                     damped[i, i] += settings.damping
                 step[:] = np.linalg.solve(damped, tau)
+                if settings.pose_link >= 0:
+                    _clamp_at_limits(step, q, damped, tau, lower, upper)
             else:
                 step[:] = tau
             norm = math.sqrt(np.sum(step * step))

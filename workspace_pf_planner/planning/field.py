@@ -20,6 +20,10 @@ from .control_points import (attractive_control_points, ControlPoints,
 
 # Floor of ρ for the repulsive force [m]: contact must not divide by zero.
 MIN_DISTANCE = 1e-4
+# A pose goal's obstacles within TOOL_RADIUS [m] of the tool's targets (plus ρ0) get the
+# influence distance POSE_NEAR_INFLUENCE [m].
+TOOL_RADIUS = 0.15
+POSE_NEAR_INFLUENCE = 0.01
 # No extra repulsive rows (see PotentialField.evaluate).
 NO_ROWS = kernels.RepulsiveRows(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0),
                                 np.zeros((0, 3)), np.zeros(0), np.zeros(0))
@@ -98,6 +102,16 @@ class PotentialField:
                 reduced = max(0.5 * min(near), 1e-3)
                 self_gain *= (reduced / self.self_influence) ** 2
                 self.self_influence = reduced
+        if params.goal_influence_scaling and len(names) and targets is not None:
+            # No goal configuration to measure: obstacles near the targets (within the
+            # tool's size) get the small ρ0 of POSE_NEAR_INFLUENCE, η with it, so that a
+            # pose in a shelf or a cage is not held off.
+            for point in self.goal_positions:
+                for _, _, o in world.point_proximities(point, influence + TOOL_RADIUS):
+                    if POSE_NEAR_INFLUENCE < influence[o]:
+                        gain[o] *= (POSE_NEAR_INFLUENCE / influence[o]) ** 2
+                        influence[o] = POSE_NEAR_INFLUENCE
+                        self.goal_scaled_obstacles.append(names[o])
         if params.goal_influence_scaling and len(names) and near_goal is not None:
             # Textbook advice (5.3): obstacles near the goal get a smaller ρ0 and η, so they
             # do not hold the robot off it. ρ0 shrinks to half the goal clearance; η with it.

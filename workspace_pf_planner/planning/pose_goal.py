@@ -23,6 +23,8 @@ from .control_points import ControlPoints
 LEVER = 0.1
 DEFAULT_POSITION_TOLERANCE = 1e-3  # [m]
 DEFAULT_ORIENTATION_TOLERANCE = 0.01  # [rad]
+# Share of the tolerances the descent aims within.
+AIM = 0.5
 
 
 def quaternion_matrix(xyzw) -> np.ndarray:
@@ -163,10 +165,12 @@ class PoseTest(NamedTuple):
 def pose_test(model: RobotModel, goal: PoseGoal, link: str) -> PoseTest:
     """Return the compiled descent's test of ``goal`` on ``link``.
 
-    Position only, the angle is not weighed and passes at any value.
+    Position only, the angle is not weighed and passes at any value. The descent aims at
+    AIM times the tolerances, so that the pose another forward kinematics computes (or the
+    timed trajectory's end) is within them with a margin.
     """
     return PoseTest(model.link_index(link), np.ascontiguousarray(goal.rotation),
                     np.ascontiguousarray(goal.position, dtype=float),
-                    float(goal.position_tolerance),
-                    np.inf if goal.position_only else float(goal.orientation_tolerance),
+                    AIM * float(goal.position_tolerance),
+                    np.inf if goal.position_only else AIM * float(goal.orientation_tolerance),
                     0.0 if goal.position_only else LEVER)

@@ -1,0 +1,261 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""MotionBenchMaker with pose goals: the tool's pose in place of each goal configuration.
+
+Each problem's goal is replaced by the tool's pose at its goal configuration (found by
+yourdfpy, not by the planner's kinematics). Three planners per problem, at one budget:
+
+- ``pf-pose``: the potential-field planner on the pose goal (``goal_pose`` in the scene
+  file; no inverse kinematics);
+- ``pf-joint``: the same planner on the original joint goal (the reference time);
+- ``ik+ompl``: the baseline a user would assemble: IK by damped least squares from random
+  seeds (collision-checked on the exact meshes), then OMPL's RRTConnect and simplification
+  to that configuration (as benchmarks/run_mbm.py runs it), in the same total budget.
+
+A pose plan counts when it is reached and verified: the independent check of the path
+(yourdfpy + FCL on the exact meshes, benchmarks/check_mbm_scenes.py, at a dense interpolation)
+and the final tool pose by yourdfpy within the tolerances (1 mm, 0.01 rad by default).
+
+    python benchmarks/mbm_to_scenes.py --per-type 15 --out benchmarks/out/mbm_scenes
+    python benchmarks/run_pose_goals.py --per-type 15 --budget 2.0
+
+Prints a progress line per problem on stderr and a table per scene type on stdout.
+"""
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+import numpy as np
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, REPO)
+sys.path.insert(0, HERE)
+
+from run_mbm import IndependentVerifier, OmplRunner, percentile, run_pf  # noqa: E402
+from workspace_pf_planner.geometry import CollisionWorld, RobotGeometry  # noqa: E402
+from workspace_pf_planner.planning.pose_goal import (matrix_quaternion,  # noqa: E402
+                                                     rotation_angle)
+from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: E402
+from workspace_pf_planner.robot_model import RobotModel  # noqa: E402
+from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
+
+PLANNERS = ('pf-pose', 'pf-joint', 'ik+ompl')
+
+
+def independent_pose(verifier, doc, names, q, link):
+    """Return the link's pose (4, 4) at ``q`` by yourdfpy (the verifier's robot)."""
+    cfg = dict(doc.get('fixed') or {})
+    cfg.update(zip(names, (float(v) for v in q)))
+    full = {name: 0.0 for name in verifier.checker.robot.actuated_joint_names}
+    full.update({k: v for k, v in cfg.items() if k in full})
+    verifier.checker.robot.update_cfg(full)
+    return np.asarray(verifier.checker.robot.get_transform(link))
+
+
+def pose_scene(doc, T, link, position_tolerance, orientation_tolerance):
+    """Return the scene document with ``goal`` replaced by ``goal_pose``."""
+    pose_doc = {k: v for k, v in doc.items() if k != 'goal'}
+    pose_doc['goal_pose'] = {
+        'link': link, 'position': [float(v) for v in T[:3, 3]],
+        'orientation': [float(v) for v in matrix_quaternion(T[:3, :3])],
+        'position_tolerance': position_tolerance,
+        'orientation_tolerance': orientation_tolerance}
+    return pose_doc
+
+
+class DampedLeastSquaresIk:
+    """IK by damped least squares on the tool's origin and two axis points, random seeds."""
+
+    def __init__(self, world, link, damping=0.05, iterations=100, lever=0.1):
+        """Keep the world (exact collision checks), the tool link and the solver settings."""
+        self.world = world
+        self.model = world.model
+        self.link = self.model.link_index(link)
+        self.local = np.array([[0.0, 0.0, 0.0], [lever, 0.0, 0.0], [0.0, lever, 0.0]])
+        self.damping = damping
+        self.iterations = iterations
+
+    def solve(self, T_goal, rng, deadline, position_tolerance, orientation_tolerance):
+        """Return a collision-free configuration at the pose and the seeds tried, or None."""
+        model = self.model
+        low, high = model.sampling_bounds()
+        targets = self.local @ T_goal[:3, :3].T + T_goal[:3, 3]
+        links = np.full(3, self.link)
+        seeds = 0
+        while time.perf_counter() < deadline:
+            q = rng.uniform(low, high)
+            seeds += 1
+            for _ in range(self.iterations):
+                T = model.link_pose_array(q)[self.link]
+                if np.linalg.norm(T[:3, 3] - T_goal[:3, 3]) <= position_tolerance and \
+                        rotation_angle(T_goal[:3, :3], T[:3, :3]) <= orientation_tolerance:
+                    if not self.world.in_collision(q, exact=True):
+                        return q, seeds
+                    break
+                p = self.local @ T[:3, :3].T + T[:3, 3]
+                J = model.points_jacobians(q, links, p).reshape(-1, model.dof)
+                error = (targets - p).reshape(-1)
+                step = J.T @ np.linalg.solve(J @ J.T + self.damping ** 2 * np.eye(len(error)),
+                                             error)
+                q = np.clip(q + step, model.lower_limits, model.upper_limits)
+                if time.perf_counter() > deadline:
+                    break
+        return None, seeds
+
+
+def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances):
+    """Return the result document of IK then RRTConnect, in ``budget`` seconds in all."""
+    began = time.perf_counter()
+    model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
+    problem = resolve_problem(scene, model)
+    world = CollisionWorld(RobotGeometry(problem.model), problem.obstacles)
+    ik = DampedLeastSquaresIk(world, link)
+    q_goal, seeds = ik.solve(T_goal, rng, began + budget, *tolerances)
+    ik_time = time.perf_counter() - began
+    names = list(problem.model.joint_names)
+    if q_goal is None:
+        return {'status': 'ik_failed', 'joint_names': names, 'path': [],
+                'planning_time': ik_time, 'ik_time': ik_time, 'seeds': seeds}
+    goal_scene = dataclasses.replace(scene, goal=dict(zip(names, q_goal)))
+    ompl.budget = max(budget - ik_time, 1e-3)
+    result = ompl.run(goal_scene)
+    result['planning_time'] += ik_time
+    result['ik_time'] = ik_time
+    result['seeds'] = seeds
+    return result
+
+
+def main(argv=None):
+    """Run the comparison; returns an exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
+    parser.add_argument('--per-type', type=int, default=15)
+    parser.add_argument('--types', default='')
+    parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
+    parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
+    parser.add_argument('--link', default='panda_hand_tcp', help='the tool link')
+    parser.add_argument('--position-tolerance', type=float, default=1e-3)
+    parser.add_argument('--orientation-tolerance', type=float, default=0.01)
+    parser.add_argument('--planners', default=','.join(PLANNERS))
+    parser.add_argument('--verify-step', type=float, default=0.005,
+                        help='joint-space step of the independent check [rad]')
+    parser.add_argument('--json', help='write every result here')
+    args = parser.parse_args(argv)
+    load_compiled_kernels()
+    with open(os.path.join(args.scenes, 'index.json'), 'r', encoding='utf-8') as stream:
+        index = json.load(stream)
+    types = [t for t in index if not args.types or t in args.types.split(',')]
+    planners = args.planners.split(',')
+    with open(args.params, 'r', encoding='utf-8') as stream:
+        params_doc = yaml.safe_load(stream)
+    params_doc['/**']['ros__parameters']['time_limit'] = args.budget
+    workdir = tempfile.mkdtemp(prefix='pose_goals_')
+    params_path = os.path.join(workdir, 'params.yaml')
+    with open(params_path, 'w', encoding='utf-8') as stream:
+        yaml.safe_dump(params_doc, stream)
+    ompl = OmplRunner(args.budget, 0.02) if 'ik+ompl' in planners else None
+    rng = np.random.default_rng(0)
+    tolerances = (args.position_tolerance, args.orientation_tolerance)
+    verifier = None
+    rows = []
+    total = sum(min(args.per_type, len(index[t])) for t in types)
+    done = 0
+    for scene_type in types:
+        for relative in index[scene_type][:args.per_type]:
+            scene_path = os.path.join(args.scenes, relative)
+            with open(scene_path, 'r', encoding='utf-8') as stream:
+                doc = yaml.safe_load(stream)
+            scene = load_scene(scene_path)
+            if verifier is None:
+                verifier = IndependentVerifier(scene.urdf_path, scene.package_paths,
+                                               args.verify_step)
+            names = list(scene.joints)
+            T_goal = independent_pose(verifier, doc, names,
+                                      [doc['goal'][n] for n in names], args.link)
+            pose_path = os.path.join(workdir, 'pose_scene.yaml')
+            with open(pose_path, 'w', encoding='utf-8') as stream:
+                yaml.safe_dump(pose_scene(doc, T_goal, args.link, *tolerances), stream)
+            done += 1
+            for planner in planners:
+                if planner == 'pf-pose':
+                    result = run_pf(pose_path, params_path, workdir)
+                elif planner == 'pf-joint':
+                    result = run_pf(scene_path, params_path, workdir)
+                else:
+                    result = run_baseline(scene, T_goal, args.link, args.budget, ompl, rng,
+                                          tolerances)
+                waypoints = np.asarray(result['trajectory']['positions'] if
+                                       result.get('trajectory') else result['path'], float)
+                reached = result['status'] == 'reached'
+                verified, reason = False, ''
+                position_error = angle = float('nan')
+                if reached:
+                    # The path's end is the goal the path check compares with; the pose
+                    # check below says whether that end is at the pose.
+                    check_doc = dict(doc)
+                    if planner != 'pf-joint':
+                        check_doc['goal'] = dict(zip(result['joint_names'], waypoints[-1]))
+                    verified, reason = verifier.verify(check_doc, result['joint_names'],
+                                                       waypoints)
+                    T_end = independent_pose(verifier, doc, result['joint_names'],
+                                             waypoints[-1], args.link)
+                    position_error = float(np.linalg.norm(T_end[:3, 3] - T_goal[:3, 3]))
+                    angle = rotation_angle(T_goal[:3, :3], T_end[:3, :3])
+                    if planner != 'pf-joint' and verified and (
+                            position_error > tolerances[0] + 1e-9 or
+                            angle > tolerances[1] + 1e-9):
+                        verified, reason = False, (f'pose missed by {position_error * 1e3:.3f} '
+                                                   f'mm, {angle:.4f} rad')
+                rows.append({'type': scene_type, 'scene': relative, 'planner': planner,
+                             'status': result['status'], 'time': result['planning_time'],
+                             'verified': verified, 'reason': reason,
+                             'success': reached and verified,
+                             'position_error': position_error, 'orientation_error': angle,
+                             'ik_time': result.get('ik_time')})
+                print(f'[{done}/{total}] {relative} {planner}: {result["status"]} '
+                      f'{result["planning_time"] * 1e3:.0f} ms'
+                      + (f' verify FAILED: {reason}' if reached and not verified else ''),
+                      file=sys.stderr, flush=True)
+    print(f'MotionBenchMaker pose goals ({args.link}, {tolerances[0] * 1e3:g} mm, '
+          f'{tolerances[1]:g} rad), {args.per_type} problems per type, budget {args.budget} s, '
+          f'verify step {args.verify_step} rad')
+    print('| scene type | planner | success | median time [ms] | p95 time [ms] | '
+          'median pose error [mm / mrad] | reported but failed verification |')
+    print('|---|---|---|---|---|---|---|')
+    for scene_type in types + ['all']:
+        for planner in planners:
+            mine = [r for r in rows if r['planner'] == planner and (
+                scene_type == 'all' or r['type'] == scene_type)]
+            if not mine:
+                continue
+            times = [r['time'] * 1e3 for r in mine]
+            good = [r for r in mine if r['success']]
+            errors = (f'{statistics.median(r["position_error"] for r in good) * 1e3:.3f} / '
+                      f'{statistics.median(r["orientation_error"] for r in good) * 1e3:.2f}'
+                      if good else '-')
+            bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
+            print(f'| {scene_type} | {planner} | {len(good)}/{len(mine)} | '
+                  f'{statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
+                  f'{errors} | {bad} |')
+    pose = [r['time'] for r in rows if r['planner'] == 'pf-pose']
+    joint = [r['time'] for r in rows if r['planner'] == 'pf-joint']
+    if pose and joint:
+        ratio = statistics.median(pose) / statistics.median(joint)
+        print(f'\nmedian planning time, pose / joint goals: {ratio:.2f}')
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as stream:
+            json.dump(rows, stream, indent=1, default=lambda v: None)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -25,7 +25,6 @@ Prints a progress line per problem on stderr and a table per scene type on stdou
 import argparse
 import dataclasses
 import json
-import math
 import os
 import statistics
 import sys

@@ -111,12 +111,19 @@ class DampedLeastSquaresIk:
         return None, seeds
 
 
-def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances):
-    """Return the result document of IK then RRTConnect, in ``budget`` seconds in all."""
-    began = time.perf_counter()
+def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances, robots):
+    """Return the result document of IK then RRTConnect, in ``budget`` seconds in all.
+
+    The robot's geometry is built once per robot (``robots``, a cache) and outside the
+    clock, as OmplRunner and the planner's own start-up are.
+    """
     model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
     problem = resolve_problem(scene, model)
-    world = CollisionWorld(RobotGeometry(problem.model), problem.obstacles)
+    key = (scene.urdf_path, tuple(sorted(problem.model.held_positions.items())))
+    if key not in robots:
+        robots[key] = RobotGeometry(problem.model)
+    world = CollisionWorld(robots[key], problem.obstacles)
+    began = time.perf_counter()
     ik = DampedLeastSquaresIk(world, link)
     q_goal, seeds = ik.solve(T_goal, rng, began + budget, *tolerances)
     ik_time = time.perf_counter() - began
@@ -165,6 +172,7 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     tolerances = (args.position_tolerance, args.orientation_tolerance)
     verifier = None
+    robots = {}
     rows = []
     total = sum(min(args.per_type, len(index[t])) for t in types)
     done = 0
@@ -191,7 +199,7 @@ def main(argv=None):
                     result = run_pf(scene_path, params_path, workdir)
                 else:
                     result = run_baseline(scene, T_goal, args.link, args.budget, ompl, rng,
-                                          tolerances)
+                                          tolerances, robots)
                 waypoints = np.asarray(result['trajectory']['positions'] if
                                        result.get('trajectory') else result['path'], float)
                 reached = result['status'] == 'reached'

@@ -26,11 +26,15 @@ POSE_DAMPING = 0.01
 
 def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Budget,
             motion: MotionChecker, max_iterations: Optional[int] = None,
-            pose: Optional[PoseTest] = None) -> Tuple[List[np.ndarray], Status]:
+            pose: Optional[PoseTest] = None, contacts: bool = True
+            ) -> Tuple[List[np.ndarray], Status]:
     """Descend on τ from ``q0`` (normalized steps); return (path, reason).
 
     With ``pose``, the goal is that pose of the tool: the descent ends where the compiled
     loop finds it within the tolerances (no straight move; ``goal`` is then only typed).
+    Without ``contacts`` every candidate counts as clear (the forces alone keep the robot off
+    the obstacles): the goal-configuration search's descents through obstacles, whose ends
+    are checked exactly; never a path.
 
     Stops at the goal (``reached``, after a checked straight move once within
     ``goal_connect_distance``), on a stall (``local_minimum``), or when the budget ends.
@@ -99,7 +103,9 @@ def descend(field_: PotentialField, q0: np.ndarray, goal: np.ndarray, budget: Bu
             return taken(), Status.LOCAL_MINIMUM
         elif event == kernels.NEEDS_ROWS:
             extra, touching = field_.measured_rows(candidate)
-            resume = kernels.CANDIDATE_TOUCHING if touching else kernels.CANDIDATE_ROWS
+            resume = kernels.CANDIDATE_TOUCHING if touching and contacts else \
+                kernels.CANDIDATE_ROWS
         elif event == kernels.NEEDS_VERDICT:
-            touching = world.sphere_contact(candidate, elements, columns, self_pairs)
+            touching = contacts and world.sphere_contact(candidate, elements, columns,
+                                                         self_pairs)
             resume = kernels.CANDIDATE_TOUCHING if touching else kernels.CANDIDATE_CLEAR

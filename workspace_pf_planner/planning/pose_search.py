@@ -32,9 +32,6 @@ SEED_ITERATIONS = 400
 GOAL_SEARCH_SHARE = 0.4
 # Spread of the seeds about the stalled descent's end [rad].
 LOCAL_SPREAD = 0.3
-# How near an approach pose a seed must come [m, rad].
-APPROACH_TOLERANCE = 0.02
-APPROACH_ANGLE = 0.2
 # Position error [m] within which a stalled pose descent tries again with smaller repulsion.
 NEAR_POSE = 0.05
 
@@ -149,13 +146,13 @@ def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
                         stalled: np.ndarray) -> Tuple[List[np.ndarray], int]:
     """Return collision-free configurations at the pose, found by the pose field's descents.
 
-    Seeds are drawn uniformly in the sampling bounds, every fourth one near ``stalled`` (where
-    the descent from the start stalled: LOCAL_SPREAD rad about it), hull-checked free; each
-    descends for
-    at most SEED_ITERATIONS steps on the tool's targets alone, its end checked on the exact
-    meshes. Every second and third seed first descends to an approach pose (``approaches``:
-    the pose backed out along the tool's z axis, or lifted), as a gripper enters a shelf or a
-    cage, then to the pose. Stops at GOAL_CONFIGURATIONS, after GOAL_SEEDS seeds, or at
+    Three seeds in four are drawn uniformly in the sampling bounds and descend for at most
+    SEED_ITERATIONS steps on the tool's attraction alone, through the obstacles (no contact
+    check, no repulsion: IK by the tool's forces; only the end serves). Every fourth is drawn
+    near ``stalled`` (where the descent from the start stalled, LOCAL_SPREAD rad about it),
+    hull-checked free, and descends on the whole pose field, contacts checked
+    (``pose_descent``). Every end is checked on the exact meshes. Stops at
+    GOAL_CONFIGURATIONS, after GOAL_SEEDS seeds, or at
     GOAL_SEARCH_SHARE of the time limit; the descents' steps are counted in
     ``stats['goal_search_iterations']``, not in the plan's iteration budget. Returns the
     configurations and the seeds tried.
@@ -168,50 +165,31 @@ def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
     own.max_iterations = 2 * GOAL_SEEDS * SEED_ITERATIONS  # the time share bounds it
     found: List[np.ndarray] = []
     tried = 0
-    ways = [None] + approaches(search, field_, test)
+    # The attraction alone, for the descents through the obstacles: inside one, the
+    # repulsion (floored at MIN_DISTANCE) would hold the arm there.
+    attraction = PotentialField(world, params.replace(repulsive_gain=0.0), field_.q_goal,
+                                (field_.attractive_points, field_.goal_positions),
+                                joint_gain=0.0)
     while tried < GOAL_SEEDS and len(found) < GOAL_CONFIGURATIONS and not own.spent():
         local = tried % 4 == 3
         seed = np.clip(stalled + LOCAL_SPREAD * search.rng.standard_normal(model.dof), low,
                        high) if local else search.rng.uniform(low, high)
-        if world.in_collision(seed, exact=False):
+        if local and world.in_collision(seed, exact=False):
             continue
-        way = None if local else ways[tried % len(ways)]
         tried += 1
         search.budget, main = own, search.budget
         try:
-            if way is not None:
-                before, reason = search.descend(way[0], seed, seed, SEED_ITERATIONS, way[1])
-                if reason != Status.REACHED:
-                    continue
-                seed = before[-1]
-            descent, reason = pose_descent(search, field_, seed, test, SEED_ITERATIONS)
+            if local:
+                descent, reason = pose_descent(search, field_, seed, test, SEED_ITERATIONS)
+            else:
+                descent, reason = search.descend(attraction, seed, seed, SEED_ITERATIONS,
+                                                 test, contacts=False)
         finally:
             search.budget = main
         if reason == Status.REACHED and not world.in_collision(descent[-1], exact=True):
             found.append(np.array(descent[-1]))
     search.stats['goal_search_iterations'] = own.iterations
     return found, tried
-
-
-def approaches(search: Search, field_: PotentialField, test: PoseTest
-               ) -> List[Tuple[PotentialField, PoseTest]]:
-    """Return the fields and tests of the approach poses: backed out along z, and lifted.
-
-    The pose moved by ``goal_retreat_distance`` against the tool's z axis (out of a shelf),
-    and up along the world's z axis (out of a cage), in the orientation of the pose; reached
-    within APPROACH_TOLERANCE (a seed, not a goal).
-    """
-    distance = search.params.goal_retreat_distance
-    ways = []
-    for offset in (-distance * test.pose_rotation[:, 2], np.array([0.0, 0.0, distance])):
-        targets = field_.goal_positions + offset
-        field_way = PotentialField(search.world, search.params, field_.q_goal,
-                                   (field_.attractive_points, targets), joint_gain=0.0)
-        ways.append((field_way, test._replace(
-            pose_position=np.ascontiguousarray(test.pose_position + offset),
-            position_tolerance=APPROACH_TOLERANCE,
-            orientation_tolerance=max(test.orientation_tolerance, APPROACH_ANGLE))))
-    return ways
 
 
 def _failure_words(reason: Status, params) -> str:

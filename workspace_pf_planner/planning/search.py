@@ -58,9 +58,10 @@ class Search:
         return self.motion.model
 
     def descend(self, field_: PotentialField, q0: np.ndarray, goal: np.ndarray,
-                max_iterations: Optional[int] = None, pose: Optional[PoseTest] = None
-                ) -> Tuple[List[np.ndarray], Status]:
+                max_iterations: Optional[int] = None, pose: Optional[PoseTest] = None,
+                contacts: bool = True) -> Tuple[List[np.ndarray], Status]:
         """Return (path, reason) of a descent from ``q0`` on ``field_``, counted in stats."""
-        result = descend(field_, q0, goal, self.budget, self.motion, max_iterations, pose)
+        result = descend(field_, q0, goal, self.budget, self.motion, max_iterations, pose,
+                         contacts)
         self.stats['descents'] += 1
         return result

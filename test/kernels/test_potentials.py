@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of planning.potentials: F = -∇U, continuous at d, zero beyond ρ0, finite at contact."""
+"""Tests of kernels.potentials: F = -∇U, continuous at d, zero beyond ρ0, finite at contact."""
 
 import numpy as np
 import pytest

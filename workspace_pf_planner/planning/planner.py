@@ -24,6 +24,8 @@ from .escapes import escape
 from .field import PotentialField
 from .finish import finish_path
 from .motion_check import MotionChecker
+from .pose_goal import PoseGoal
+from .pose_search import plan_pose
 from .result import PlanResult, Status
 from .search import Search
 
@@ -127,11 +129,45 @@ class Planner:
             names, path, budget.iterations, planning_time, clearance, trajectory, length,
             stats)
 
-    def _check_endpoints(self, start: np.ndarray, goal: np.ndarray
+    def plan_pose(self, start: np.ndarray, goal: PoseGoal, should_stop=None,
+                  measure_clearance: bool = True) -> PlanResult:
+        """Plan from ``start`` to a pose of the tool, without inverse kinematics.
+
+        The tool's points are pulled to where the pose puts them (``pose_goal``); the
+        descent ends on the pose test. Where it stalls, goal configurations are found by
+        the same field from random seeds (``pose_search.goal_configurations``) and the
+        escapes join any of them. The path, when reached, is finished and verified as a
+        joint goal's.
+
+        Args:
+            start: start configuration (n,).
+            goal: the tool's pose and tolerances.
+            should_stop: optional callable; True pre-empts the plan.
+            measure_clearance: as for ``plan``.
+
+        Returns:
+            A PlanResult with the pose errors at the path's end; ``goal_unreachable`` when
+            the pose is outside the arm's reach (said before planning) or no collision-free
+            configuration found reaches it.
+        """
+        return plan_pose(self, start, goal, should_stop, measure_clearance)
+
+    @property
+    def tool_link(self) -> Optional[str]:
+        """Return the tool's link (that of the last attractive point), or None."""
+        if self.tool_points is None:
+            return None
+        return self.model.link_names[int(self.tool_points.links[0])]
+
+    def _check_endpoints(self, start: np.ndarray, goal: Optional[np.ndarray]
                          ) -> Optional[Tuple[Status, str]]:
-        """Return (status, message) when an endpoint is malformed, out of limits or touching."""
-        return self._endpoint_problem('start', start, Status.START_OUT_OF_LIMITS,
-                                      Status.START_IN_COLLISION) or self.goal_problem(goal)
+        """Return (status, message) when an endpoint is malformed, out of limits or touching.
+
+        ``goal`` None checks the start only (a pose goal).
+        """
+        problem = self._endpoint_problem('start', start, Status.START_OUT_OF_LIMITS,
+                                         Status.START_IN_COLLISION)
+        return problem if problem is not None or goal is None else self.goal_problem(goal)
 
     def goal_problem(self, goal: np.ndarray) -> Optional[Tuple[Status, str]]:
         """Return (status, message) when a goal cannot be planned to from anywhere, or None.

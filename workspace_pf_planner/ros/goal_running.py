@@ -178,8 +178,8 @@ class GoalRunning:
         self._say(goal.seq, goals.planning(goal))
         try:
             model, geometry = self._planning_world(goal)
-            q_goal = conv.goal_configuration(goal.positions, model.joint_names,
-                                             model.variable_names)
+            q_goal = None if goal.pose is not None else conv.goal_configuration(
+                goal.positions, model.joint_names, model.variable_names)
             limits = execution.joint_limits(model, goal.params)
             measured = goals.start_configuration(goal, model.joint_names)
             world = CollisionWorld(geometry, goal.obstacles)
@@ -188,13 +188,19 @@ class GoalRunning:
             self._reject(goal.seq, 'invalid_input', str(error))
             return
         # A goal no plan can reach fails before it stops a moving arm.
-        problem = planner.goal_problem(q_goal)
+        problem = None if q_goal is None else planner.goal_problem(q_goal)
         if problem is not None:
             result = PlanResult(problem[0], problem[1], model.joint_names, measured[None])
         else:
             start = self._plan_start(goal.seq, model, limits, measured)
-            result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
-                                  measure_clearance=False)
+            if goal.pose is not None:
+                result = planner.plan_pose(start, goal.pose,
+                                           should_stop=lambda: self._moot(goal),
+                                           measure_clearance=False)
+                q_goal = result.path[-1]
+            else:
+                result = planner.plan(start, q_goal, should_stop=lambda: self._moot(goal),
+                                      measure_clearance=False)
         if result.status == Status.PREEMPTED or (not result.reached and self._moot(goal)):
             self._say_moot(goal, result)
             return

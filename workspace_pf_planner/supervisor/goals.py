@@ -13,6 +13,7 @@ from ..exceptions import InputError
 from ..collision.shapes import Obstacle
 from ..params import PlannerParameters
 from ..model.robot_model import RobotModel
+from ..planning.pose_goal import PoseGoal
 from .goal_state import GoalState
 
 
@@ -29,6 +30,7 @@ class Goal(NamedTuple):
     description_version: int  # robot descriptions received when the goal arrived
     replan: bool = False  # re-planned because obstacles now block its trajectory
     disabled_pairs: FrozenSet[Tuple[str, str]] = frozenset()  # the SRDF's, by link name
+    pose: Optional[PoseGoal] = None  # a pose goal of the tool (``positions`` is then empty)
 
 
 class Refusal(NamedTuple):
@@ -158,6 +160,9 @@ def reached(goal: Goal, result, stamp: Tuple[int, int], published_at: float
     if goal.replan:
         message = f'replanned around the changed obstacles: {message}'
         extra['replanned'] = 'true'
+    if goal.pose is not None:
+        extra['goal_position_error'] = f'{result.goal_position_error:.6f}'
+        extra['goal_orientation_error'] = f'{result.goal_orientation_error:.6f}'
     return Announcement(GoalState.REACHED, result.status, message), extra
 
 

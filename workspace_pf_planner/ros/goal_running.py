@@ -1,17 +1,16 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""The node's two worker threads: planning (descriptions, geometry, goals) and re-checking.
+"""The node's planning thread: descriptions, geometry, goals, and publishing what it plans.
 
-``GoalRunning`` is the part of ``PlannerNode`` that runs in those threads; it shares the
+``GoalRunning`` is the part of ``PlannerNode`` that runs in that thread; it shares the
 node's state and lock (see ``node.py``) and asks ``workspace_pf_planner.supervisor`` what to
-say, when a geometry serves again, and whether a blocked trajectory is replanned or stopped.
+say and when a geometry serves again. Braking, re-checking and following the execution are
+``commanding.Commanding``'s.
 """
 
 import dataclasses
 import time
 from typing import Optional, Tuple
-
-import numpy as np
 
 from ..exceptions import PlannerError
 from ..collision.robot_geometry import RobotGeometry
@@ -25,8 +24,7 @@ from ..supervisor import descriptions, execution, goals
 from ..supervisor.goal_state import GoalState
 from ..supervisor.goals import Goal
 from ..supervisor.rate_limited_log import log_cause
-from ..supervisor.recheck import (decide, first_look, obstacles_fingerprint, Published,
-                                  Verdict)
+from ..supervisor.recheck import obstacles_fingerprint, Published
 from . import conversions as conv
 from .visualization import result_markers
 
@@ -213,56 +211,6 @@ class GoalRunning:
                 world, goal.params, result.path[0], q_goal, result,
                 self.get_clock().now().to_msg()))
 
-    def _now(self) -> float:
-        """Return the node's clock [s]: the clock of every commanded motion and joint state."""
-        return self.get_clock().now().nanoseconds * 1e-9
-
-    def _plan_start(self, seq: int, model: RobotModel, limits, measured: np.ndarray
-                    ) -> np.ndarray:
-        """Return where a plan starts: the measured state, or where a moving arm is braked to.
-
-        While the arm follows a trajectory of this node, it is stopped first, along its
-        motion within the limits, and the plan starts at the stop point (its trajectory is
-        published behind the brake's rest). Otherwise the measured state is the start.
-        """
-        with self._lock:
-            motion, brake = self._commanded, self._brake
-            following = self._execution is not None or brake is not None
-            same_joints = self._commanded_joints == tuple(model.joint_names)
-        if not (following and same_joints):
-            return measured
-        if brake is not None:
-            return brake.stop.state.positions.copy()
-        brake = execution.brake(motion, limits, self._now())
-        if brake is None:
-            return measured
-        self._send_brake(brake, model, superseding=seq)
-        return brake.stop.state.positions.copy()
-
-    def _send_brake(self, brake: execution.Brake, model: RobotModel,
-                    superseding: Optional[int] = None) -> None:
-        """Publish a stop along the commanded motion; the arm comes to rest at its point.
-
-        ``superseding``: the new goal the stop is for; the execution it ends is pre-empted.
-        """
-        msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
-                                     self._stamp(), model.root_link)
-        with self._lock:
-            previous = self._execution
-            self._commanded, self._brake = brake.motion, brake
-            self._commanded_joints = tuple(model.joint_names)
-            self._published = self._execution = None
-        self._trajectory_pub.publish(msg)
-        if previous is not None and superseding is not None and previous.seq != superseding:
-            self._publish_status(GoalState.PREEMPTED, previous.seq, Status.PREEMPTED,
-                                 f'execution stopped along its motion for goal {superseding}')
-
-    def _stamp(self):
-        """Return the header stamp of a trajectory: 0 (start on receipt) or the node's clock."""
-        if self._execution_settings.stamp_on_node_clock:
-            return self.get_clock().now().to_msg()
-        return None
-
     def _publish_reached(self, goal: Goal, model: RobotModel, planner: Planner, result) -> None:
         now = self._now()
         with self._lock:
@@ -302,101 +250,3 @@ class GoalRunning:
         outcome = goals.unreached(goal, result)
         self._say(goal.seq, outcome.announcement, result)
         self.get_logger().warning(outcome.log)
-
-    # --- the re-check thread ------------------------------------------------------------
-
-    def _watch(self) -> None:
-        seen = -1
-        while True:
-            with self._lock:
-                self._lock.wait_for(lambda: self._closing or (
-                    self._published is not None and self._obstacle_version != seen))
-                if self._closing:
-                    return
-                seen = self._obstacle_version
-            try:
-                self._recheck()
-            except Exception as error:  # The thread must outlive any bug; say what broke.
-                self.get_logger().error(f're-check thread: {type(error).__name__}: {error}')
-            interval = self._settings.recheck_interval
-            with self._lock:  # At most one re-check per interval, however fast markers come.
-                self._lock.wait_for(lambda: self._closing, timeout=interval or 1.0)
-
-    def _recheck(self) -> None:
-        """Check the rest of the published trajectory against the obstacles now known."""
-        with self._lock:
-            published = self._published
-            if published is None or not self._settings.recheck_interval:
-                return
-            obstacles, _ = self._store.snapshot(time.monotonic(), self._resolver())
-            fingerprint = obstacles_fingerprint(obstacles)
-        now = self._now()
-        verdict = first_look(published, fingerprint, now)
-        if verdict is Verdict.FINISHED:
-            with self._lock:  # Done: the trajectory has nothing left to check.
-                if self._published is published:
-                    self._published = None
-            return
-        if verdict is Verdict.UNCHANGED:
-            return
-        free = self._remainder.check(published, obstacles, now, self.get_logger().warning)
-        goal = published.goal
-        with self._lock:
-            if self._published is not published:
-                return  # A newer trajectory was published meanwhile.
-            stale = self._latest_accepted != goal.seq or self._pending is not None
-            # A replan needs a fresh state to start from, as a new goal does.
-            refusal = None if free or stale else self._refusal()
-            decision = decide(published, free, stale, refusal, now)
-            if decision.verdict is Verdict.CLEAR:
-                self._published = published._replace(fingerprint=fingerprint)
-                return
-            self._published = None
-        if decision.verdict in (Verdict.REPLAN, Verdict.STOP):
-            # The brake goes out before anything else: the arm must not drive on while the
-            # replan runs.
-            brake = execution.brake(published.motion,
-                                    execution.joint_limits(published.model, goal.params),
-                                    self._now())
-            if brake is not None:
-                self._send_brake(brake, published.model)
-        if decision.verdict is Verdict.REPLAN:
-            with self._lock:
-                self._pending = goal._replace(state=dict(self._positions),
-                                              obstacles=tuple(obstacles), replan=True)
-                self._lock.notify_all()
-        if decision.state is not None:
-            self._publish_status(decision.state, goal.seq, decision.status, decision.message)
-
-    # --- execution monitoring -----------------------------------------------------------
-
-    def _follow_execution(self, positions, velocities, when: float) -> None:
-        """Feed one joint state to the execution monitor; say when its state changes.
-
-        An aborted execution is braked from the measured state (the arm does not follow
-        the command, so the command is no guide), as a trajectory controller would hold.
-
-        Args:
-            positions: joint positions by name.
-            velocities: joint velocities by name (may lack joints).
-            when: the state's time on the node's clock [s].
-        """
-        with self._lock:
-            following = self._execution
-            if following is None:
-                return
-            news = following.update(when, positions, velocities)
-            if news is not None and news.done and self._execution is following:
-                self._execution = None
-            model, params = self._published_model, self._params
-            if news is not None and news.state == GoalState.ABORTED:
-                self._published = self._brake = self._commanded = None
-        if news is None:
-            return
-        self._say(following.seq, goals.execution(following.seq, news))
-        if news.state == GoalState.ABORTED:
-            self.get_logger().warning(f'goal {following.seq}: execution aborted: {news.reason}')
-            brake = execution.brake_measured(following.last_state, execution.joint_limits(
-                model, params), when)
-            if brake is not None:
-                self._send_brake(brake, model)

@@ -35,7 +35,9 @@ from ..supervisor.goals import Goal, Refusal
 from ..supervisor.rate_limited_log import log_cause, RateLimitedLog
 from ..supervisor.recheck import Published, RemainderCheck
 from . import conversions as conv
+from .commanding import Commanding
 from .goal_running import GoalRunning
+from .pose_goal_intake import PoseGoalIntake
 from .message_taker import MessageTaker
 from .obstacle_store import frame_resolver, FrameResolver, ObstacleStore
 from .parameters import (declare_parameters, read_execution_settings, read_planner_parameters,
@@ -56,7 +58,7 @@ SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                     history=HistoryPolicy.KEEP_LAST)
 
 
-class PlannerNode(GoalRunning, Node):
+class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
     """Plans a joint trajectory to each goal, from the latest joint state, around obstacles."""
 
     def __init__(self, **kwargs):
@@ -299,59 +301,6 @@ class PlannerNode(GoalRunning, Node):
         if superseded is not None:
             self._say(replaced.seq, superseded)
         self._say(seq, goals.accepted(goal), extra=counts)
-
-    def _on_named_goal(self, msg: String) -> None:
-        """Plan to an SRDF group_state: its planned joints' positions as a joint goal."""
-        with self._lock:
-            states, model = self._group_states, self._model
-            planned = self._params.planned_joints
-        try:
-            if model is None:
-                raise InputError('no robot model yet: a named goal needs its joints')
-            positions = pose_goals.named_goal_positions(states, msg.data,
-                                                        planned or model.joint_names)
-        except InputError as error:
-            with self._lock:
-                self._goal_seq += 1
-                seq = self._goal_seq
-            self._reject(seq, 'invalid_input', str(error))
-            return
-        self._on_goal(JointState(name=list(positions), position=list(positions.values())))
-
-    def _on_pose_goal(self, msg: PoseStamped) -> None:
-        """Plan to a pose of the tool (supervisor.pose_goals), as ``_on_goal`` does."""
-        with self._lock:
-            self._goal_seq += 1
-            seq = self._goal_seq
-            resolve = self._resolver()
-            params = self._params
-        p, o = msg.pose.position, msg.pose.orientation
-        try:
-            pose = pose_goals.pose_goal_in_planning_frame(
-                msg.header.frame_id, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), resolve,
-                self.get_parameter('tool_link').value or None,
-                self.get_parameter('pose_position_tolerance').value,
-                self.get_parameter('pose_orientation_tolerance').value)
-        except InputError as error:
-            self._reject(seq, 'invalid_input', str(error))
-            return
-        with self._lock:
-            refusal = self._refusal()
-            if refusal is None:
-                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
-                replaced, self._pending = self._pending, self._snapshot(
-                    seq, {}, obstacles)._replace(pose=pose, params=params)
-                goal, self._latest_accepted = self._pending, seq
-                self._lock.notify_all()
-        if refusal is not None:
-            self._reject(seq, *refusal)
-            return
-        for error in errors:
-            self._log('warning', f'obstacles:{error.cause}', error.message)
-        superseded = goals.superseded(replaced, seq)
-        if superseded is not None:
-            self._say(replaced.seq, superseded)
-        self._say(seq, goals.accepted(goal))
 
     def _snapshot(self, seq: int, positions, obstacles) -> Goal:
         """Return a goal of the current robot, state and parameters (call under the lock)."""

@@ -64,30 +64,47 @@ class Brake(NamedTuple):
         return self.took_effect + self.stop.time
 
 
-def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float
-          ) -> Optional[Brake]:
-    """Return the stop of a motion that still moves at ``now``, or None when it is at rest."""
+def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
+          bounds: Tuple[np.ndarray, np.ndarray]) -> Optional[Brake]:
+    """Return the stop of a motion that still moves at ``now``, or None when it is at rest.
+
+    ``bounds``: the joints' (lower, upper) position limits, which the stop point keeps.
+    """
     if motion is None or now >= motion.end_time:
         return None
     start = controller_start(motion, motion.trajectory.positions[-1], now)
     if float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
         return None
-    return Brake(stop_point(start, limits), start, now)
+    return _within(Brake(stop_point(start, limits), start, now), bounds)
 
 
-def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: float
-                   ) -> Optional[Brake]:
+def _within(brake_: Brake, bounds: Tuple[np.ndarray, np.ndarray]) -> Brake:
+    """Return the brake with its stop point inside the joint limits (a clipped point)."""
+    lower, upper = bounds
+    stop = brake_.stop
+    q = np.clip(stop.state.positions, lower, upper)
+    if np.array_equal(q, stop.state.positions):
+        return brake_
+    point = type(stop.trajectory)(stop.trajectory.times, q[None].copy(),
+                                  stop.trajectory.velocities, stop.trajectory.accelerations)
+    return brake_._replace(stop=type(stop)(KinematicState.at_rest(q), stop.time, point))
+
+
+def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: float,
+                   bounds: Tuple[np.ndarray, np.ndarray]) -> Optional[Brake]:
     """Return the stop of an arm measured at ``state`` (accelerations unknown: zero).
 
-    None when it is at rest or nothing was measured.
+    None when it is at rest or nothing was measured. A measured speed beyond the velocity
+    limits is not believed (a jump in the joint states): it is taken at the limit.
     """
     if state is None:
         return None
-    start = KinematicState(state.positions, state.velocities, np.zeros_like(state.positions))
+    velocities = np.clip(state.velocities, -limits.velocity, limits.velocity)
+    start = KinematicState(state.positions, velocities, np.zeros_like(state.positions))
     if not np.all(np.isfinite(start.velocities)) or \
             float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
         return None
-    return Brake(stop_point(start, limits), start, now)
+    return _within(Brake(stop_point(start, limits), start, now), bounds)
 
 
 def after_brake(brake_: Optional[Brake], plan: PointTrajectory, now: float

@@ -1,0 +1,74 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Pose goals and named goals taken from their topics (a mixin of the node).
+
+``PoseGoalIntake`` converts ``~/pose_goal`` (PoseStamped) and ``~/named_goal`` (an SRDF
+group_state's name) into goals, with ``workspace_pf_planner.supervisor.pose_goals`` deciding
+what they mean; admission and pre-emption are the joint goal's.
+"""
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from ..exceptions import InputError
+from ..supervisor import goals, pose_goals
+
+
+class PoseGoalIntake:
+    """The pose and named goal callbacks of ``PlannerNode``."""
+
+    def _on_named_goal(self, msg: String) -> None:
+        """Plan to an SRDF group_state: its planned joints' positions as a joint goal."""
+        with self._lock:
+            states, model = self._group_states, self._model
+            planned = self._params.planned_joints
+        try:
+            if model is None:
+                raise InputError('no robot model yet: a named goal needs its joints')
+            positions = pose_goals.named_goal_positions(states, msg.data,
+                                                        planned or model.joint_names)
+        except InputError as error:
+            with self._lock:
+                self._goal_seq += 1
+                seq = self._goal_seq
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        self._on_goal(JointState(name=list(positions), position=list(positions.values())))
+
+    def _on_pose_goal(self, msg: PoseStamped) -> None:
+        """Plan to a pose of the tool (supervisor.pose_goals), as ``_on_goal`` does."""
+        with self._lock:
+            self._goal_seq += 1
+            seq = self._goal_seq
+            resolve = self._resolver()
+            params = self._params
+        p, o = msg.pose.position, msg.pose.orientation
+        try:
+            pose = pose_goals.pose_goal_in_planning_frame(
+                msg.header.frame_id, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w), resolve,
+                self.get_parameter('tool_link').value or None,
+                self.get_parameter('pose_position_tolerance').value,
+                self.get_parameter('pose_orientation_tolerance').value)
+        except InputError as error:
+            self._reject(seq, 'invalid_input', str(error))
+            return
+        with self._lock:
+            refusal = self._refusal()
+            if refusal is None:
+                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
+                replaced, self._pending = self._pending, self._snapshot(
+                    seq, {}, obstacles)._replace(pose=pose, params=params)
+                goal, self._latest_accepted = self._pending, seq
+                self._lock.notify_all()
+        if refusal is not None:
+            self._reject(seq, *refusal)
+            return
+        for error in errors:
+            self._log('warning', f'obstacles:{error.cause}', error.message)
+        superseded = goals.superseded(replaced, seq)
+        if superseded is not None:
+            self._say(replaced.seq, superseded)
+        self._say(seq, goals.accepted(goal))

@@ -248,15 +248,19 @@ def test_joint_states_keep_flowing_during_a_long_plan(system):
         seq = _send_goal(planner, robot, GOAL)
         _wait_state(planner, seq, 'planning')
         before, t0 = planner.node._counts['joint_states_received'], time.monotonic()
+        sent0 = robot.sent
         state, values, message = planner.final(seq, timeout=15)
         received = planner.node._counts['joint_states_received'] - before
-        elapsed = time.monotonic() - t0
+        elapsed, sent = time.monotonic() - t0, robot.sent - sent0
     finally:
         _fast(planner)
     assert state == 'failed' and values['status'] == 'timeout', message
-    assert elapsed > 1.5 and received >= 0.7 * 100 * elapsed, (received, elapsed)
+    # The arm's 100 Hz cycle has a thread of its own; a starved machine slows it too, so the
+    # node is held to what was sent, and the arm to a rate that makes it a flood.
+    assert elapsed > 1.5 and sent >= 50 * elapsed, (sent, elapsed)
+    assert received >= 0.7 * sent, (received, sent, elapsed)
     FAULTS['a 2 s plan (timeout) while joint states arrive at 100 Hz'] = \
-        f'{received} joint states taken in {elapsed:.2f} s of planning ' \
+        f'{received} of {sent} joint states taken in {elapsed:.2f} s of planning ' \
         f'({received / elapsed:.0f} Hz); goal failed: timeout'
 
 

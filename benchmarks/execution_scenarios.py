@@ -51,6 +51,8 @@ sys.path.insert(0, str(REPO_ROOT / 'benchmarks'))
 
 import generate_problems  # noqa: E402
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.visualization import (  # noqa: E402
+    obstacle_to_marker, obstacles_to_marker_array)
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
@@ -320,7 +322,7 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
     try:
         graph.wait(lambda: graph.log['states'], START_TIMEOUT)
         graph.wait(lambda: graph.obstacle_pub.get_subscription_count() > 0, START_TIMEOUT)
-        graph.obstacle_pub.publish(conv.obstacles_to_marker_array(scene, FRAME, 'scene'))
+        graph.obstacle_pub.publish(obstacles_to_marker_array(scene, FRAME, 'scene'))
         time.sleep(0.5)
         if not send_goal(graph, goal, START_TIMEOUT):
             with graph.cond:
@@ -339,8 +341,8 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
             return record
         drop, dropped, where = choice
         time.sleep(max(0.0, begun + drop - time.time()))
-        markers = conv.obstacles_to_marker_array(scene, FRAME, 'scene')
-        markers.markers.append(conv.obstacle_to_marker(dropped, 0, FRAME, 'drop'))
+        markers = obstacles_to_marker_array(scene, FRAME, 'scene')
+        markers.markers.append(obstacle_to_marker(dropped, 0, FRAME, 'drop'))
         # A loaded machine may wake this process late: the arm must still have room to brake.
         late = time.time() - begun - drop
         brake = np.linspace(drop + late, drop + late + BRAKE_TIME, 21)

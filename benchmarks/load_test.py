@@ -43,6 +43,7 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO_ROOT))
 
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.obstacle_store import ObstacleStore  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.ros.conversions import msg_to_trajectory  # noqa: E402
@@ -249,7 +250,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
     rclpy.init(context=context)
     model = RobotModel.from_urdf_file(str(URDF))
     markers = obstacle_markers(obstacles)
-    store = conv.ObstacleStore()
+    store = ObstacleStore()
     for m in markers.markers:
         assert store.apply(m, 0.0, lambda f: np.eye(4)) is None
     world = CollisionWorld(RobotGeometry(model), store.snapshot(0.0, lambda f: np.eye(4))[0])

@@ -52,6 +52,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 import robots  # noqa: E402
 
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.visualization import obstacles_to_marker_array  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
@@ -254,7 +255,7 @@ def main(argv=None):
     context = rclpy.Context()
     rclpy.init(context=context)
     client = Client(context, state, args.finger_jitter)
-    scene_markers = conv.obstacles_to_marker_array(scene_obstacles, FRAME, ns='scene')
+    scene_markers = obstacles_to_marker_array(scene_obstacles, FRAME, ns='scene')
     try:
         print(f'# Node latency (node pid {node.pid}, DDS domain {os.environ["ROS_DOMAIN_ID"]}, '
               f'{os.cpu_count()} cores, load average '
@@ -299,7 +300,7 @@ def main(argv=None):
               + (f' ({refusals[0]})' if refusals else ''))
 
         far = robots.far_boxes(max(0, args.obstacles - len(scene_obstacles)))
-        large = conv.obstacles_to_marker_array(scene_obstacles + far, FRAME, ns='scene')
+        large = obstacles_to_marker_array(scene_obstacles + far, FRAME, ns='scene')
         began_large = time.perf_counter()
         _, warm_large = wait_accepting(client, client.away(a, b), len(large.markers), large,
                                        time.monotonic() + WAIT)

@@ -27,6 +27,7 @@ import yaml
 from robustness_support import init_context, InProcessNode, record_counts, TWO_LINK_URDF
 from robustness_support import check_trajectory, execute
 from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.marker_obstacles import MAX_LIST_POINTS
 from workspace_pf_planner.supervisor.geometry_cache import PAIR_REUSE_TOLERANCE
 from workspace_pf_planner.supervisor.rate_limited_log import LOG_INTERVAL, log_cause
 from workspace_pf_planner.exceptions import PlannerError
@@ -238,7 +239,7 @@ def markers(draw, uris):
     m.scale.x, m.scale.y, m.scale.z = (draw(scales) for _ in range(3))
     count = draw(st.sampled_from([0, 1, 2, 3, 6, 7, 30]))
     if draw(st.integers(0, 39)) == 0:
-        count = conv.MAX_LIST_POINTS + 1
+        count = MAX_LIST_POINTS + 1
     points = draw(st.lists(st.tuples(coordinates, coordinates, coordinates),
                            min_size=min(count, 30), max_size=min(count, 30)))
     points = (points * (count // max(len(points), 1) + 1))[:count] if points else []

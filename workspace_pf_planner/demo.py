@@ -36,6 +36,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from .ros import conversions as conv
+from .ros.visualization import obstacles_to_marker_array
 from .emulator.jtc_node import ControllerEmulator
 from .processes import stop_process
 from .model.robot_model import RobotModel
@@ -372,8 +373,8 @@ def run(argv=None) -> int:
                                   parameter_overrides=[Parameter('state_rate',
                                                                  value=STATE_RATE)])
     others = {n: v for n, v in state.items() if n not in planned}
-    markers = conv.obstacles_to_marker_array(problem.obstacles, problem.model.root_link,
-                                             ns='scene')
+    markers = obstacles_to_marker_array(problem.obstacles, problem.model.root_link,
+                                        ns='scene')
     srdf = Path(urdf).parent.parent / 'srdf' / f'{Path(urdf).stem}.srdf'
     graph = DemoGraph(context, Path(urdf).read_text(), emulator, others, markers,
                       srdf.read_text() if urdf_name is None and srdf.is_file() else '')

@@ -56,6 +56,17 @@ class Planner:
         """Return the path's clearance [m] (``MotionChecker.path_clearance``)."""
         return self.motion.path_clearance(path)
 
+    def time_path(self, path: np.ndarray) -> PointTrajectory:
+        """Return the points of a verified path, timed as the controller will run them.
+
+        Blended, timed within the limits, and the controller's spline verified as the path
+        was (``execution.timing.smooth_trajectory``); the arm rests at ``path[0]`` first.
+        """
+        params = self.params
+        return smooth_trajectory(path, joint_limits(self.model, params),
+                                 self.motion.first_unsafe_executed, max_step=EXECUTED_STEP,
+                                 point_spacing=params.trajectory_sample_time).trajectory
+
     def trajectory_clearance(self, trajectory: PointTrajectory, start: np.ndarray) -> float:
         """Return a lower bound of the clearance along a trajectory as the controller runs it.
 
@@ -110,11 +121,7 @@ class Planner:
         path = np.array(path)
         if reason != Status.REACHED:
             return self._failure(reason, path, goal, budget, stats)
-        # Timed as the controller will run it, and the spline verified as the path was.
-        smooth = smooth_trajectory(path, joint_limits(model, params),
-                                   self.motion.first_unsafe_executed, max_step=EXECUTED_STEP,
-                                   point_spacing=params.trajectory_sample_time)
-        trajectory = smooth.trajectory
+        trajectory = self.time_path(path)
         planning_time = budget.elapsed()
         clearance = self.trajectory_clearance(trajectory, path[0]) if measure_clearance else \
             float('nan')

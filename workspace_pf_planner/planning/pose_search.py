@@ -22,7 +22,6 @@ from .pose_goal import (pose_control_points, pose_targets, pose_test, PoseGoal, 
                         reach_bound, rotation_angle)
 from .result import PlanResult, Status
 from .search import Search
-from .timing import time_parameterize
 
 # Goal configurations the escapes get (the first found), and the seeds tried for them.
 GOAL_CONFIGURATIONS = 3
@@ -98,10 +97,8 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
     if reason != Status.REACHED:
         return _result(planner, goal, link, reason, _failure_words(reason, params), path,
                        budget, stats)
-    velocity = model.velocity_limits * params.velocity_scaling
-    trajectory = time_parameterize(path, velocity, params.acceleration_limit,
-                                   params.trajectory_sample_time)
-    clearance = planner.motion.path_clearance(trajectory.positions) if measure_clearance \
+    trajectory = planner.time_path(path)
+    clearance = planner.trajectory_clearance(trajectory, path[0]) if measure_clearance \
         else float('nan')
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     return _result(planner, goal, link, Status.REACHED,

@@ -13,6 +13,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..execution.interpolation import KinematicState
 from ..model.robot_model import RobotModel
 from ..planning.result import Status
 from ..supervisor import execution, goals
@@ -41,13 +42,20 @@ class Commanding:
             following = self._execution is not None or brake is not None
             same_joints = self._commanded_joints == tuple(model.joint_names)
         now = self._now()
-        if brake is not None and now >= brake.rest_time:
-            with self._lock:  # at rest where it braked to: the measured state says where
-                if self._brake is brake:
-                    self._brake = None
-            return measured
         if not (following and same_joints):
-            return measured
+            # Not moved by this node, or its command is no guide: a moving arm is braked from
+            # its measured state, never planned from as if at rest.
+            with self._lock:
+                speeds = [self._velocities.get(n) for n in model.joint_names]
+            if any(v is None for v in speeds):
+                return measured
+            brake = execution.brake_measured(
+                KinematicState(measured, np.array(speeds), np.zeros_like(measured)), limits,
+                now, (model.lower_limits, model.upper_limits))
+            if brake is None:
+                return measured
+            self._send_brake(brake, model, superseding=seq)
+            return brake.stop.state.positions.copy()
         if brake is not None:
             return brake.stop.state.positions.copy()
         brake = execution.brake(motion, limits, now, (model.lower_limits, model.upper_limits))

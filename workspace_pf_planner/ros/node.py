@@ -79,6 +79,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._model, self._model_version, self._model_error = None, 0, NO_MODEL
         self._positions: Dict[str, float] = {}
+        self._velocities: Dict[str, float] = {}  # measured, where joint_states carry them
         self._state_time = -math.inf  # time.monotonic() of the newest joint state [s]
         self._store = ObstacleStore(self._settings.package_paths,
                                     limits=self._settings.mesh_limits)
@@ -218,6 +219,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
             elif len(self._positions) + len(positions) > conv.MAX_JOINTS:
                 self._positions.clear()  # Before a model, names are bounded, not guessed.
             self._positions.update(positions)
+            self._velocities.update(conv.joint_state_velocities(msg))
             self._state_time = time.monotonic()
             self._counts['joint_states_received'] += 1
             following = self._execution is not None

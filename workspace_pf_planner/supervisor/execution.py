@@ -65,14 +65,24 @@ class Brake(NamedTuple):
 
 
 def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
-          bounds: Tuple[np.ndarray, np.ndarray]) -> Optional[Brake]:
+          bounds: Tuple[np.ndarray, np.ndarray], measured: Optional[np.ndarray] = None
+          ) -> Optional[Brake]:
     """Return the stop of a motion that still moves at ``now``, or None when it is at rest.
 
-    ``bounds``: the joints' (lower, upper) position limits, which the stop point keeps.
+    Args:
+        motion: what the controller was last told.
+        limits: the joints' velocity, acceleration and jerk limits.
+        now: the time [s], on the motion's clock.
+        bounds: the joints' (lower, upper) position limits, which the stop point keeps.
+        measured: the newest measured positions (n,): the controller brakes from where the
+            arm is, which may differ from the command (a message taken late, or not at all).
     """
     if motion is None or now >= motion.end_time:
         return None
     start = controller_start(motion, motion.trajectory.positions[-1], now)
+    if measured is not None:
+        start = KinematicState(np.asarray(measured, dtype=float), start.velocities,
+                               start.accelerations)
     if float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
         return None
     return _within(Brake(stop_point(start, limits), start, now), bounds)

@@ -11,6 +11,8 @@ import sys
 
 import pytest
 
+# Over DDS or a colcon build: seconds per test.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = 'workspace_pf_planner'
 # The venv's bin directory; not resolved, so a venv's python symlink keeps its venv.

@@ -10,6 +10,8 @@ import pytest
 
 from robustness_support import record_counts, robustness_domain
 
+# Over DDS or a colcon build: seconds per test.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 LOAD_TEST = Path(__file__).resolve().parent.parent / 'benchmarks' / 'load_test.py'
 DURATION = float(os.environ.get('LOAD_TEST_DURATION', '15'))  # [s]
 

@@ -34,6 +34,8 @@ from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.model.robot_model import RobotModel
 
+# Over DDS or a colcon build: seconds per test.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 URDF = TWO_LINK_URDF.read_text()
 JOINTS = ['joint1', 'joint2']
 START = [0.0, 0.0]

@@ -38,6 +38,8 @@ from workspace_pf_planner.params import PARAMETERS, PlannerParameters
 from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
+# Over DDS or a colcon build: seconds per test.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 URDF = TWO_LINK_URDF.read_text()
 JOINTS = ('joint1', 'joint2')
 MESH_MAX_FILE_SIZE = 60_000  # [bytes], small so that a generated file can exceed it

@@ -24,7 +24,7 @@ from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
 from workspace_pf_planner.execution.interpolation import segment_state
 from workspace_pf_planner.processes import stop_process
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent.parent
 JOINTS = ['shoulder', 'elbow']

@@ -19,6 +19,8 @@ from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.pose_goal import matrix_quaternion
 from workspace_pf_planner.model.robot_model import RobotModel
 
+# A node in process with the Panda: seconds per test.
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 PANDA_SRDF = os.path.join(PANDA_SHARE, 'example-robot-data', 'robots', 'panda_description',
                           'srdf', 'panda.srdf')
 TOOL = 'panda_hand_tcp'

@@ -283,12 +283,21 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         except InputError as error:
             self._reject(seq, 'invalid_input', str(error))
             return
+        self._admit(seq, positions)
+
+    def _admit(self, seq: int, positions, pose=None) -> None:
+        """Take goal ``seq`` for planning with a snapshot of the state, or refuse it.
+
+        ``positions``: the joint goal by name (empty for a pose goal); ``pose``: a pose goal.
+        """
         with self._lock:
             refusal = self._refusal()
             if refusal is None:
                 obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
-                replaced, self._pending = self._pending, self._snapshot(seq, positions,
-                                                                        obstacles)
+                snapshot = self._snapshot(seq, positions, obstacles)
+                if pose is not None:
+                    snapshot = snapshot._replace(pose=pose)
+                replaced, self._pending = self._pending, snapshot
                 goal, self._latest_accepted = self._pending, seq
                 counts = {k: str(v) for k, v in self._counts.items()}
                 counts['obstacle_entries'] = str(len(self._store))

@@ -7,14 +7,12 @@ group_state's name) into goals, with ``workspace_pf_planner.supervisor.pose_goal
 what they mean; admission and pre-emption are the joint goal's.
 """
 
-import time
-
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from ..exceptions import InputError
-from ..supervisor import goals, pose_goals
+from ..supervisor import pose_goals
 
 
 class PoseGoalIntake:
@@ -44,7 +42,6 @@ class PoseGoalIntake:
             self._goal_seq += 1
             seq = self._goal_seq
             resolve = self._resolver()
-            params = self._params
         p, o = msg.pose.position, msg.pose.orientation
         try:
             pose = pose_goals.pose_goal_in_planning_frame(
@@ -55,20 +52,4 @@ class PoseGoalIntake:
         except InputError as error:
             self._reject(seq, 'invalid_input', str(error))
             return
-        with self._lock:
-            refusal = self._refusal()
-            if refusal is None:
-                obstacles, errors = self._store.snapshot(time.monotonic(), self._resolver())
-                replaced, self._pending = self._pending, self._snapshot(
-                    seq, {}, obstacles)._replace(pose=pose, params=params)
-                goal, self._latest_accepted = self._pending, seq
-                self._lock.notify_all()
-        if refusal is not None:
-            self._reject(seq, *refusal)
-            return
-        for error in errors:
-            self._log('warning', f'obstacles:{error.cause}', error.message)
-        superseded = goals.superseded(replaced, seq)
-        if superseded is not None:
-            self._say(replaced.seq, superseded)
-        self._say(seq, goals.accepted(goal))
+        self._admit(seq, {}, pose)

@@ -70,13 +70,13 @@ def _planner(scene_path, params_path):
     return Planner(CollisionWorld(robot, problem.obstacles), params), problem
 
 
-def _checker(planner, mode):
-    """Return the verification callable and its joint step."""
+def _checker(planner, mode, path):
+    """Return the verification callable of the motion along ``path`` and its joint step."""
     world = planner.world
     if mode == 'samples':
         step = planner.params.collision_resolution / float(planner.motion.lever_arms.sum())
         return (lambda Q: world.first_collision(Q, exact=True)), step
-    return planner.motion.first_unsafe_executed, 0.01  # the planner's own check
+    return planner.motion.executed_check(path), 0.01  # the planner's own check
 
 
 def measure(name, planner, problem, args, quiet=False):
@@ -88,7 +88,7 @@ def measure(name, planner, problem, args, quiet=False):
     params, model = planner.params, planner.model
     limits = JointLimits.from_parameters(model.velocity_limits, params.velocity_scaling,
                                          params.acceleration_limit, args.jerk)
-    check, step = _checker(planner, args.check)
+    check, step = _checker(planner, args.check, result.path)
     checked = []
 
     def counted(Q):

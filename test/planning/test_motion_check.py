@@ -109,3 +109,31 @@ def test_motion_clearance_bounds_the_clearance_along_the_motion():
                 ((a, b, max(1, int(np.ceil(np.abs(b - a) @ motion.lever_arms / resolution))))
                  for a, b in zip(Q[:-1], Q[1:]))]
         assert bound >= world.clearance(np.vstack(rows), exact=False) - 0.5 * resolution
+
+
+def test_executed_blends_keep_a_share_of_a_close_corner_clearance():
+    """Show a blend of a corner closer than shortcut_clearance passes, a wide one not."""
+    from workspace_pf_planner.execution.timing import BlendedPath
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.2]])
+    # A ball inside the corner (found by a seeded search around the tool at the corner).
+    ball = Obstacle('ball', 'sphere', pose_matrix([1.343, 1.61, 0.0]), radius=0.02)
+    planner = two_link_planner_with([ball], shortcut_clearance=0.5)
+    world = planner.world
+    corner = world.clearance(path[1], exact=False)
+    assert 0.0 < corner < planner.params.shortcut_clearance
+    assert planner.motion.path_valid(path)[0]
+
+    def stretch(radius):
+        blended = BlendedPath(path, np.array([0.0, radius, 0.0]))
+        _, begin, end = blended.blend_intervals[0]
+        return blended(np.linspace(begin - 0.01, end + 0.01, 40))
+    check = planner.motion.executed_check(path)
+    small = stretch(0.02)
+    assert world.clearance(small, exact=False) >= 0.5 * corner
+    # The corner itself is closer than shortcut_clearance: only the share makes it blendable.
+    assert planner.motion.first_unsafe_executed(small, 0.5) >= 0
+    assert check(small) == -1
+    # The wide blend keeps clear of the ball, but not half the corner's clearance.
+    wide = stretch(0.5)
+    assert 0.0 < world.clearance(wide, exact=False) < 0.5 * corner
+    assert check(wide) >= 0

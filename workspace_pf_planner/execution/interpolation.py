@@ -162,7 +162,19 @@ def segment_state(p0, v0, a0, p1, v1, a1, T, t, degree: int
         v = c1 + t * (2.0 * c2 + t * 3.0 * c3)
         a = 2.0 * c2 + 6.0 * c3 * t
         return q, v, a
-    c0, c1, c2 = p0, v0, 0.5 * a0
+    c0, c1, c2, c3, c4, c5 = quintic_coefficients(p0, v0, a0, p1, v1, a1, T)
+    q = c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
+    v = c1 + t * (2.0 * c2 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)))
+    a = 2.0 * c2 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5))
+    return q, v, a
+
+
+def quintic_coefficients(p0, v0, a0, p1, v1, a1, T) -> Tuple[np.ndarray, ...]:
+    """Return c0..c5 of the quintic with both ends' positions, velocities, accelerations.
+
+    The controller's ``interpolate_between_points`` polynomial over [0, T]; every argument
+    broadcasts.
+    """
     T2, T3 = T ** 2, T ** 3
     c3 = (-20.0 * p0 + 20.0 * p1 - 3.0 * a0 * T2 + a1 * T2
           - 12.0 * v0 * T - 8.0 * v1 * T) / (2.0 * T3)
@@ -170,7 +182,4 @@ def segment_state(p0, v0, a0, p1, v1, a1, T, t, degree: int
           + 16.0 * v0 * T + 14.0 * v1 * T) / (2.0 * T3 * T)
     c5 = (-12.0 * p0 + 12.0 * p1 - a0 * T2 + a1 * T2
           - 6.0 * v0 * T - 6.0 * v1 * T) / (2.0 * T3 * T2)
-    q = c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
-    v = c1 + t * (2.0 * c2 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)))
-    a = 2.0 * c2 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5))
-    return q, v, a
+    return p0, v0, 0.5 * a0, c3, c4, c5

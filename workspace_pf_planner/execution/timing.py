@@ -34,7 +34,8 @@ import toppra.constraint
 from toppra.interpolator import AbstractGeometricPath
 
 from ..exceptions import PlannerError
-from .interpolation import KinematicState, PointTrajectory, segment_state
+from .interpolation import (
+    KinematicState, PointTrajectory, quintic_coefficients, segment_state)
 from .limits import JointLimits
 
 # toppra works at this fraction of the limits: between its grid points and after the jerk
@@ -47,9 +48,10 @@ _ACCEPT = 0.995
 # Sub-samples per published segment where the limits are measured.
 _MEASURE_SAMPLES = 24
 # A blend that fails verification shrinks by this factor; after this many shrinks, the arm
-# rests at its waypoint instead.
+# rests at its waypoint instead. A small blend stays close to its verified corner, so it
+# shrinks far (to a few thousandths of its radius) before the arm has to stop there.
 _SHRINK = 0.4
-_MAX_SHRINKS = 4
+_MAX_SHRINKS = 7
 # The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
 # from +a_max to -a_max (enough on a straight piece); more, through blends, also softens the
 # jerk of the path's changing curvature, which the local stretch otherwise pays for.
@@ -323,28 +325,28 @@ def limit_ratios(trajectory: PointTrajectory, start: KinematicState, limits: Joi
     """Return, per published segment, how far the controller's spline uses its limits.
 
     The ratio is the largest of |v| / v_max, sqrt(|a| / a_max) and cbrt(|j| / j_max) over
-    the joints and over ``samples`` + 1 instants of the segment (jerk by a central difference
-    of the acceleration over a small fraction of the segment): stretching a segment's time
-    by that factor brings it within the limits.
+    the joints and over ``samples`` + 1 instants of the segment, from the quintic's own
+    derivatives (the trajectory carries velocities and accelerations at every point, as
+    the smooth ones do): stretching a segment's time by that factor brings it within the
+    limits.
 
     Returns:
         (M,) ratios, one per segment from the start state to point 1, then between points.
     """
     knots = np.concatenate(([0.0], trajectory.times))
-    durations = np.diff(knots)[:, None]
-    # Inside each segment, so that the differences never straddle a point.
-    fractions = np.linspace(2e-4, 1.0 - 2e-4, samples + 1)
-    ts = (knots[:-1, None] + durations * fractions).reshape(-1)
-    delta = (1e-4 * np.repeat(durations, samples + 1, axis=1)).reshape(-1)
-    _, v, a = trajectory.sample_many(ts, start)
-    _, _, a_after = trajectory.sample_many(ts + delta, start)
-    _, _, a_before = trajectory.sample_many(ts - delta, start)
-    M, n = len(knots) - 1, v.shape[1]
-    j = (a_after - a_before) / (2.0 * delta[:, None])
-    v, a, j = (x.reshape(M, samples + 1, n) for x in (v, a, j))
-    ratio_v = np.max(np.abs(v) / limits.velocity, axis=(1, 2))
-    ratio_a = np.sqrt(np.max(np.abs(a) / limits.acceleration, axis=(1, 2)))
-    ratio_j = np.cbrt(np.max(np.abs(j) / limits.jerk, axis=(1, 2)))
+    T = np.diff(knots)[:, None, None]  # (M, 1, 1)
+    q = np.vstack((start.positions[None], trajectory.positions))
+    v = np.vstack((start.velocities[None], trajectory.velocities))
+    a = np.vstack((start.accelerations[None], trajectory.accelerations))
+    _, c1, c2, c3, c4, c5 = (c[:, None, :] for c in quintic_coefficients(
+        q[:-1], v[:-1], a[:-1], q[1:], v[1:], a[1:], T[:, :, 0]))
+    t = T * np.linspace(0.0, 1.0, samples + 1)[None, :, None]  # (M, S, 1)
+    speed = c1 + t * (2.0 * c2 + t * (3.0 * c3 + t * (4.0 * c4 + t * 5.0 * c5)))
+    acceleration = 2.0 * c2 + t * (6.0 * c3 + t * (12.0 * c4 + t * 20.0 * c5))
+    jerk = 6.0 * c3 + t * (24.0 * c4 + t * 60.0 * c5)
+    ratio_v = np.max(np.abs(speed) / limits.velocity, axis=(1, 2))
+    ratio_a = np.sqrt(np.max(np.abs(acceleration) / limits.acceleration, axis=(1, 2)))
+    ratio_j = np.cbrt(np.max(np.abs(jerk) / limits.jerk, axis=(1, 2)))
     return np.maximum(np.maximum(ratio_v, ratio_a), ratio_j)
 
 
@@ -408,20 +410,26 @@ def dense_samples(trajectory: PointTrajectory, start: KinematicState, max_step: 
     return ts[keep], Q[keep]
 
 
-def _first_failure(Q: np.ndarray, off_path: np.ndarray,
-                   first_collision: Callable[[np.ndarray], int]) -> int:
-    """Return the index of the first failing sample, checking only the stretches off the path.
+def _failures(Q: np.ndarray, off_path: np.ndarray,
+              first_collision: Callable[[np.ndarray], int], verified: dict) -> List[int]:
+    """Return the first failing sample of every stretch off the path that fails.
 
     Each stretch is given with the on-path sample before and after it, so that the caller's
-    check sees every step of the motion that leaves the verified segments.
+    check sees every step of the motion that leaves the verified segments. ``verified``
+    remembers the answers by the stretch's bytes: after a blend shrinks, the stretches that
+    came out identical are not checked again.
     """
+    failures = []
     edges = np.diff(np.concatenate(([0], off_path.astype(int), [0])))
     for begin, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
         low, high = max(begin - 1, 0), min(end + 1, len(Q))
-        bad = int(first_collision(Q[low:high]))
-        if bad >= 0:
-            return low + bad
-    return -1
+        stretch = np.ascontiguousarray(Q[low:high])
+        key = stretch.tobytes()
+        if key not in verified:
+            verified[key] = int(first_collision(stretch))
+        if verified[key] >= 0:
+            failures.append(low + verified[key])
+    return failures
 
 
 def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
@@ -484,7 +492,7 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         point_spacing: time between published points [s] (the last piece's may be shorter).
         grid_step: path resolution of toppra's grid [rad].
         max_attempts: verifications before giving up on blends (default: enough to shrink
-            every corner to a rest).
+            every corner to a rest; the failing blends shrink together).
         on_path_tolerance: samples closer than this to the path [rad] lie on its verified
             segments and are not checked again; negative checks every sample.
 
@@ -507,8 +515,9 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
     radii = _blend_radii(path, max_deviation)
     shrinks = np.zeros(len(path), int)
     if max_attempts is None:
-        max_attempts = (_MAX_SHRINKS + 1) * (len(path) - 2) + 2
+        max_attempts = 2 * _MAX_SHRINKS + 3
     attempts = 0
+    verified = {}
     while True:
         if attempts >= max_attempts - 1:
             radii[:] = 0.0  # the last attempt is the polyline, rest to rest
@@ -516,19 +525,20 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
             path, radii, limits, point_spacing, grid_step, max_step)
         attempts += 1
         distance = _polyline_distance(Q, path)
-        bad = _first_failure(Q, distance > on_path_tolerance, first_collision)
-        if bad < 0:
+        failures = _failures(Q, distance > on_path_tolerance, first_collision, verified)
+        if not failures:
             break
         if not intervals:
             raise TrajectoryVerificationError(
-                f'the rest-to-rest polyline failed verification at t = {ts[bad]:.3f} s')
-        # The blends the failing sample's published segment runs through shrink.
-        k = int(np.clip(np.searchsorted(t, ts[bad], side='right') - 1, 0, len(t) - 2))
-        low, high = min(s[k], s[k + 1]), max(s[k], s[k + 1])
-        culprits = [i for i, b, e in intervals if b <= high + 1e-9 and e >= low - 1e-9]
-        if not culprits:
-            culprits = [min(intervals, key=lambda iv: min(abs(iv[1] - low),
-                                                          abs(iv[2] - high)))[0]]
+                f'the rest-to-rest polyline failed verification at t = {ts[failures[0]]:.3f} s')
+        # Every failing stretch shrinks the blends its failing sample's segment runs through.
+        culprits = set()
+        for bad in failures:
+            k = int(np.clip(np.searchsorted(t, ts[bad], side='right') - 1, 0, len(t) - 2))
+            low, high = min(s[k], s[k + 1]), max(s[k], s[k + 1])
+            near = [i for i, b, e in intervals if b <= high + 1e-9 and e >= low - 1e-9]
+            culprits.update(near or [min(intervals, key=lambda iv: min(
+                abs(iv[1] - low), abs(iv[2] - high)))[0]])
         for i in culprits:
             shrinks[i] += 1
             radii[i] = 0.0 if shrinks[i] > _MAX_SHRINKS else radii[i] * _SHRINK

@@ -9,7 +9,7 @@ hides between two checks.
 """
 
 import math
-from typing import List, Tuple
+from typing import Callable, List, Tuple
 
 import numpy as np
 
@@ -26,6 +26,10 @@ CLEARANCE_REFINE = 0.1
 # Robot-point travel of the pieces the clearance first bounds [m]: a few collision
 # resolutions, so that only the pieces near the closest approach need refining.
 CLEARANCE_PIECE = 0.04
+# Off the verified path the executed motion keeps shortcut_clearance, or, where the path
+# itself passes closer at the corners it blends, this share of their clearance: a corner the
+# path takes close to an obstacle can still be blended.
+EXECUTED_CLEARANCE_SHARE = 0.5
 
 
 class MotionChecker:
@@ -109,16 +113,39 @@ class MotionChecker:
             return float('inf')
         return self.world.clearance(np.asarray(path), exact=False)
 
-    def first_unsafe_executed(self, configurations: np.ndarray) -> int:
+    def executed_check(self, path: np.ndarray) -> Callable[[np.ndarray], int]:
+        """Return the check of executed motion along a verified path (``first_unsafe_executed``).
+
+        It takes stretches of motion that leave ``path`` after their first row and rejoin it
+        at their last (the blends, ``execution.timing.smooth_trajectory``); the clearance a
+        stretch keeps is ``shortcut_clearance``, or ``EXECUTED_CLEARANCE_SHARE`` of the
+        clearance of the corners it blends where that is less.
+        """
+        path = np.asarray(path, float)
+        keep = self.params.shortcut_clearance
+        corners = np.full(len(path), keep)
+        if keep > 0.0:
+            for k in range(1, len(path) - 1):
+                clearance = self.world.clearance(path[k], exact=False,
+                                                 cutoff=keep / EXECUTED_CLEARANCE_SHARE)
+                corners[k] = min(keep, EXECUTED_CLEARANCE_SHARE * max(clearance, 0.0))
+
+        def check(configurations: np.ndarray) -> int:
+            Q = np.asarray(configurations, float)
+            first, last = (_segment_of(path, q) for q in (Q[0], Q[-1]))
+            blended = corners[first + 1:last + 1]
+            return self.first_unsafe_executed(Q, float(blended.min(initial=keep)))
+        return check
+
+    def first_unsafe_executed(self, configurations: np.ndarray, keep: float) -> int:
         """Return the first sample of the executed motion that is refused, or -1.
 
-        The motion off the verified path (the blends) keeps ``shortcut_clearance`` as the
-        shortcuts do (on the convex hulls, at the samples), and the straight moves between
-        samples are verified as returned paths are (``first_unverified``).
+        The motion off the verified path (the blends) keeps ``keep`` [m] (on the convex
+        hulls, at the samples), and the straight moves between samples are verified as
+        returned paths are (``first_unverified``).
         """
         Q = np.asarray(configurations, float)
-        padded = self.world.first_collision(Q[1:], exact=False,
-                                            padding=self.params.shortcut_clearance)
+        padded = self.world.first_collision(Q[1:], exact=False, padding=keep)
         verified = self.first_unverified(Q if padded < 0 else Q[:padded + 2])
         return verified if padded < 0 or 0 <= verified <= padded else padded + 1
 
@@ -190,6 +217,14 @@ class MotionChecker:
             refined[todo] = True
             target = best
         return min(best, float(piece[~refined].min(initial=np.inf)))
+
+
+def _segment_of(path: np.ndarray, q: np.ndarray) -> int:
+    """Return the index of the segment of a polyline (K, n) nearest to ``q``."""
+    a, d = path[:-1], np.diff(path, axis=0)
+    lengths = np.maximum(np.einsum('kn,kn->k', d, d), 1e-300)
+    w = np.clip(np.einsum('kn,kn->k', q - a, d) / lengths, 0.0, 1.0)
+    return int(np.argmin(np.linalg.norm(q - (a + w[:, None] * d), axis=1)))
 
 
 def bisection_order(steps: int) -> List[int]:

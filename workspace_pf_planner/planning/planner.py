@@ -64,7 +64,7 @@ class Planner:
         """
         params = self.params
         return smooth_trajectory(path, joint_limits(self.model, params),
-                                 self.motion.first_unsafe_executed, max_step=EXECUTED_STEP,
+                                 self.motion.executed_check(path), max_step=EXECUTED_STEP,
                                  point_spacing=params.trajectory_sample_time).trajectory
 
     def trajectory_clearance(self, trajectory: PointTrajectory, start: np.ndarray) -> float:

@@ -107,12 +107,17 @@ def measure(name, planner, problem, args, quiet=False):
     q, v, a = smooth.trajectory.sample_many(ts, smooth.start)
     jerk = np.abs(np.diff(a, axis=0)).max(axis=0) / 1e-3
     independent = planner.world.first_collision(q[::2], exact=True)
+    begin = time.perf_counter()
     rest = time_parameterize(result.path, model.velocity_limits * params.velocity_scaling,
                              params.acceleration_limit, params.trajectory_sample_time).duration
+    rest_timing = time.perf_counter() - begin
+    # The plan timed its path as the node publishes it; rest to rest in its place instead:
+    planning_rest = result.planning_time - smoothing + rest_timing
     figures = dict(rest=rest, smooth=smooth.duration, toppra=reference,
                    jerk=float((jerk / limits.jerk).max()), stops=count_stops(v),
                    rests=len(smooth.rests), free=independent < 0,
                    planning=result.planning_time, smoothing=smoothing, timing=timing_only,
+                   planning_rest=planning_rest,
                    deviation=smooth.max_deviation, waypoints=len(result.path))
     if quiet:
         return figures
@@ -147,6 +152,10 @@ def _summary(rows):
     print(f'  planning [ms]: {stat([r["planning"] * 1e3 for r in rows])}; smoothing with '
           f'verification [ms]: {stat([r["smoothing"] * 1e3 for r in rows])}; timing alone '
           f'[ms]: {stat([r["timing"] * 1e3 for r in rows])}')
+    smooth = np.median([r['planning'] for r in rows])
+    rest = np.median([r['planning_rest'] for r in rows])
+    print(f'  planning with smoothing / with rest-to-rest timing, medians: {smooth / rest:.3f} '
+          f'({smooth * 1e3:.0f} / {rest * 1e3:.0f} ms)')
 
 
 def main():

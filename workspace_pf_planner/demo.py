@@ -12,6 +12,14 @@ executes the published ``joint_trajectory`` as it interpolates it and publishes
 sender. It prints what happens and any refusal, draws the motion into a PNG and the joint
 positions and velocities the controller commanded into a second one, and ends by itself; the
 exit code is 0 only when the robot reached the goal.
+
+``--pose`` sends the goal as a pose of the tool instead (``~/pose_goal``, a PoseStamped of
+the last attractive link, e.g. ``panda_hand_tcp``), which the node reaches without inverse
+kinematics: the tool's orientation at the scene's goal configuration, at
+``POSE_POSITIONS`` (the Panda's: beyond the post, so that the hand's straight way there is
+blocked). The summary then gives the
+target pose, the pose the arm reached (by this process's forward kinematics of the
+controller's final command) and their errors, and the pictures add the tool's target.
 """
 
 import argparse
@@ -22,9 +30,10 @@ import sys
 import sysconfig
 import threading
 import time
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, NamedTuple, Optional
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -40,6 +49,9 @@ from .ros.visualization import obstacles_to_marker_array
 from .emulator.jtc_node import ControllerEmulator
 from .processes import stop_process
 from .model.robot_model import RobotModel
+from .params import PlannerParameters
+from .planning.pose_goal import (DEFAULT_ORIENTATION_TOLERANCE, DEFAULT_POSITION_TOLERANCE,
+                                 matrix_quaternion, PoseGoal)
 from .scene import load_scene, resolve_problem
 
 NODE = '/workspace_pf_planner'
@@ -51,6 +63,10 @@ ROBOTS = {
     'panda': (None, 'panda.yaml', 'panda_scene.yaml', False),
 }
 PANDA_URDF = Path('example-robot-data', 'robots', 'panda_description', 'urdf', 'panda.urdf')
+# --pose: where the tool goes (in the planning frame [m]), with the orientation it has at the
+# scene's goal configuration; robots not named here take the position there too. The
+# Panda's hand, moved straight from its start pose to this one, would sweep through the post.
+POSE_POSITIONS = {'panda': (0.62, 0.3, 0.3)}
 STATE_RATE = 250.0  # the emulated controller's update rate and its joint states [Hz]
 OTHER_STATE_RATE = 10.0  # joint states of the joints no controller moves (fingers) [Hz]
 
@@ -76,6 +92,51 @@ def find_panda() -> (Path, Path):
                      'example-robot-data, see requirements.txt)')
 
 
+class PoseTarget(NamedTuple):
+    """The tool's pose a ``--pose`` demo sends, in the planning frame."""
+
+    link: str
+    T_world_link: np.ndarray  # (4, 4)
+    goal: PoseGoal
+
+    def message(self, frame: str) -> PoseStamped:
+        """Return the PoseStamped the node takes on ``~/pose_goal``."""
+        msg = PoseStamped()
+        msg.header.frame_id = frame
+        msg.pose = conv.matrix_to_pose(self.T_world_link)
+        return msg
+
+    def describe(self, T: np.ndarray) -> str:
+        """Return a pose (4, 4) in words: position [m] and quaternion (x, y, z, w)."""
+        return (f'position {np.round(T[:3, 3], 4).tolist()} m, orientation '
+                f'{np.round(matrix_quaternion(T[:3, :3]), 4).tolist()}')
+
+
+def pose_target(model: RobotModel, params_path: Path, q_goal: np.ndarray,
+                position=None) -> PoseTarget:
+    """Return the pose of the parameters' tool (the last attractive link) at ``q_goal``.
+
+    ``position`` (3,) [m], when given, replaces the pose's position.
+    """
+    links = PlannerParameters.from_yaml(str(params_path)).attractive_links
+    if not links:
+        raise SystemExit(f'demo: --pose needs a tool link; {params_path.name} names no '
+                         f'attractive_links')
+    link = links[-1]
+    T = model.link_pose_array(np.asarray(q_goal, float))[model.link_index(link)].copy()
+    if position is not None:
+        T[:3, 3] = position
+    goal = PoseGoal(tuple(T[:3, 3]), tuple(matrix_quaternion(T[:3, :3])), link,
+                    DEFAULT_POSITION_TOLERANCE, DEFAULT_ORIENTATION_TOLERANCE)
+    return PoseTarget(link, T, goal)
+
+
+def tool_poses(model: RobotModel, link: str, positions: np.ndarray) -> np.ndarray:
+    """Return the link's poses (K, 4, 4) at configurations (K, n)."""
+    index = model.link_index(link)
+    return np.array([model.link_pose_array(q)[index] for q in positions]).reshape(-1, 4, 4)
+
+
 class Recording:
     """What the emulated controller commanded, from the first trajectory it took on."""
 
@@ -89,8 +150,9 @@ class Recording:
         self.names = list(controller.joints)
         self.t0 = accepted[0] if accepted else 0.0
         self.times = np.array([s.time - self.t0 for s in steps])
-        self.positions = np.array([s.positions for s in steps]).reshape(len(steps), -1)
-        self.velocities = np.array([s.velocities for s in steps]).reshape(len(steps), -1)
+        shape = (len(steps), len(self.names))
+        self.positions = np.array([s.positions for s in steps]).reshape(shape)
+        self.velocities = np.array([s.velocities for s in steps]).reshape(shape)
         self.accepted = [t - self.t0 for t in accepted]
 
 
@@ -117,6 +179,7 @@ class DemoGraph:
         self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', latched)
         self.obstacle_pub.publish(obstacles)
         self.goal = n.create_publisher(JointState, f'{NODE}/goal', 10)
+        self.pose_goal = n.create_publisher(PoseStamped, f'{NODE}/pose_goal', 10)
         self.cond = threading.Condition()
         self.statuses: List[DiagnosticStatus] = []
         self.trajectories: List[JointTrajectory] = []
@@ -172,9 +235,12 @@ class DemoGraph:
                 self.emulator.now_seconds())
 
 
-def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
+def run_goal(graph: DemoGraph, send: Callable[[], None], deadline: float
              ) -> Optional[DiagnosticStatus]:
-    """Send the goal until the node can take it; returns its final status (None: timeout)."""
+    """Send the goal (``send()``) until the node can take it; returns its final status.
+
+    None: no final status before the deadline.
+    """
     # The goal must not overtake the obstacles: wait until the node subscribes to them, then
     # give the latched sample a moment to arrive.
     while graph.obstacle_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
@@ -183,7 +249,7 @@ def run_goal(graph: DemoGraph, goal: Dict[str, float], deadline: float
     while time.monotonic() < deadline:
         with graph.cond:
             mark = len(graph.statuses)
-        graph.goal.publish(JointState(name=list(goal), position=list(goal.values())))
+        send()
 
         def answered():
             return [s for s in graph.statuses[mark:] if conv.status_values(s).get('state')
@@ -242,15 +308,24 @@ def _footprint(kind, T, size=(), radius=0.0):
 
 
 def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles,
-         recording: Recording, goal: np.ndarray) -> None:
-    """Write the motion picture: the arm over time (planar) or joint positions over time."""
+         recording: Recording, goal: np.ndarray, target: Optional[PoseTarget] = None
+         ) -> None:
+    """Write the motion picture: the arm over time (planar) or joint positions over time.
+
+    With a pose ``target``, ``goal`` is where the plan ended; the picture adds the tool's
+    target (planar: its position and x axis; otherwise the tool's position over time).
+    """
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
     moving = len(recording.times) > 0
     times = recording.times if moving else np.zeros(1)
     q = recording.positions if moving else goal[None]
-    fig, ax = plt.subplots(figsize=(7, 6))
+    goal_words = 'the plan\'s end for the tool\'s target' if target else 'goal'
+    if target is not None and not planar:
+        fig, (ax, tool_ax) = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
+    else:
+        fig, ax = plt.subplots(figsize=(7, 6))
     if planar:
         for obstacle in obstacles:
             outline = _footprint(obstacle.kind, obstacle.T_world_obstacle, obstacle.size,
@@ -274,28 +349,48 @@ def draw(path: str, robot: str, model: RobotModel, planar: bool, obstacles,
             if element.kind == 'box' and T_e[2, 3] >= -0.1:
                 outline = _footprint('box', T_e, element.size)
                 ax.plot(*np.vstack([outline, outline[:1]]).T, 'k--', lw=0.8)
+        if target is not None:
+            T = target.T_world_link
+            ax.plot(T[0, 3], T[1, 3], '*', color='k', ms=14, label=f'{target.link} target')
+            ax.arrow(T[0, 3], T[1, 3], 0.15 * T[0, 0], 0.15 * T[1, 0], color='k',
+                     width=0.005)
+            ax.legend(fontsize=8)
         ax.set_aspect('equal')
         ax.set_xlabel('x [m]')
         ax.set_ylabel('y [m]')
         ax.set_title(f'{robot}: the arm as the emulated controller moved it\n'
-                     f'(dark to light over time; dashed: goal; red: obstacles)')
+                     f'(dark to light over time; dashed: {goal_words}; red: obstacles)')
     else:
         for j, name in enumerate(model.joint_names):
             line, = ax.plot(times, q[:, j], label=name)
             ax.axhline(goal[j], color=line.get_color(), ls=':', lw=0.8)
-        ax.set_xlabel('time [s]')
         ax.set_ylabel('joint position [rad]')
         ax.legend(fontsize=8)
-        ax.set_title(f'{robot}: joint positions commanded by the emulated controller '
-                     f'(dotted: goal)')
+        ax.set_title(f'{robot}: joint positions commanded by the emulated controller\n'
+                     f'(dotted: {goal_words})')
+        if target is not None:
+            p = tool_poses(model, target.link, q)[:, :3, 3]
+            for k, axis in enumerate('xyz'):
+                line, = tool_ax.plot(times, p[:, k], label=f'{target.link} {axis}')
+                tool_ax.axhline(target.T_world_link[k, 3], color=line.get_color(), ls=':',
+                                lw=0.8)
+            tool_ax.set_ylabel('tool position [m]')
+            tool_ax.legend(fontsize=8)
+            tool_ax.set_title('the tool\'s position (dotted: its target)')
+            tool_ax.set_xlabel('time [s]')
+        else:
+            ax.set_xlabel('time [s]')
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def draw_joints(path: str, robot: str, model: RobotModel, recording: Recording,
-                goal: np.ndarray) -> None:
-    """Write the joint positions and velocities over time as the controller executed them."""
+                goal: np.ndarray, goal_words: str = 'goal') -> None:
+    """Write the joint positions and velocities over time as the controller executed them.
+
+    The dotted lines are ``goal``, named ``goal_words`` in the title.
+    """
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
@@ -315,24 +410,59 @@ def draw_joints(path: str, robot: str, model: RobotModel, recording: Recording,
     bottom.set_xlabel('time since the first accepted trajectory [s]')
     top.legend(fontsize=8, ncol=2)
     top.set_title(f'{robot}: joint states of the emulated joint_trajectory_controller\n'
-                  f'(grey: a trajectory accepted; dotted: goal; dashed: URDF velocity limits; '
+                  f'(grey: a trajectory accepted; dotted: {goal_words}; dashed: URDF '
+                  f'velocity limits; '
                   f'{len(recording.refusals)} refused)')
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
+def wait_executed(graph: DemoGraph, deadline: float) -> np.ndarray:
+    """Wait until the controller finished the trajectory; return its final command (n,)."""
+    graph.wait(lambda: graph.trajectories, deadline)
+    while not graph.executed() and time.monotonic() < deadline:
+        graph.wait(lambda: False, time.monotonic() + 0.05)
+    with graph.emulator.lock:
+        return graph.emulator.controller.command.positions.copy()
+
+
+def report_pose(graph: DemoGraph, status: DiagnosticStatus, model: RobotModel,
+                target: PoseTarget, final: np.ndarray) -> bool:
+    """Print the target pose, the reached one and their errors; return True if reached.
+
+    The reached pose is this process's forward kinematics of the controller's final
+    command; the node's own figures (its plan's end) are printed beside them.
+    """
+    values = conv.status_values(status)
+    T = tool_poses(model, target.link, final[None])[0]
+    position, angle = target.goal.errors(T)
+    reached = graph.executed() and target.goal.reached_by(T)
+    print(f'[demo] {target.link} target: {target.describe(target.T_world_link)}', flush=True)
+    print(f'[demo] {target.link} reached: {target.describe(T)}', flush=True)
+    print(f'[demo] pose errors: position {position * 1e3:.3f} mm (tolerance '
+          f'{target.goal.position_tolerance * 1e3:.3f} mm), orientation {angle:.5f} rad '
+          f'(tolerance {target.goal.orientation_tolerance:.5f} rad); the node reported '
+          f'{float(values["goal_position_error"]) * 1e3:.3f} mm and '
+          f'{float(values["goal_orientation_error"]):.5f} rad at its plan\'s end', flush=True)
+    print(f'[demo] robot {"reached" if reached else "did not reach"} the pose', flush=True)
+    return reached
+
+
 def run(argv=None) -> int:
     """Run the demo; returns the exit code (0: the robot reached the goal)."""
     parser = argparse.ArgumentParser(prog='demo', description=__doc__.splitlines()[0])
     parser.add_argument('--robot', choices=sorted(ROBOTS), default='two_link')
-    parser.add_argument('--output', help='PNG of the motion (default: demo_<robot>.png); the '
-                        'joint states go beside it, to <output>_joints.png')
+    parser.add_argument('--pose', action='store_true', help='send the goal as a pose of the '
+                        'tool on ~/pose_goal instead of joint positions on ~/goal')
+    parser.add_argument('--output', help='PNG of the motion (default: demo_<robot>.png, '
+                        'demo_<robot>_pose.png with --pose); the joint states go beside it, '
+                        'to <output>_joints.png')
     parser.add_argument('--timeout', type=float, default=30.0, help='give up after [s]')
     args = parser.parse_args(argv)
     started = time.monotonic()
     deadline = started + args.timeout
-    output = args.output or f'demo_{args.robot}.png'
+    output = args.output or f'demo_{args.robot}{"_pose" if args.pose else ""}.png'
     joints_output = str(Path(output).with_name(Path(output).stem + '_joints.png'))
     urdf_name, params_name, scene_name, planar = ROBOTS[args.robot]
     config = config_dir()
@@ -348,6 +478,8 @@ def run(argv=None) -> int:
     goal = dict(zip(problem.model.joint_names, problem.goal))
     state = {n: v for n, v in problem.model.variable_values(problem.start).items()
              if n not in problem.model.mimic}
+    target = pose_target(problem.model, config / params_name, problem.goal,
+                         POSE_POSITIONS.get(args.robot)) if args.pose else None
 
     node_cmd = [sys.executable, '-m', 'workspace_pf_planner.ros.node', '--ros-args',
                 '--params-file', str(config / params_name),
@@ -355,13 +487,19 @@ def run(argv=None) -> int:
                 '-p', f'package_paths:={package_paths}']
     if args.robot == 'panda':
         node_cmd += ['-p', 'velocity_scaling:=1.0', '-p', 'time_limit:=8.0']
+    if target is not None:
+        node_cmd += ['-p', f'tool_link:={target.link}',
+                     '-p', f'pose_position_tolerance:={target.goal.position_tolerance}',
+                     '-p', f'pose_orientation_tolerance:={target.goal.orientation_tolerance}']
     env = dict(os.environ)
     root = str(Path(__file__).resolve().parent.parent)
     env['PYTHONPATH'] = root + (os.pathsep + env['PYTHONPATH'] if env.get('PYTHONPATH')
                                 else '')
     print(f'[demo] robot {args.robot}: {len(problem.obstacles)} obstacles, start '
-          f'{np.round(problem.start, 3).tolist()}, goal {np.round(problem.goal, 3).tolist()}',
-          flush=True)
+          f'{np.round(problem.start, 3).tolist()}, ' + (
+              f'goal: the pose of {target.link}, {target.describe(target.T_world_link)}'
+              if target is not None else
+              f'goal {np.round(problem.goal, 3).tolist()}'), flush=True)
     node_proc = subprocess.Popen(node_cmd, env=env, start_new_session=True)
     print(f'[demo] planner node started (pid {node_proc.pid}, DDS domain '
           f'{os.environ.get("ROS_DOMAIN_ID", "0")})', flush=True)
@@ -378,9 +516,18 @@ def run(argv=None) -> int:
     srdf = Path(urdf).parent.parent / 'srdf' / f'{Path(urdf).stem}.srdf'
     graph = DemoGraph(context, Path(urdf).read_text(), emulator, others, markers,
                       srdf.read_text() if urdf_name is None and srdf.is_file() else '')
+    if target is not None:
+        pose_msg = target.message(problem.model.root_link)
+
+        def send():
+            graph.pose_goal.publish(pose_msg)
+    else:
+        def send():
+            graph.goal.publish(JointState(name=list(goal), position=list(goal.values())))
     code = 1
+    end = problem.goal
     try:
-        status = run_goal(graph, goal, deadline)
+        status = run_goal(graph, send, deadline)
         if status is None:
             print('[demo] no answer from the planner node in time', flush=True)
         elif conv.status_values(status)['state'] != 'reached':
@@ -390,24 +537,26 @@ def run(argv=None) -> int:
             print(f'[demo] planning time {float(values["planning_time"]) * 1e3:.0f} ms, '
                   f'{values["iterations"]} iterations, min clearance '
                   f'{float(values["min_clearance"]):.3f} m', flush=True)
-            graph.wait(lambda: graph.trajectories, deadline)
-            while not graph.executed() and time.monotonic() < deadline:
-                graph.wait(lambda: False, time.monotonic() + 0.05)
-            with emulator.lock:
-                final = emulator.controller.command.positions.copy()
-            error = float(np.linalg.norm(final - problem.goal))
-            reached = graph.executed() and error <= 0.01 + 1e-9
-            print(f'[demo] robot {"reached" if reached else "did not reach"} the goal: final '
-                  f'error {error:.5f} rad after {time.monotonic() - started:.1f} s', flush=True)
+            final = wait_executed(graph, deadline)
+            if target is not None:
+                end = final
+                reached = report_pose(graph, status, problem.model, target, final)
+            else:
+                error = float(np.linalg.norm(final - problem.goal))
+                reached = graph.executed() and error <= 0.01 + 1e-9
+                print(f'[demo] robot {"reached" if reached else "did not reach"} the goal: '
+                      f'final error {error:.5f} rad', flush=True)
+            print(f'[demo] done after {time.monotonic() - started:.1f} s', flush=True)
             code = 0 if reached else 1
         recording = Recording(emulator)
         print(f'[demo] the controller accepted {len(recording.accepted)} and refused '
               f'{len(recording.refusals)} trajectories', flush=True)
-        draw(output, args.robot, problem.model, planar, problem.obstacles, recording,
-             problem.goal)
+        draw(output, args.robot, problem.model, planar, problem.obstacles, recording, end,
+             target)
         print(f'[demo] wrote {output}', flush=True)
         if len(recording.times):
-            draw_joints(joints_output, args.robot, problem.model, recording, problem.goal)
+            draw_joints(joints_output, args.robot, problem.model, recording, end,
+                        'the plan\'s end' if target is not None else 'goal')
             print(f'[demo] wrote {joints_output}', flush=True)
     finally:
         graph.executor.shutdown()

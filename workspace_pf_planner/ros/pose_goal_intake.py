@@ -42,6 +42,11 @@ class PoseGoalIntake:
             self._goal_seq += 1
             seq = self._goal_seq
             resolve = self._resolver()
+            # Without a robot or a state no frame resolves: say that, as for a joint goal.
+            refusal = self._refusal()
+        if refusal is not None:
+            self._reject(seq, *refusal)
+            return
         p, o = msg.pose.position, msg.pose.orientation
         try:
             pose = pose_goals.pose_goal_in_planning_frame(

@@ -3,6 +3,7 @@
 # Copyright 2025 The workspace_pf_planner authors
 #
 # Run the demo from the source tree: scripts/run_demo.sh [demo args...]
+# e.g. --robot panda (the joint goal), --robot panda --pose (a pose goal of the tool).
 # It writes demo_<robot>.png (the motion) and demo_<robot>_joints.png (the joint states the
 # emulated joint_trajectory_controller executed) into the current directory.
 set -euo pipefail

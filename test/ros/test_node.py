@@ -8,27 +8,18 @@ sender, and checks what the node publishes. The tests of this module run in
 order against one node process: the first ones see it before it has a robot or a state.
 """
 
-import os
-from pathlib import Path
-import shlex
-import subprocess
-import sys
-import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
-from rcl_interfaces.msg import Log, Parameter as ParameterMsg, ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import Marker
 
+from ros_test_support import (Client, colcon_workspace, installed, installed_share,
+                              isolated_domain, REPO_ROOT, start_installed, WAIT)
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
@@ -39,14 +30,6 @@ from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.scene import load_scene
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-PACKAGE = 'workspace_pf_planner'
-NODE = '/workspace_pf_planner'
-VENV_BIN = Path(sys.executable).parent
-BUILD_TIMEOUT = 600  # [s]
-WAIT = 20.0  # longest wait for one expected message [s]; discovery can take seconds
-KERNEL_WAIT = 180.0
-ROBOT_DISCOVERY = 3.0  # time for the planner node to take a new robot process's states [s]
 START = {'joint1': 0.0, 'joint2': 0.0}
 GOAL = {'joint1': 1.6, 'joint2': -0.6}
 MISSING_SRDF = '/nonexistent/two_link.srdf'
@@ -55,40 +38,17 @@ MISSING_SRDF = '/nonexistent/two_link.srdf'
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 
-def _clean_env():
-    """The venv first on PATH; no source-tree PYTHONPATH; this module's DDS domain."""
-    env = dict(os.environ)
-    env['PATH'] = str(VENV_BIN) + os.pathsep + env.get('PATH', '')
-    for name in ('PYTHONPATH', 'AMENT_PREFIX_PATH', 'COLCON_PREFIX_PATH'):
-        env.pop(name, None)
-    return env
-
-
 @pytest.fixture(scope='module')
 def dds_domain():
-    """An isolated DDS domain on loopback for this module (101..200, from the pid)."""
-    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
-    os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    yield int(os.environ['ROS_DOMAIN_ID'])
-    for key, value in saved.items():
-        if value is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = value
+    """An isolated DDS domain on loopback for this module."""
+    with isolated_domain() as domain:
+        yield domain
 
 
 @pytest.fixture(scope='module')
 def workspace(tmp_path_factory):
     """Build the repository once with colcon into a temporary workspace."""
-    ws = tmp_path_factory.mktemp('colcon_ws')
-    proc = subprocess.run(
-        [str(VENV_BIN / 'colcon'), '--log-base', str(ws / 'log'), 'build',
-         '--base-paths', str(REPO_ROOT), '--build-base', str(ws / 'build'),
-         '--install-base', str(ws / 'install')],
-        cwd=ws, env=_clean_env(), capture_output=True, text=True, timeout=BUILD_TIMEOUT)
-    assert proc.returncode == 0, f'colcon build failed:\n{proc.stdout}\n{proc.stderr}'
-    return ws
+    return colcon_workspace(tmp_path_factory.mktemp('colcon_ws'))
 
 
 @pytest.fixture(scope='module')
@@ -97,176 +57,14 @@ def node_process(workspace, dds_domain):
 
     Its srdf_path names no file: the node must say so and run on.
     """
-    prefix = workspace / 'install' / PACKAGE
-    exe = prefix / 'lib' / PACKAGE / 'planner_node'
-    params = prefix / 'share' / PACKAGE / 'config' / 'two_link.yaml'
-    command = ' '.join(shlex.quote(str(a)) for a in (
-        exe, '--ros-args', '--params-file', params, '-p', 'joint_state_timeout:=2.0',
-        '-p', f'srdf_path:={MISSING_SRDF}'))
-    setup = shlex.quote(str(workspace / 'install' / 'setup.bash'))
+    params = installed_share(workspace) / 'config' / 'two_link.yaml'
     log = open(workspace / 'planner_node.log', 'w')
-    env = _clean_env()
-    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '1'
-    proc = subprocess.Popen(['bash', '-c', f'source {setup} && exec {command}'], cwd=workspace,
-                            env=env, stdout=log, stderr=subprocess.STDOUT,
-                            start_new_session=True)
+    proc = start_installed(workspace, [
+        installed(workspace, 'planner_node'), '--ros-args', '--params-file', params,
+        '-p', 'joint_state_timeout:=2.0', '-p', f'srdf_path:={MISSING_SRDF}'], stdout=log)
     yield proc
     stop_process(proc)
     log.close()
-
-
-class Client:
-    """The test's side of the graph: publishers, collected messages and waits."""
-
-    def __init__(self, context):
-        self.node = rclpy.create_node('planner_node_test', context=context)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        rosout = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        n = self.node
-        self.description = n.create_publisher(String, 'robot_description', latched)
-        self.semantic = n.create_publisher(String, 'robot_description_semantic', latched)
-        self.joint_states = n.create_publisher(JointState, 'joint_states', 10)
-        self.obstacles = n.create_publisher(MarkerArray, 'obstacles', 10)
-        self.obstacle = n.create_publisher(Marker, 'obstacle', 10)
-        self.goal = n.create_publisher(JointState, f'{NODE}/goal', 10)
-        self.cond = threading.Condition()
-        self.statuses, self.trajectories, self.logs = [], [], []
-        n.create_subscription(DiagnosticStatus, f'{NODE}/status',
-                              lambda m: self._add(self.statuses, m), 10)
-        n.create_subscription(JointTrajectory, 'joint_trajectory',
-                              lambda m: self._add(self.trajectories, m), 10)
-        n.create_subscription(Log, '/rosout', lambda m: self._add(self.logs, m)
-                              if m.name == PACKAGE else None, rosout)
-        self.set_client = n.create_client(SetParameters, f'{NODE}/set_parameters')
-        self.get_client = n.create_client(GetParameters, f'{NODE}/get_parameters')
-        self.robot = None  # the emulated joint_trajectory_controller's process, once started
-        self.robot_states, self.refusals = [], []
-        n.create_subscription(JointState, 'joint_states', self._on_robot_state, 100)
-        n.create_subscription(String, 'jtc_emulator/refusals',
-                              lambda m: self._add(self.refusals, m.data), 10)
-        self.scene_markers = None  # MarkerArray published by the timer, once set
-        self.ticks = 0
-        n.create_timer(0.05, self._tick)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
-
-    def _add(self, bucket, msg):
-        with self.cond:
-            bucket.append(msg)
-            self.cond.notify_all()
-
-    def start_robot(self, positions):
-        """(Re)start the emulated controller, its own process, at rest at ``positions``."""
-        self.stop_robot()
-        with self.cond:
-            self.robot_states, self.refusals = [], []
-        names = list(positions)
-        values = [float(positions[n]) for n in names]
-        self.robot = subprocess.Popen(
-            [sys.executable, '-m', 'workspace_pf_planner.emulator.jtc_node', '--ros-args',
-             '-p', f'joints:={names!r}'.replace("'", '"'),
-             '-p', f'initial_positions:={values!r}', '-p', 'state_rate:=100.0'],
-            cwd=REPO_ROOT, env=dict(os.environ, PYTHONPATH=str(REPO_ROOT)),
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        self.wait(lambda: len(self.robot_states) > 0, 'the emulated controller\'s joint states')
-        # The planner node discovers the new process too, which may take it a few seconds.
-        time.sleep(ROBOT_DISCOVERY)
-
-    def stop_robot(self):
-        """Stop the emulated controller: no joint states any more."""
-        if self.robot is not None:
-            stop_process(self.robot)
-            self.robot = None
-
-    def _on_robot_state(self, msg):
-        with self.cond:
-            self.robot_states.append(msg)
-            self.cond.notify_all()
-
-    def _tick(self):
-        if self.scene_markers is not None and self.ticks % 4 == 0:
-            self.obstacles.publish(self.scene_markers)
-        with self.cond:
-            self.ticks += 1
-            self.cond.notify_all()
-
-    def wait(self, predicate, what, timeout=WAIT):
-        """Wait until ``predicate()`` (called under the lock) holds; fail naming ``what``."""
-        with self.cond:
-            if not self.cond.wait_for(predicate, timeout):
-                pytest.fail(f'timed out after {timeout} s waiting for {what}')
-
-    def wait_ticks(self, count):
-        """Wait for ``count`` more timer ticks (joint states and obstacles published)."""
-        with self.cond:
-            target = self.ticks + count
-        self.wait(lambda: self.ticks >= target, f'{count} timer ticks')
-
-    def send_goal(self, positions, names=None):
-        """Publish a goal; returns the number of status messages seen before it."""
-        with self.cond:
-            mark = len(self.statuses)
-        names = list(positions) if names is None else names
-        self.goal.publish(JointState(name=names, position=list(positions.values())))
-        return mark
-
-    def final_status(self, mark):
-        """Return the first final (not accepted/planning) status of the goal sent after ``mark``.
-
-        The goal is the one of the first status after ``mark`` that accepts or refuses one;
-        statuses of earlier goals' executions are passed over.
-        """
-        def goal_id():
-            for s in self.statuses[mark:]:
-                values = conv.status_values(s)
-                if values['state'] in ('accepted', 'rejected'):
-                    return values['goal_id']
-            return None
-
-        def final():
-            wanted = goal_id()
-            return [s for s in self.statuses[mark:]
-                    if conv.status_values(s)['goal_id'] == wanted and
-                    conv.status_values(s)['state'] not in ('accepted', 'planning')]
-        self.wait(lambda: final(), 'a final goal status')
-        with self.cond:
-            return final()[0]
-
-    def wait_log(self, words, mark=0, timeout=WAIT):
-        """The first node log message after ``mark`` containing ``words``."""
-        def found():
-            return [m for m in self.logs[mark:] if words in m.msg]
-        self.wait(lambda: found(), f'a log message containing {words!r}', timeout)
-        with self.cond:
-            return found()[0]
-
-    def call(self, client, request):
-        """Call a service and wait for the response."""
-        assert client.wait_for_service(timeout_sec=WAIT), f'{client.srv_name} not available'
-        future = client.call_async(request)
-        done = threading.Event()
-        future.add_done_callback(lambda _: done.set())
-        assert done.wait(WAIT), f'{client.srv_name} did not answer'
-        return future.result()
-
-    def set_parameter(self, name, value):
-        """Set one parameter of the node; returns its SetParametersResult."""
-        if isinstance(value, float):
-            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
-        else:
-            raise TypeError(value)
-        response = self.call(self.set_client, SetParameters.Request(
-            parameters=[ParameterMsg(name=name, value=pv)]))
-        return response.results[0]
-
-    def get_double(self, name):
-        """A double parameter of the node."""
-        response = self.call(self.get_client, GetParameters.Request(names=[name]))
-        return response.values[0].double_value
 
 
 @pytest.fixture(scope='module')
@@ -275,16 +73,9 @@ def client(node_process, dds_domain):
     context = rclpy.Context()
     rclpy.init(context=context)
     c = Client(context)
-    c.wait(lambda: c.goal.get_subscription_count() > 0
-           and c.node.count_publishers(f'{NODE}/status') > 0,
-           'the planner node to appear on the graph')
-    c.wait_log('ready')
-    # A fresh install compiles the kernels at the node's first start (about 10-20 s).
-    c.wait_log('compiled kernels ready', timeout=KERNEL_WAIT)
+    c.wait_ready()
     yield c
-    c.stop_robot()
-    c.executor.shutdown()
-    c.node.destroy_node()
+    c.close()
     rclpy.try_shutdown(context=context)
 
 
@@ -396,15 +187,7 @@ def _check_trajectory(msg, model, scene, params, velocity_scaling=1.0, start=STA
 
 def _wait_state(client, mark, state, timeout=WAIT):
     """Return the first status of ``state`` after ``mark``."""
-    def found():
-        return [s for s in client.statuses[mark:] if conv.status_values(s)['state'] == state]
-    with client.cond:
-        if not client.cond.wait_for(found, timeout):
-            seen = [(conv.status_values(s)['goal_id'], conv.status_values(s)['state'],
-                     s.message) for s in client.statuses[mark:]]
-            pytest.fail(f'no {state!r} status within {timeout} s; seen: {seen}')
-    with client.cond:
-        return found()[0]
+    return client.wait_state(mark, state, timeout=timeout)
 
 
 def test_goal_is_planned_and_reached(client, node_process, scene):

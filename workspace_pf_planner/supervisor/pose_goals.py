@@ -3,17 +3,19 @@
 """The node's pose and named goals, converted and checked without rclpy.
 
 A pose goal (``~/pose_goal``) is the tool's pose in a frame: the planning frame, or any link
-of the robot (taken at the current joint state). A named goal (``~/named_goal``) is a
-``group_state`` of the SRDF; an unknown name is refused with the known ones.
+of the robot (taken at the current joint state); one beyond the arm's reach is refused before
+it is admitted, so that it neither pre-empts nor brakes the goal the arm follows. A named goal
+(``~/named_goal``) is a ``group_state`` of the SRDF; an unknown name is refused with the known
+ones.
 """
 
-from typing import Callable, Dict, Optional, Sequence
+from typing import Callable, Dict, Mapping, Optional, Sequence
 from xml.etree import ElementTree
 
 import numpy as np
 
 from ..exceptions import InputError
-from ..planning.pose_goal import matrix_quaternion, PoseGoal, quaternion_matrix
+from ..planning.pose_goal import matrix_quaternion, PoseGoal, quaternion_matrix, reach_bound
 
 
 def parse_group_states(text: str) -> Dict[str, Dict[str, float]]:
@@ -72,6 +74,38 @@ def named_goal_positions(states: Dict[str, Dict[str, float]], name: str,
     return {joint: state[joint] for joint in planned_joints}
 
 
+def planning_model(model, planned_joints: Sequence[str], positions: Mapping[str, float]):
+    """Return the robot as a plan from this state sees it (``geometry_cache``'s rule).
+
+    Its planned joints (empty: the model's), the other joints held where the state gives
+    them, at the model's defaults where it does not (a gripper nobody reports).
+    """
+    planned = list(planned_joints) or list(model.joint_names)
+    held = {n: positions[n] for n in model.variable_names
+            if n not in planned and n not in model.mimic and n in positions}
+    return model.with_joints(planned, held)
+
+
+def frames_at(model, positions: Mapping[str, float]) -> Callable[[str], Optional[np.ndarray]]:
+    """Return T_planning_frame (4, 4) of a frame name at the state (the planning frame or a link).
+
+    Only the model's planned joints must have positions; None when one lacks it.
+    """
+    root = model.root_link
+
+    def resolve(frame: str) -> Optional[np.ndarray]:
+        if frame == root:
+            return np.eye(4)
+        if frame not in model.link_names:
+            raise InputError(f'frame {frame!r} is neither the planning frame {root!r} nor a '
+                             f'link of robot {model.name!r}')
+        if any(n not in positions for n in model.joint_names):
+            return None
+        q = np.array([positions[n] for n in model.joint_names])
+        return model.link_pose_array(q)[model.link_index(frame)]
+    return resolve
+
+
 def pose_goal_in_planning_frame(
         frame: str, position: Sequence[float], orientation: Sequence[float],
         resolve: Callable[[str], Optional[np.ndarray]], link: Optional[str],
@@ -82,7 +116,7 @@ def pose_goal_in_planning_frame(
         frame: the pose's frame; empty: the planning frame.
         position: (3,) [m] in that frame.
         orientation: quaternion (x, y, z, w) in that frame.
-        resolve: T_planning_frame (4, 4) of a frame name (``obstacle_store.frame_resolver``),
+        resolve: T_planning_frame (4, 4) of a frame name (``frames_at``),
             None while the joint state is unknown; raises InputError for an unknown frame.
         link: the tool link, or None: the planner's.
         position_tolerance: [m].
@@ -103,3 +137,33 @@ def pose_goal_in_planning_frame(
     T = T_frame @ T_pose
     return PoseGoal(tuple(T[:3, 3]), tuple(matrix_quaternion(T[:3, :3])), link,
                     position_tolerance, orientation_tolerance)
+
+
+def reach_problem(model, positions: Mapping[str, float], goal: PoseGoal,
+                  default_link: Optional[str]) -> Optional[str]:
+    """Return why a pose is beyond the arm's reach, or None.
+
+    The bound is the planner's (``pose_goal.reach_bound``) on the node's robot at the
+    current joint state. None also when it cannot be told here (no tool link known, a joint
+    state lacking a joint): the planner then tests it itself.
+
+    Args:
+        model: the robot as the plan sees it (``planning_model``).
+        positions: the current joint positions by name.
+        goal: the pose goal, in the planning frame.
+        default_link: the tool when the goal names none (the last attractive link), or None.
+    """
+    link = goal.link or default_link
+    if link is None or link not in model.link_names:
+        return None
+    try:
+        centre, radius = reach_bound(model, link, np.array([positions[n]
+                                                           for n in model.joint_names]))
+    except (InputError, KeyError):
+        return None
+    distance = float(np.linalg.norm(np.asarray(goal.position) - centre))
+    if distance <= radius + goal.position_tolerance:
+        return None
+    return (f'the pose is outside the arm\'s reach: {link} at '
+            f'{[round(v, 4) for v in goal.position]} is {distance:.3f} m from the first joint '
+            f'that moves it, which reaches at most {radius:.3f} m')

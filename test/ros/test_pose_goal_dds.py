@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import rclpy
 from std_msgs.msg import String
+from visualization_msgs.msg import Marker
 
 from conftest import PANDA_SHARE, PANDA_URDF
 from robustness_support import check_trajectory
@@ -204,7 +205,20 @@ def test_pose_goal_in_a_link_frame_is_taken_at_the_current_state(
 
 
 def test_named_goal_plans_to_the_srdf_group_state(client, node_process, problem):
-    """Show ~/named_goal 'default' (the Panda SRDF's group_state) is reached and executed."""
+    """Show ~/named_goal 'default' (the Panda SRDF's group_state) is reached and executed.
+
+    The scene's shelf touches the arm there: it is taken away (a DELETEALL, then the table
+    and the post again), for this test and the next ones.
+    """
+    model = problem.model
+    kept = [o for o in problem.obstacles if o.name != 'shelf']
+    assert len(kept) == len(problem.obstacles) - 1
+    markers = obstacles_to_marker_array(kept, model.root_link, ns='scene')
+    clear = Marker(action=Marker.DELETEALL)
+    clear.header.frame_id = model.root_link
+    markers.markers.insert(0, clear)
+    client.scene_markers = markers
+    client.wait_ticks(10)
     mark = client.send(client.named_goal, String(data='default'))
     _execute(client, mark)
     np.testing.assert_allclose(_arm(client, problem.model), SRDF_DEFAULT,

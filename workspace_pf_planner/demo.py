@@ -239,13 +239,27 @@ def run_goal(graph: DemoGraph, send: Callable[[], None], deadline: float
              ) -> Optional[DiagnosticStatus]:
     """Send the goal (``send()``) until the node can take it; returns its final status.
 
-    None: no final status before the deadline.
+    A send the node answers late may be followed by another, which supersedes it: the final
+    status is the newest accepted goal's (a superseded one's 'preempted' is passed over,
+    since this demo is the only goal sender). None: no final status before the deadline.
     """
     # The goal must not overtake the obstacles: wait until the node subscribes to them, then
     # give the latched sample a moment to arrive.
     while graph.obstacle_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         graph.wait(lambda: False, time.monotonic() + 0.05)
     graph.wait(lambda: False, time.monotonic() + 0.5)
+    with graph.cond:
+        start = len(graph.statuses)
+
+    def accepted():
+        return [conv.status_values(s)['goal_id'] for s in graph.statuses[start:]
+                if conv.status_values(s).get('state') == 'accepted']
+
+    def final():
+        ids = accepted()
+        return [s for s in graph.statuses[start:] if ids and conv.status_values(s)['goal_id']
+                == ids[-1] and conv.status_values(s)['state'] not in ('accepted', 'planning',
+                                                                      'preempted')]
     while time.monotonic() < deadline:
         with graph.cond:
             mark = len(graph.statuses)
@@ -254,19 +268,18 @@ def run_goal(graph: DemoGraph, send: Callable[[], None], deadline: float
         def answered():
             return [s for s in graph.statuses[mark:] if conv.status_values(s).get('state')
                     not in ('planning',)]
-        if not graph.wait(answered, min(deadline, time.monotonic() + 2.0)):
+        if not graph.wait(lambda: answered() or accepted(), min(deadline,
+                                                                time.monotonic() + 2.0)):
             continue
-        first = answered()[0]
-        values = conv.status_values(first)
-        if values['state'] == 'rejected' and values['status'] in ('no_robot_model',
-                                                                  'no_joint_state'):
+        with graph.cond:
+            taken = bool(accepted())
+            refused = None if taken else answered()[0]
+        if refused is not None and conv.status_values(refused)['state'] == 'rejected':
+            if conv.status_values(refused)['status'] not in ('no_robot_model',
+                                                             'no_joint_state'):
+                return refused
             graph.wait(lambda: False, time.monotonic() + 0.3)  # The node is still starting.
             continue
-        goal_id = values['goal_id']
-
-        def final():
-            return [s for s in graph.statuses[mark:] if conv.status_values(s)['goal_id'] ==
-                    goal_id and conv.status_values(s)['state'] not in ('accepted', 'planning')]
         if graph.wait(final, deadline):
             return final()[0]
         return None

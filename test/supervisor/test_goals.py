@@ -12,6 +12,7 @@ from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import smooth_trajectory
 from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.planning.pose_goal import PoseGoal
 from workspace_pf_planner.planning.result import PlanResult
 from workspace_pf_planner.supervisor import goals
 from workspace_pf_planner.supervisor.goal_state import FINAL_STATES, GoalState
@@ -50,6 +51,8 @@ def test_announcements_of_admission_and_planning(two_link_model):
     goal = _goal(two_link_model)
     assert goals.accepted(goal) == (GoalState.ACCEPTED, 'accepted',
                                     'goal 3 accepted: 2 joints, 0 obstacles')
+    pose = goal._replace(positions={}, pose=PoseGoal((0.5, 0.0, 0.0), link='tool_link'))
+    assert goals.accepted(pose).message == 'goal 3 accepted: a pose of tool_link, 0 obstacles'
     assert goals.superseded(None, 4) is None and goals.superseded(goal, 3) is None
     assert goals.superseded(goal, 4) == (GoalState.PREEMPTED, 'preempted',
                                          'superseded by goal 4 before planning started')

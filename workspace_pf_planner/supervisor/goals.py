@@ -72,9 +72,10 @@ def refusal(model: Optional[RobotModel], model_error: str, positions: Mapping[st
 
 def accepted(goal: Goal) -> Announcement:
     """Return the status of a goal taken for planning."""
+    target = f'a pose of {goal.pose.link or "the tool"}' if goal.pose is not None else \
+        f'{len(goal.positions)} joints'
     return Announcement(GoalState.ACCEPTED, 'accepted',
-                        f'goal {goal.seq} accepted: {len(goal.positions)} joints, '
-                        f'{len(goal.obstacles)} obstacles')
+                        f'goal {goal.seq} accepted: {target}, {len(goal.obstacles)} obstacles')
 
 
 def superseded(old: Optional[Goal], new_seq: int) -> Optional[Announcement]:

@@ -38,9 +38,9 @@ class CloudBuffer:
         self.persistence = float(persistence)
         self.max_points = int(max_points)
         self.prefix = prefix
-        self._layer: Optional[CloudLayer] = None
-        self._taken_at = 0.0
-        self._obstacles: Optional[Tuple[Obstacle, ...]] = None
+        # (layer, taken at [s], its obstacles once built), replaced whole.
+        self._current: Tuple[Optional[CloudLayer], float, Optional[Tuple[Obstacle, ...]]] = \
+            (None, 0.0, None)
 
     def take(self, cloud, now: float, T_links: Optional[np.ndarray],
              link_index: Callable[[str], Optional[int]]) -> Optional[str]:
@@ -63,26 +63,49 @@ class CloudBuffer:
             return (f'point cloud in unknown frame {frame!r} (known: the planning frame, '
                     f'world_frame, static_frames and robot links)')
         try:
-            fields = cloud_fields(cloud, self.max_points)
+            layer = self.layer_from(cloud, T_planning_cloud, T_links)
         except InputError as error:
             return str(error)
-        self._layer = self.intake.take(fields, T_planning_cloud, T_links)
-        self._taken_at = float(now)
-        self._obstacles = None
+        self.put(layer, now)
         return None
+
+    def layer_from(self, cloud, T_planning_cloud: np.ndarray,
+                   T_links: Optional[np.ndarray]) -> CloudLayer:
+        """Return the layer of a PointCloud2 whose frame is placed, without keeping it.
+
+        Args:
+            cloud: a ``sensor_msgs/PointCloud2``.
+            T_planning_cloud: (4, 4) its frame in the planning frame.
+            T_links: (L, 4, 4) link poses for the self filter (None: no self filter).
+
+        Raises:
+            InputError: a malformed cloud, or one of more than ``max_points`` points.
+        """
+        return self.intake.take(cloud_fields(cloud, self.max_points), T_planning_cloud,
+                                T_links)
+
+    def put(self, layer: CloudLayer, now: float) -> None:
+        """Make ``layer``, taken at ``now`` [s], the newest: one assignment, for readers."""
+        self._current = (layer, float(now), None)
 
     def layer(self, now: float) -> Optional[CloudLayer]:
         """Return the newest layer, or None when there is none or it expired at ``now``."""
-        if self._layer is not None and self.persistence > 0.0 and \
-                now - self._taken_at > self.persistence:
-            self._layer, self._obstacles = None, None
-        return self._layer
+        layer, taken_at, _ = current = self._current
+        if layer is not None and self.persistence > 0.0 and now - taken_at > self.persistence:
+            if self._current is current:
+                self._current = (None, 0.0, None)
+            return None
+        return layer
 
     def obstacles(self, now: float) -> Tuple[Obstacle, ...]:
         """Return the merged boxes of the newest layer as obstacles, built once per layer."""
+        current = self._current
         layer = self.layer(now)
-        if layer is None:
+        if layer is None or layer is not current[0]:
             return ()
-        if self._obstacles is None:
-            self._obstacles = layer.obstacles(self.prefix)
-        return self._obstacles
+        if current[2] is None:
+            obstacles = layer.obstacles(self.prefix)
+            if self._current is current:
+                self._current = (layer, current[1], obstacles)
+            return obstacles
+        return current[2]

@@ -9,6 +9,7 @@ from ..collision.shapes import Obstacle
 from ..collision.world import CollisionWorld
 from ..model.transforms import pose_matrix
 from ..params import PlannerParameters
+from ..perception.warmup import load_cloud_kernels
 from ..model.robot_model import RobotModel
 from .budget import Budget
 from .descent import descend
@@ -51,3 +52,4 @@ def load_compiled_kernels() -> None:
             MotionChecker(world, params))
     world.in_collision(q, exact=False)  # the search's check (kernels.first_sphere_contact)
     model.points_jacobians(q, np.array([1]), tool[None])
+    load_cloud_kernels()

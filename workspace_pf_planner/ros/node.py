@@ -17,31 +17,40 @@ from typing import Dict, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..exceptions import InputError, PlannerError
+from ..collision.attached import attach
+from ..exceptions import InputError, ParameterError, PlannerError
 from ..execution.commanded import CommandedMotion
+from ..perception.frames import FrameTree
+from ..perception.held_geometry import HeldGeometry
+from ..perception.scene_inputs import check_frames, CloudInputs
 from ..supervisor import descriptions, execution, goals, pose_goals
 from ..supervisor.geometry_cache import GeometryCache
 from ..supervisor.goals import Goal, Refusal
 from ..supervisor.rate_limited_log import log_cause, RateLimitedLog
 from ..supervisor.recheck import Published, RemainderCheck
 from . import conversions as conv
+from .attached_intake import HeldObjects
 from .commanding import Commanding
 from .goal_running import GoalRunning
 from .pose_goal_intake import PoseGoalIntake
 from .message_taker import MessageTaker
-from .obstacle_store import frame_resolver, FrameResolver, ObstacleStore
-from .parameters import (declare_parameters, read_execution_settings, read_planner_parameters,
-                         read_settings, validate)
+from .obstacle_store import frame_resolver, FrameResolver
+from .parameters import (declare_parameters, read_execution_settings, read_perception_settings,
+                         read_planner_parameters, read_settings, parameter_value,
+                         validate)
+from .perceived_store import framed_resolver, PerceivedStore
+from .perception_markers import cloud_marker, held_object_markers
 
 NODE_NAME = 'workspace_pf_planner'
 NO_MODEL = ('no robot description received yet (robot_description topic, robot_description '
@@ -56,6 +65,10 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 # then still loses none.
 SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                     history=HistoryPolicy.KEEP_LAST)
+# Best effort so that camera drivers connect; depth 1: each cloud replaces the previous one,
+# so a cloud that waits behind a newer one is worth nothing.
+CLOUD = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                   history=HistoryPolicy.KEEP_LAST)
 
 
 class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
@@ -75,14 +88,29 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._params = read_planner_parameters(self)
         self._settings = read_settings(self)
         self._execution_settings = read_execution_settings(self)
-        self.add_on_set_parameters_callback(lambda p: validate(self._current_params(), p))
+        self._perception = read_perception_settings(self)
+        frames_error = check_frames(self._perception.world_frame,
+                                    self._perception.world_to_planning_frame,
+                                    self._perception.static_frames)
+        if frames_error is not None:
+            raise ParameterError(frames_error)
+        self.add_on_set_parameters_callback(lambda p: validate(
+            self._current_params(), p, self._frame_parameters()))
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._model, self._model_version, self._model_error = None, 0, NO_MODEL
         self._positions: Dict[str, float] = {}
         self._velocities: Dict[str, float] = {}  # measured, where joint_states carry them
         self._state_time = -math.inf  # time.monotonic() of the newest joint state [s]
-        self._store = ObstacleStore(self._settings.package_paths,
-                                    limits=self._settings.mesh_limits)
+        # The newest point cloud (its layer is one more part of every obstacle snapshot),
+        # the frames markers and clouds may come in, and the objects the robot holds.
+        self._cloud = CloudInputs(self._perception)
+        self._store = PerceivedStore(self._cloud, self._settings.package_paths,
+                                     limits=self._settings.mesh_limits)
+        self._frames: Tuple[Optional[Tuple], Optional[FrameTree]] = (None, None)
+        self._held = HeldObjects()
+        self._held_geometry = HeldGeometry()
+        self._cloud_markers_at = -math.inf  # time.monotonic() of the last cloud marker [s]
+        self._cloud_report: Dict[str, str] = {}
         self._goal_seq = self._latest_accepted = 0
         self._pending: Optional[Goal] = None
         self._working = False  # the planning thread handles a description or a goal
@@ -99,7 +127,9 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._published_model = None
         # Received and refused messages, reported in each 'accepted' status [count].
         self._counts = dict.fromkeys(('joint_states_received', 'joint_states_refused',
-                                      'obstacle_messages_received', 'markers_refused'), 0)
+                                      'obstacle_messages_received', 'markers_refused',
+                                      'clouds_received', 'clouds_refused',
+                                      'attached_refused'), 0)
         # Raw: a byte-identical repeat of the last array (a scene republished as it is) is
         # recognised without deserializing it, the costly part of a large scene.
         self._last_raw: Dict[str, Tuple[bytes, Tuple]] = {}
@@ -124,6 +154,16 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self.create_subscription(MarkerArray, 'obstacles', self._on_raw_markers, RELIABLE,
                                  raw=True)
         self.create_subscription(Marker, 'obstacle', self._on_marker, RELIABLE)
+        self.create_subscription(MarkerArray, 'attached_objects', self._on_attached, RELIABLE)
+        # Clouds (30 Hz, megabytes each) are taken in a thread of their own, as joint states
+        # are: the executor stays free for goals, and the compiled filters release the GIL.
+        self._cloud_node = Node(f'{NODE_NAME}_pointcloud', namespace=self.get_namespace(),
+                                context=self.context, start_parameter_services=False,
+                                use_global_arguments=False)
+        self._cloud_taker = MessageTaker(self._cloud_node, PointCloud2,
+                                         self.resolve_topic_name('pointcloud'), CLOUD,
+                                         self._on_cloud, self.get_logger(),
+                                         busy=lambda: False)
         self.create_subscription(JointState, '~/goal', self._on_goal, RELIABLE)
         self._group_states: Dict[str, Dict[str, float]] = {}  # the SRDF's named goals
         self.create_subscription(PoseStamped, '~/pose_goal', self._on_pose_goal, RELIABLE)
@@ -142,6 +182,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         for thread in threads:
             thread.start()
         self._state_taker.start()
+        self._cloud_taker.start()
         self.get_logger().info(
             f'ready: goals on {self.resolve_topic_name("~/goal")}, trajectories on '
             f'{self.resolve_topic_name("joint_trajectory")}')
@@ -152,13 +193,20 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         with self._lock:
             return self._params
 
+    def _frame_parameters(self):
+        return {name: parameter_value(self.get_parameter(name))
+                for name in ('world_frame', 'world_to_planning_frame', 'static_frames')}
+
     def _apply_parameters(self, parameters) -> None:
         """Take validated changes; the next goal plans with them."""
         params, settings = read_planner_parameters(self), read_settings(self)
         execution_settings = read_execution_settings(self)
+        perception = read_perception_settings(self)
         with self._lock:
             self._params, self._settings = params, settings
             self._execution_settings = execution_settings
+            self._perception = perception
+            self._cloud.configure(perception)
             self._store.package_paths = settings.package_paths
             self._store.limits = settings.mesh_limits
         self.get_logger().info('parameters changed: ' + ', '.join(
@@ -269,8 +317,108 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
     def _resolver(self) -> FrameResolver:
         """Return the frames at the current state (call under the lock)."""
         model = self._model
-        return frame_resolver(model, model.root_link if model else '',
-                              dict(self._positions) if self._positions else None)
+        resolve = frame_resolver(model, model.root_link if model else '',
+                                 dict(self._positions) if self._positions else None)
+        return framed_resolver(resolve, self._frame_tree())
+
+    def _frame_tree(self) -> Optional[FrameTree]:
+        """Return the world and static frames over the robot's root (call under the lock)."""
+        model, settings = self._model, self._perception
+        if model is None:
+            return None
+        key = (model.root_link, settings.world_frame, settings.world_to_planning_frame,
+               settings.static_frames)
+        if self._frames[0] != key:
+            try:
+                tree = settings.frames(model.root_link)
+            except InputError as error:
+                tree = None
+                self._log('error', log_cause('frames', str(error)),
+                          f'world_frame and static_frames cannot be used with planning frame '
+                          f'{model.root_link!r}: {error}')
+            self._frames = (key, tree)
+        return self._frames[1]
+
+    # --- point clouds and held objects --------------------------------------------------
+
+    def _on_cloud(self, msg: PointCloud2) -> None:
+        """Take a cloud as the newest obstacle layer, or refuse it with the reason."""
+        received = time.monotonic()
+        with self._lock:
+            self._counts['clouds_received'] += 1
+            model, positions = self._model, dict(self._positions)
+        error = None
+        if model is None:
+            error = 'no robot model yet: the self filter needs the robot'
+        elif any(n not in positions for n in model.joint_names):
+            error = ('no joint state of every joint yet: the self filter needs the robot\'s '
+                     'pose')
+        else:
+            q = [positions[n] for n in model.joint_names]
+            try:
+                take = self._cloud.layer_of(msg, model, model.link_pose_array(q),
+                                            time.monotonic)
+            except InputError as refusal:
+                error = str(refusal)
+        if error is not None:
+            with self._lock:
+                self._counts['clouds_refused'] += 1
+                self._cloud_report['pointcloud_refusal'] = error
+            self._log('warning', log_cause('pointcloud', error), f'pointcloud refused: {error}')
+            return
+        layer = take.layer
+        with self._lock:
+            if self._model is not model:
+                return  # a new robot arrived meanwhile: its self filter differs
+            self._cloud.put(layer, received)
+            self._cloud_report.update(
+                cloud_points=str(layer.points_in), cloud_cells=str(len(layer.cells)),
+                cloud_boxes=str(len(layer.box_centres)),
+                cloud_intake_time=f'{take.seconds:.6f}')
+            self._obstacle_version += 1
+            self._lock.notify_all()
+            interval = self._perception.marker_interval
+            due = interval > 0 and received - self._cloud_markers_at >= interval
+            if due:
+                self._cloud_markers_at = received
+        if due and self._settings.publish_markers:
+            self._publish_perception_markers()
+
+    def _on_attached(self, msg: MarkerArray) -> None:
+        """Attach, replace or detach held objects; refused markers are logged."""
+        with self._lock:
+            model, settings = self._model, self._settings
+            touch = self._perception.attach_touch_links
+            errors = [self._held.apply(m, model, touch, settings.package_paths,
+                                       settings.mesh_limits) for m in msg.markers]
+            self._counts['attached_refused'] += sum(e is not None for e in errors)
+            self._lock.notify_all()
+        for error in errors:
+            if error is not None:
+                self._log('warning', f'attached_objects:{error.cause}:'
+                          f'{log_cause("", error.message)}', f'attached_objects: {error.message}')
+        if self._settings.publish_markers:
+            self._publish_perception_markers()
+
+    def _publish_perception_markers(self) -> None:
+        """Publish the filtered cloud and the held objects on ~/markers."""
+        with self._lock:
+            model, positions = self._model, dict(self._positions)
+            layer = self._cloud.layer(time.monotonic())
+            objects = self._held.valid_for(model) if model is not None else ()
+        if model is None:
+            return
+        stamp = self.get_clock().now().to_msg()
+        markers = [cloud_marker(layer, model.root_link, stamp)]
+        if objects and all(n in positions for n in model.joint_names):
+            try:
+                held = attach(model, objects)
+            except InputError:
+                held = None  # the goal that plans with them says why
+            if held is not None:
+                markers += held_object_markers(held, np.array(
+                    [positions[n] for n in model.joint_names]), model.root_link, stamp).markers
+        self._markers_pub.publish(MarkerArray(markers=markers))
 
     # --- goals --------------------------------------------------------------------------
 
@@ -301,6 +449,8 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
                 goal, self._latest_accepted = self._pending, seq
                 counts = {k: str(v) for k, v in self._counts.items()}
                 counts['obstacle_entries'] = str(len(self._store))
+                counts['attached_objects'] = str(len(goal.attached))
+                counts.update(self._cloud_report)
                 counts['joint_state_age'] = f'{time.monotonic() - self._state_time:.6f}'
                 self._lock.notify_all()
         if refusal is not None:
@@ -315,9 +465,20 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
 
     def _snapshot(self, seq: int, positions, obstacles) -> Goal:
         """Return a goal of the current robot, state and parameters (call under the lock)."""
+        held = self._held.valid_for(self._model) if self._model is not None else ()
         return Goal(seq, positions, dict(self._positions), tuple(obstacles), self._params,
                     self._model, self._model_version, self._description_version,
-                    disabled_pairs=self._disabled_pairs)
+                    disabled_pairs=self._disabled_pairs, attached=held)
+
+    def _planning_world(self, goal: Goal):
+        """Return the planning model and geometry of ``goal``, holding its attached objects.
+
+        Extends ``GoalRunning._planning_world``: the held objects are collision elements of
+        their links, in the plan, its verification and the re-check of its trajectory.
+        """
+        model, geometry = super()._planning_world(goal)
+        return self._held_geometry.get(geometry, goal.attached, goal.disabled_pairs,
+                                       goal.params)
 
     def _refusal(self) -> Optional[Refusal]:
         """Return why a goal cannot be planned now (call under the lock), or None."""
@@ -356,6 +517,8 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._monitor.join(timeout=5.0)
         self._state_taker.close()
         self._state_node.destroy_node()
+        self._cloud_taker.close()
+        self._cloud_node.destroy_node()
         super().destroy_node()
 
 

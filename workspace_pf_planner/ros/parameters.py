@@ -7,7 +7,7 @@ declared alike; a change is refused unless the whole set stays valid (the on-set
 only validates, the post-set callback applies).
 """
 
-from typing import Any, Dict, List, NamedTuple, Tuple
+from typing import Any, Dict, List, NamedTuple, Optional, Tuple
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import ParameterType, SetParametersResult
@@ -17,6 +17,8 @@ from rclpy.parameter import Parameter
 from ..exceptions import PlannerError
 from ..params import PARAMETERS, ParameterSpec, PlannerParameters
 from ..supervisor.execution import ExecutionSettings
+from ..perception.pointcloud import MAX_POINTS
+from ..perception.scene_inputs import check_frames, PerceptionSettings
 from .mesh_policy import MAX_MESH_FILE_SIZE, MAX_TRIANGLES, MeshLimits
 
 # Parameters of the node itself, declared beside the core ones in the same form.
@@ -79,6 +81,34 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
     'pose_orientation_tolerance': ParameterSpec(
         float, 0.01, 'angle of the rotation from a pose goal\'s orientation within which it is '
         'reached; pi: the position only [rad]', 1e-6, 3.14159265358979),
+    'pointcloud_voxel_size': ParameterSpec(
+        float, 0.02, 'edge of the cells a point cloud is filtered to; each occupied cell is '
+        'an obstacle (merged into boxes) [m]', 0.002, 1.0),
+    'pointcloud_self_filter_padding': ParameterSpec(
+        float, 0.02, 'points within this of the robot\'s links (at the newest joint state) '
+        'are taken for the robot itself and dropped [m]', 0.0, 1.0),
+    'pointcloud_persistence': ParameterSpec(
+        float, 0.0, 'a point cloud older than this is dropped (the camera stopped); 0: kept '
+        'until the next one [s]', 0.0, 3600.0),
+    'pointcloud_max_points': ParameterSpec(
+        int, 2_000_000, 'point clouds announcing more points (height x width) are refused',
+        1, MAX_POINTS),
+    'pointcloud_marker_interval': ParameterSpec(
+        float, 1.0, 'shortest time between two ~/markers of the filtered cloud; 0: none [s]',
+        0.0, 3600.0),
+    'world_frame': ParameterSpec(
+        str, '', 'a frame above the planning frame (world, map) that markers and clouds may '
+        'come in; empty: none'),
+    'world_to_planning_frame': ParameterSpec(
+        tuple, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), 'the planning frame\'s pose in world_frame, '
+        'x y z qx qy qz qw [m]', element=float),
+    'static_frames': ParameterSpec(
+        tuple, (), 'frames markers and clouds may come in, each "child parent x y z qx qy qz '
+        'qw": the child\'s pose in the parent (the planning frame, world_frame, a robot link '
+        'or another static frame), as one static transform each', element=str),
+    'attach_touch_links': ParameterSpec(
+        tuple, (), 'links a held object (attached_objects) may touch besides its own; empty: '
+        'every link below the holding link (a gripper\'s fingers)', element=str),
 }
 
 _TYPES = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
@@ -167,10 +197,39 @@ def read_settings(node: Node) -> NodeSettings:
                    tuple(value('mesh_allowed_directories'))))
 
 
-def validate(current: PlannerParameters, parameters: List[Parameter]) -> SetParametersResult:
-    """Refuse a change that does not form a valid parameter set with ``current``."""
+def read_perception_settings(node: Node) -> PerceptionSettings:
+    """Return the point-cloud, frame and held-object settings as ``node`` holds them now."""
+    def value(name):
+        return node.get_parameter(name).value
+    return PerceptionSettings(
+        float(value('pointcloud_voxel_size')), float(value('pointcloud_self_filter_padding')),
+        float(value('pointcloud_persistence')), int(value('pointcloud_max_points')),
+        float(value('pointcloud_marker_interval')), str(value('world_frame')),
+        tuple(float(v) for v in value('world_to_planning_frame')),
+        tuple(value('static_frames')), tuple(value('attach_touch_links')))
+
+
+_FRAME_PARAMETERS = ('world_frame', 'world_to_planning_frame', 'static_frames')
+
+
+def validate(current: PlannerParameters, parameters: List[Parameter],
+             frames: Optional[Dict[str, Any]] = None) -> SetParametersResult:
+    """Refuse a change that does not form a valid parameter set with ``current``.
+
+    Args:
+        current: the planner parameters now.
+        parameters: the change.
+        frames: the frame parameters now (``world_frame``, ``world_to_planning_frame``,
+            ``static_frames``); None: their defaults.
+    """
     values: Dict[str, Any] = current.to_dict()
+    frame_values = {name: NODE_PARAMETERS[name].default for name in _FRAME_PARAMETERS}
+    frame_values.update(frames or {})
+    changed_frames = False
     for parameter in parameters:
+        if parameter.name in _FRAME_PARAMETERS:
+            frame_values[parameter.name] = parameter_value(parameter)
+            changed_frames = True
         if parameter.name in PARAMETERS:
             values[parameter.name] = parameter_value(parameter)
         elif parameter.name == 'trajectory_stamp' and parameter.value not in STAMP_CHOICES:
@@ -182,6 +241,12 @@ def validate(current: PlannerParameters, parameters: List[Parameter]) -> SetPara
             if not all(isinstance(p, str) and p for p in paths):
                 return SetParametersResult(
                     successful=False, reason=f'{parameter.name} must be directories')
+    if changed_frames:
+        reason = check_frames(frame_values['world_frame'],
+                              frame_values['world_to_planning_frame'],
+                              frame_values['static_frames'])
+        if reason is not None:
+            return SetParametersResult(successful=False, reason=reason)
     try:
         PlannerParameters.from_mapping(values)
     except PlannerError as error:

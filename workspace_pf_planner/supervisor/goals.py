@@ -31,6 +31,7 @@ class Goal(NamedTuple):
     replan: bool = False  # re-planned because obstacles now block its trajectory
     disabled_pairs: FrozenSet[Tuple[str, str]] = frozenset()  # the SRDF's, by link name
     pose: Optional[PoseGoal] = None  # a pose goal of the tool (``positions`` is then empty)
+    attached: Tuple = ()  # AttachedObjects the robot holds (collision.attached)
 
 
 class Refusal(NamedTuple):

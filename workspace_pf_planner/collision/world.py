@@ -159,6 +159,18 @@ class CollisionWorld:
             bounds = self.broad_phase.obstacle_bounds(poses, _REFINE_WITHIN)
             elements = self.robot.element_poses(poses)  # one batch, not one per pose
             posed = -1
+            if best > _REFINE_WITHIN and bounds.size:
+                # Far from everything, the unrefined bounds (bounding spheres) are loose, and
+                # hundreds of obstacles (a cloud's boxes) would each be measured by FCL at
+                # every pose: the nearest-bounded pair's distance bounds the answer, and
+                # bounds refined up to it leave only the pairs that can be nearer.
+                k, e, o = np.unravel_index(int(np.argmin(bounds)), bounds.shape)
+                self.robot.pose(block[k], poses[k], (elements[0][k], elements[1][k]))
+                posed = k
+                best = min(best, self.element_obstacle_nearest(
+                    int(e), int(self._active[o]), exact)[0])
+                if best > _REFINE_WITHIN:
+                    bounds = self.broad_phase.obstacle_bounds(poses, best)
             for flat in np.argsort(bounds, axis=None).tolist():
                 k, rest = divmod(flat, bounds.shape[1] * bounds.shape[2])
                 e, o = divmod(rest, bounds.shape[2])

@@ -4,10 +4,10 @@
 
 The node runs as its own process (``python -m workspace_pf_planner.ros.node``, the two-link
 arm of config/two_link.yaml), the emulated joint_trajectory_controller as another (it executes
-the trajectories and publishes joint states at 50 Hz); this process publishes the clouds
-(the demo's ball and a table under the arm, sampled densely with 2 mm noise, 300k points,
+the trajectories and publishes joint states at 100 Hz); this process publishes the clouds
+(the demo's ball and a floor beyond the arm's reach, sampled densely with 2 mm noise, 300k points,
 serialized once and sent as bytes) and the goals (alternating between two), and prints:
-every plan's outcome, each reached trajectory verified against the exact ball and table
+every plan's outcome, each reached trajectory verified against the exact ball and floor
 (straight moves between its points, 20 samples each), the node's resident memory over time,
 the cloud intake time the node reports, and the clouds sent against the clouds it took (a
 best-effort depth-1 subscription: the rest are dropped, never queued).
@@ -51,19 +51,23 @@ NODE = '/workspace_pf_planner'
 JOINTS = ['joint1', 'joint2']
 GOALS = ([1.6, -0.6], [0.0, 0.0])
 BALL = Obstacle('ball', 'sphere', pose_matrix([1.7, 1.0, 0.0]), radius=0.2)
-TABLE = Obstacle('table', 'box', pose_matrix([0.0, 0.0, -0.45]), size=(4.0, 4.0, 0.1))
+FLOOR_Z = -2.5
+FLOOR = Obstacle('floor', 'box', pose_matrix([0.0, 0.0, FLOOR_Z - 0.05]), size=(6.0, 6.0, 0.1))
 
 
 def scene_points(count, rng):
-    """Return ``count`` points (N, 3) float32: a third on the ball, the rest on the table top."""
+    """Return ``count`` points (N, 3) float32: a third on the ball, the rest on a far floor.
+
+    The floor (2.5 m below the base) is beyond the arm's reach: the voxel pass drops it.
+    """
     on_ball = count // 3
     directions = rng.normal(size=(on_ball, 3))
     directions /= np.linalg.norm(directions, axis=1)[:, None]
     ball = BALL.T_world_obstacle[:3, 3] + BALL.radius * directions
-    table = np.column_stack([rng.uniform(-2.0, 2.0, count - on_ball),
-                             rng.uniform(-2.0, 2.0, count - on_ball),
-                             np.full(count - on_ball, -0.4)])
-    points = np.vstack([ball, table]) + rng.normal(0.0, 0.002, (count, 3))
+    floor = np.column_stack([rng.uniform(-3.0, 3.0, count - on_ball),
+                             rng.uniform(-3.0, 3.0, count - on_ball),
+                             np.full(count - on_ball, FLOOR_Z)])
+    points = np.vstack([ball, floor]) + rng.normal(0.0, 0.002, (count, 3))
     return points.astype(np.float32)
 
 
@@ -148,8 +152,13 @@ def main(argv=None):
     parser.add_argument('--rate', type=float, default=30.0)
     parser.add_argument('--goal-period', type=float, default=2.0)
     parser.add_argument('--log', default='/tmp/pointcloud_stream_node.log')
+    parser.add_argument('--dds-profile', default='',
+                        help='a Fast DDS XML profile for every process, e.g. '
+                        'config/fastdds_large_messages.xml')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if args.dds_profile:
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = os.path.abspath(args.dds_profile)
     rng = np.random.default_rng(0)
     clouds = [cloud_bytes(scene_points(args.points, rng)) for _ in range(4)]
     env = dict(os.environ, PYTHONPATH=REPO)
@@ -161,7 +170,7 @@ def main(argv=None):
     robot = subprocess.Popen(
         [sys.executable, '-m', 'workspace_pf_planner.emulator.jtc_node', '--ros-args',
          '-p', 'joints:=["joint1", "joint2"]', '-p', 'initial_positions:=[0.0, 0.0]',
-         '-p', 'state_rate:=50.0'], env=env, cwd=REPO, stdout=subprocess.DEVNULL,
+         '-p', 'state_rate:=100.0'], env=env, cwd=REPO, stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL, start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -205,7 +214,7 @@ def main(argv=None):
         stop_process(node)
         log.close()
     model = RobotModel.from_urdf_file(URDF)
-    truth = CollisionWorld(RobotGeometry(model), [BALL, TABLE])
+    truth = CollisionWorld(RobotGeometry(model), [BALL, FLOOR])
     finals = {}
     accepted = [v for _, v, _ in statuses if v['state'] == 'accepted']
     for _, values, message in statuses:
@@ -223,7 +232,8 @@ def main(argv=None):
     first_taken = min((int(v['clouds_received']) for v in accepted), default=0)
     commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=REPO,
                             capture_output=True, text=True).stdout.strip()
-    print(f'python benchmarks/pointcloud_stream.py --duration {args.duration:g}  '
+    profile = f' --dds-profile {args.dds_profile}' if args.dds_profile else ''
+    print(f'python benchmarks/pointcloud_stream.py --duration {args.duration:g}{profile}  '
           f'({datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit '
           f'{commit}, load {os.getloadavg()[0]:.1f})')
     print(f'{args.points} points per cloud at {args.rate:g} Hz for {args.duration:g} s, a goal '
@@ -236,7 +246,7 @@ def main(argv=None):
     if planning:
         print(f'| planning time median / max [ms] | {1e3 * statistics.median(planning):.0f} / '
               f'{1e3 * max(planning):.0f} |')
-    print(f'| trajectories verified free against the exact ball and table | '
+    print(f'| trajectories verified free against the exact ball and floor | '
           f'{sum(checked)} / {len(checked)} |')
     print(f'| clouds sent / taken by the node (between the first and last goal) | {sent} / '
           f'{taken - first_taken} (the rest dropped by the depth-1 subscription) |')

@@ -51,9 +51,13 @@ def occupy_cells(x, y, z, R, t, origin, inverse_size, shape, occupancy, found):
 
 
 @numba.njit(cache=True, nogil=True)
-def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_starts,
-                   cover_counts, planes, plane_starts, plane_counts, reach, on_robot):
+def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inner,
+                   cover_starts, cover_counts, planes, plane_starts, plane_counts, reach,
+                   on_robot):
     """Mark the points within ``reach`` of a robot element, screened coarse to fine.
+
+    A point within ``reach`` of a sphere inside an element's hull is on it at once; the
+    hull's planes decide for the points the cover spheres hold and no inner sphere does.
 
     Args:
         centres: (K, 3) points in the world frame [m].
@@ -61,6 +65,8 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_star
         bound_radii: (E,) their radii [m].
         covers: (S, 3) the elements' cover-sphere centres, element by element [m].
         cover_radii: (S,) their radii [m].
+        cover_inner: (S,) radii of spheres about the same centres inside the element's hull
+            (0: none) [m].
         cover_starts: (E,) each element's first cover sphere.
         cover_counts: (E,) its number of cover spheres.
         planes: (F, 4) hull face planes (n, -n·p) in the world frame, element by element.
@@ -78,19 +84,26 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_star
             if dx * dx + dy * dy + dz * dz > limit * limit:
                 continue
             covered = False
+            inside = False
             for s in range(cover_starts[e], cover_starts[e] + cover_counts[e]):
                 dx, dy, dz = x - covers[s, 0], y - covers[s, 1], z - covers[s, 2]
+                squared = dx * dx + dy * dy + dz * dz
+                inner = cover_inner[s] + reach
+                if cover_inner[s] > 0.0 and squared <= inner * inner:
+                    inside = True
+                    break
                 limit = cover_radii[s] + reach
-                if dx * dx + dy * dy + dz * dz <= limit * limit:
+                if squared <= limit * limit:
                     covered = True
-                    break
-            if not covered:
+            if not (covered or inside):
                 continue
-            inside = True
-            for f in range(plane_starts[e], plane_starts[e] + plane_counts[e]):
-                if planes[f, 0] * x + planes[f, 1] * y + planes[f, 2] * z + planes[f, 3] > reach:
-                    inside = False
-                    break
+            if not inside:
+                inside = True
+                for f in range(plane_starts[e], plane_starts[e] + plane_counts[e]):
+                    if planes[f, 0] * x + planes[f, 1] * y + planes[f, 2] * z + \
+                            planes[f, 3] > reach:
+                        inside = False
+                        break
             if inside:
                 on_robot[k] = True
                 break

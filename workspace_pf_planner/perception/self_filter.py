@@ -41,6 +41,18 @@ class SelfFilter:
         self._plane_counts = np.array(counts, dtype=np.int64)
         self._plane_starts = np.cumsum(self._plane_counts) - self._plane_counts
         self._plane_links = np.repeat(robot.element_links, self._plane_counts)
+        # Each cover sphere's centre, where inside its element's hull, is the centre of a
+        # sphere inside the hull as large as the centre's distance to the nearest face:
+        # points within reach of it are on the robot without testing every face.
+        self._cover_inner = np.zeros(len(robot.cover_radii))
+        for e, count in enumerate(counts):
+            if not count:
+                continue
+            rows = self._planes[self._plane_starts[e]:self._plane_starts[e] + count]
+            first = robot.cover_starts[e]
+            centres = robot.cover_centres[first:first + robot.cover_counts[e]]
+            depth = -(centres @ rows[:, :3].T + rows[:, 3]).max(axis=1)
+            self._cover_inner[first:first + len(centres)] = np.maximum(depth, 0.0)
 
     def on_robot(self, T_links: np.ndarray, centres: np.ndarray, reach: float) -> np.ndarray:
         """Return a mask (K,) of points within ``reach`` of the robot's links.
@@ -71,6 +83,7 @@ class SelfFilter:
         planes = np.hstack([normals, (self._planes[:, 3] - np.einsum(
             'ij,ij->i', normals, T_planes[:, :3, 3]))[:, None]])
         cells_on_robot(np.ascontiguousarray(centres, dtype=float), bounds, robot.element_radii,
-                       covers, robot.cover_radii, robot.cover_starts, robot.cover_counts,
+                       covers, robot.cover_radii, self._cover_inner, robot.cover_starts,
+                       robot.cover_counts,
                        planes, self._plane_starts, self._plane_counts, float(reach), on_robot)
         return on_robot

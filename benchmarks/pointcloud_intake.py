@@ -67,15 +67,17 @@ def main(argv=None):
           f'{os.path.basename(args.scene)}: {len(cloud)} points seen; voxel '
           f'{args.voxel_size} m, padding {args.padding} m, grid {intake.grid.shape}')
     print('| points | bytes -> x, y, z views | link poses | voxel + self filter + boxes | total | '
-          'cells kept | on robot | boxes |')
-    print('|---|---|---|---|---|---|---|---|')
+          'total, CPU time of this thread | cells kept | on robot | boxes |')
+    print('|---|---|---|---|---|---|---|---|---|')
     rng = np.random.default_rng(0)
     for size in [int(s) for s in args.sizes.split(',')]:
         points = cloud[rng.integers(0, len(cloud), size)] + rng.normal(
             0.0, 0.002, (size, 3)).astype(np.float32)
         message = pointcloud2(points, 'panda_link0', organized_width=640, nan_fraction=0.05)
-        stages = {'xyz': [], 'poses': [], 'layer': [], 'total': []}
+        stages = {'xyz': [], 'poses': [], 'layer': [], 'total': [], 'cpu': []}
         for _ in range(args.repeat):
+            # CPU time as well: on a shared machine the wall time counts other processes.
+            c0 = time.thread_time()
             t0 = time.perf_counter()
             xyz = cloud_fields(message)
             t1 = time.perf_counter()
@@ -83,13 +85,15 @@ def main(argv=None):
             t2 = time.perf_counter()
             layer = intake.take(xyz, np.eye(4), T_links)
             t3 = time.perf_counter()
+            stages['cpu'].append(time.thread_time() - c0)
             stages['xyz'].append(t1 - t0)
             stages['poses'].append(t2 - t1)
             stages['layer'].append(t3 - t2)
             stages['total'].append(t3 - t0)
         median = {k: 1e3 * statistics.median(v) for k, v in stages.items()}
         print(f'| {size} | {median["xyz"]:.2f} | {median["poses"]:.2f} | '
-              f'{median["layer"]:.2f} | {median["total"]:.2f} | {len(layer.cells)} | '
+              f'{median["layer"]:.2f} | {median["total"]:.2f} | {median["cpu"]:.2f} | '
+              f'{len(layer.cells)} | '
               f'{layer.removed_on_robot} | {len(layer.box_centres)} |')
     return 0
 

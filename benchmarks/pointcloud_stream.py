@@ -249,12 +249,14 @@ def main(argv=None):
     print(f'| trajectories verified free against the exact ball and floor | '
           f'{sum(checked)} / {len(checked)} |')
     print(f'| clouds sent / taken by the node (between the first and last goal) | {sent} / '
-          f'{taken - first_taken} (the rest dropped by the depth-1 subscription) |')
+          f'{taken - first_taken} (the rest replaced in the depth-1 queue or lost in transport) |')
     if intake:
         print(f'| cloud intake time, as the goals\' statuses report it, median / max [ms] | '
               f'{statistics.median(intake):.1f} / {max(intake):.1f} ({len(intake)} samples) |')
     print(f'| node RSS at start / 30 s / end [MB] | {rss[0][1]:.0f} / '
           f'{rss[min(30, len(rss) - 1)][1]:.0f} / {rss[-1][1]:.0f} |')
+    print(f'| node RSS every 10 s [MB] | '
+          f'{", ".join(f"{m:.0f}" for _, m in rss[::10])} |')
     failures = [f for f in finals.values() if f[0] != 'reached']
     for state, status, message in failures[:5]:
         print(f'  {state} {status}: {message[:160]}')

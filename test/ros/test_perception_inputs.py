@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""The node's perception inputs without rclpy.init: held objects, frames, the cloud in snapshots."""
+"""The node's perception inputs without rclpy.init: held objects, frames, the cloud layer."""
 
 import numpy as np
 import pytest

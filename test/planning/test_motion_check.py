@@ -44,6 +44,10 @@ def test_polyline_check_refuses_a_chord_through_a_plate_between_free_samples():
     assert planner.motion.first_unverified(Q) == 3
     # Beyond the samples' reach the plate is not in the way: every chord is proven free.
     assert two_link_planner_with([]).motion.first_unverified(Q) == -1
+    # The batched bounds leave exactly the chord through the plate to advancement.
+    verifier = planner.motion.verifier
+    assert verifier.certified_chords(Q).tolist() == [True, True, False, True]
+    assert verifier.stepwise_first_unproven(Q, planner.motion.lever_arms, 0.005) == 3
 
 
 def per_pair_first_unverified(motion, Q):

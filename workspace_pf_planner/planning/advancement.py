@@ -220,6 +220,74 @@ class MotionVerifier:
     def first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray, resolution: float) -> int:
         """Return the first row of Q whose straight motion from the row before is not proven.
 
+        The chords that batched bounds at both their ends prove (``certified_chords``) are
+        free; conservative advancement (``stepwise_first_unproven``) decides each run of the
+        others, in order. -1 when every chord is free; ``lever_arms`` and ``resolution`` as
+        in ``stepwise_first_unproven``.
+        """
+        Q = np.asarray(Q, float)
+        if len(Q) < 2:
+            return -1
+        open_ = ~self.certified_chords(Q)
+        edges = np.diff(np.concatenate(([0], open_.astype(int), [0])))
+        for begin, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            bad = self.stepwise_first_unproven(Q[begin:end + 1], lever_arms, resolution)
+            if bad >= 0:
+                return int(begin + bad)
+        return -1
+
+    def certified_chords(self, Q: np.ndarray) -> np.ndarray:
+        """Return which chords Q[k] -> Q[k + 1] of a polyline (S, n) bounds prove free (S - 1,).
+
+        All rows' distance bounds in one batch (``closing_bounds``' kind, without FCL); each
+        row clears a share of the chord after it (forward) and of the chord before it
+        (backward, the same bound along -delta), 0.8 of ``safe_fraction``'s fractions. A
+        chord is proven when, for every distance, its two ends' shares cover it; FCL measures
+        the distances of the chords the bounds leave open, at both ends, once. Distances
+        closer than MIN_VERIFIED_CLEARANCE leave their chord open.
+        """
+        world, robot = self.world, self.world.robot
+        poses = self.model.link_pose_batch(Q)
+        gaps, pair_gaps = world.batch_contact_bounds(poses, CERTIFY_SPACING)
+        K, obstacles = len(Q), gaps.shape[2]
+        distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)  # (K, M)
+        levers = self.model.axis_lever_arms(Q, robot.element_links,
+                                            robot.element_sphere_centres(poses),
+                                            robot.element_radii)  # (K, E, n)
+        magnitudes = np.abs(np.diff(Q, axis=0))  # (K - 1, n)
+        ahead = self.closing_speeds(levers[:-1], magnitudes, obstacles)
+        behind = self.closing_speeds(levers[1:], magnitudes, obstacles)
+
+        def shares(d, terms):
+            speed, growth = terms
+            return 0.8 * travel_fractions(d.ravel(), speed.ravel(), growth.ravel()
+                                          ).reshape(d.shape)
+        forward, backward = shares(distances[:-1], ahead), shares(distances[1:], behind)
+        open_ = forward + backward < 1.0  # (K - 1, M)
+        chords, entries = np.nonzero(open_)
+        if len(chords):
+            elements = robot.element_poses(poses)
+            exact = {}
+            for row in np.unique(np.concatenate((chords, chords + 1))).tolist():
+                robot.pose(Q[row], poses[row], (elements[0][row], elements[1][row]))
+                for entry in np.unique(np.concatenate((entries[chords == row],
+                                                       entries[chords + 1 == row]))).tolist():
+                    exact[row, entry] = self.measure(entry)
+            for chord, entry in zip(chords.tolist(), entries.tolist()):
+                d_a, d_b = exact[chord, entry], exact[chord + 1, entry]
+                if min(d_a, d_b) < MIN_VERIFIED_CLEARANCE:
+                    continue
+                share_a = travel_fraction(d_a, float(ahead[0][chord, entry]),
+                                          float(ahead[1][chord, entry]))
+                share_b = travel_fraction(d_b, float(behind[0][chord, entry]),
+                                          float(behind[1][chord, entry]))
+                open_[chord, entry] = 0.8 * (share_a + share_b) < 1.0
+        return ~open_.any(axis=1)
+
+    def stepwise_first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray,
+                                resolution: float) -> int:
+        """Return the first row of Q whose straight motion from the row before is not proven.
+
         Conservative advancement along the whole polyline of rows (S, n), -1 when every
         chord is free. At a checked row the distances are bounded as in ``safe_fraction``;
         a robot point then travels at most speed + growth along the following chords, with

@@ -244,7 +244,10 @@ class MotionVerifier:
         (backward, the same bound along -delta), 0.8 of ``safe_fraction``'s fractions. A
         chord is proven when, for every distance, its two ends' shares cover it; FCL measures
         the distances of the chords the bounds leave open, at both ends, once. Distances
-        closer than MIN_VERIFIED_CLEARANCE leave their chord open.
+        closer than MIN_VERIFIED_CLEARANCE leave their chord open. A measured distance
+        also covers the chords after it that its travel bound allows (the accumulated joint
+        motions, full growth, as in ``stepwise_first_unproven``), so one FCL call clears
+        many.
         """
         world, robot = self.world, self.world.robot
         poses = self.model.link_pose_batch(Q)
@@ -265,17 +268,37 @@ class MotionVerifier:
         forward, backward = shares(distances[:-1], ahead), shares(distances[1:], behind)
         open_ = forward + backward < 1.0  # (K - 1, M)
         chords, entries = np.nonzero(open_)
-        if len(chords):
-            elements = robot.element_poses(poses)
-            exact = {}
-            for row in np.unique(np.concatenate((chords, chords + 1))).tolist():
+        if not len(chords):
+            return ~open_.any(axis=1)
+        elements = robot.element_poses(poses)
+        motion = np.concatenate((np.zeros((1, Q.shape[1])), np.cumsum(magnitudes, axis=0)))
+        exact = {}
+
+        def distance(row, entry):
+            if (row, entry) not in exact:
                 robot.pose(Q[row], poses[row], (elements[0][row], elements[1][row]))
-                for entry in np.unique(np.concatenate((entries[chords == row],
-                                                       entries[chords + 1 == row]))).tolist():
-                    exact[row, entry] = self.measure(entry)
-            for chord, entry in zip(chords.tolist(), entries.tolist()):
-                d_a, d_b = exact[chord, entry], exact[chord + 1, entry]
-                if min(d_a, d_b) < MIN_VERIFIED_CLEARANCE:
+                exact[row, entry] = self.measure(entry)
+            return exact[row, entry]
+        for entry in np.unique(entries).tolist():
+            covered = 0  # chords before this one are proven for the entry
+            for chord in chords[entries == entry].tolist():
+                if chord < covered:
+                    open_[chord, entry] = False
+                    continue
+                d_a = distance(chord, entry)
+                if d_a < MIN_VERIFIED_CLEARANCE:
+                    continue
+                # One measured distance covers the following chords its travel bound allows.
+                window = motion[chord + 1:chord + 1 + POLYLINE_WINDOW] - motion[chord]
+                speed, growth = self._entry_terms(levers[chord], window, entry, obstacles)
+                reach = int(np.argmin(speed + growth <= 0.8 * d_a)) if \
+                    np.any(speed + growth > 0.8 * d_a) else len(window)
+                if reach:
+                    covered = chord + reach
+                    open_[chord, entry] = False
+                    continue
+                d_b = distance(chord + 1, entry)
+                if d_b < MIN_VERIFIED_CLEARANCE:
                     continue
                 share_a = travel_fraction(d_a, float(ahead[0][chord, entry]),
                                           float(ahead[1][chord, entry]))
@@ -283,6 +306,24 @@ class MotionVerifier:
                                           float(behind[1][chord, entry]))
                 open_[chord, entry] = 0.8 * (share_a + share_b) < 1.0
         return ~open_.any(axis=1)
+
+    def _entry_terms(self, levers: np.ndarray, magnitudes: np.ndarray, entry: int,
+                     obstacles: int) -> Tuple[np.ndarray, np.ndarray]:
+        """Return ``closing_speeds``' speed and growth (J,) of one entry at one row.
+
+        ``levers`` (E, n) are the row's element levers, ``magnitudes`` (J, n) joint motions.
+        """
+        bound = magnitudes @ self.element_levers  # (J, E)
+        pairs = self.element_levers.shape[1] * obstacles
+        if entry < pairs:
+            element = entry // obstacles
+            speed = magnitudes @ levers[element]
+            growth = (magnitudes @ self.element_joints[element]) * bound[:, element]
+            return speed, growth
+        p = entry - pairs
+        a, b = self.pair_a[p], self.pair_b[p]
+        joints = magnitudes * self.pair_joints[p]
+        return joints @ (levers[a] + levers[b]), joints.sum(axis=1) * (bound[:, a] + bound[:, b])
 
     def stepwise_first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray,
                                 resolution: float) -> int:

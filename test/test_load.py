@@ -31,9 +31,7 @@ def test_node_holds_the_load(load_test, monkeypatch):
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     figures = load_test.run(DURATION, 500)
     record_counts('test_load', figures)
-    # Invalid trajectories are bounded below (a known defect), every other problem fails.
-    assert [p for p in load_test.judge(figures) if 'invalid trajectories' not in p] == [], \
-        figures
+    assert load_test.judge(figures) == [], figures
     sent, got = figures['sent'], figures['node_received_by_last_goal']
     # The generator's own rate (about 400 Hz on a quiet 2-core machine; less when the
     # machine is busy, which only lightens the load).
@@ -41,10 +39,8 @@ def test_node_holds_the_load(load_test, monkeypatch):
     assert got['joint_states'] >= 0.8 * sent['joint_states'] - 1000, figures
     assert got['obstacle_messages'] >= 0.8 * sent['obstacles'] - 100, figures
     assert figures['goals_answered'] == sent['goals'] and figures['trajectories'] > 0
-    # The emulated controller took every trajectory. Known defect, open: under this load (a
-    # goal every 0.5 s pre-empting a moving arm, the generator starved of CPU) a trajectory
-    # may start from a state the arm has already left, so its spline from the arm's state
-    # leaves the limits; it stays rare, and this bounds it until it is fixed.
-    assert figures['controller_refusals'] == 0, figures
-    assert figures['invalid_trajectories'] <= max(1, figures['trajectories'] // 10), figures
+    # Every trajectory's executed spline is valid (none starts from a state the arm has
+    # left), and the emulated controller took them all.
+    assert figures['invalid_trajectories'] == 0 and figures['controller_refusals'] == 0, \
+        figures
     assert figures['rss_mb']['second_half_growth'] < 20

@@ -29,58 +29,75 @@ class Commanding:
         """Return the node's clock [s]: the clock of every commanded motion and joint state."""
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _plan_start(self, seq: int, model: RobotModel, limits, measured: np.ndarray
+    def _plan_start(self, seq: int, model: RobotModel, limits, snapshot: np.ndarray
                     ) -> np.ndarray:
-        """Return where a plan starts: the measured state, or where a moving arm is braked to.
+        """Return where a plan starts (``execution.plan_start``), sending its stop first.
 
-        While the arm follows a trajectory of this node, it is stopped first, along its
-        motion within the limits, and the plan starts at the stop point (its trajectory is
-        published behind the brake's rest). Otherwise the measured state is the start.
+        The stop of a moving arm goes out before the plan is made; the plan's trajectory
+        is then published behind the brake's rest.
         """
-        with self._lock:
-            motion, brake = self._commanded, self._brake
-            following = self._execution is not None or brake is not None
-            same_joints = self._commanded_joints == tuple(model.joint_names)
-        now = self._now()
-        if not (following and same_joints):
-            # Not moved by this node, or its command is no guide: a moving arm is braked from
-            # its measured state, never planned from as if at rest.
+        decided = []
+
+        def decide(motion, brake, now):
             with self._lock:
+                following = (self._execution is not None or self._brake is not None) and \
+                    self._commanded_joints == tuple(model.joint_names)
                 speeds = [self._velocities.get(n) for n in model.joint_names]
-            if any(v is None for v in speeds):
-                return measured
-            brake = execution.brake_measured(
-                KinematicState(measured, np.array(speeds), np.zeros_like(measured)), limits,
-                now, (model.lower_limits, model.upper_limits))
-            if brake is None:
-                return measured
-            self._send_brake(brake, model, superseding=seq)
-            return brake.stop.state.positions.copy()
-        if brake is not None:
-            return brake.stop.state.positions.copy()
-        brake = execution.brake(motion, limits, now, (model.lower_limits, model.upper_limits))
-        if brake is None:
-            return measured
-        self._send_brake(brake, model, superseding=seq)
-        return brake.stop.state.positions.copy()
+                positions = [self._positions.get(n) for n in model.joint_names]
+            measured = None if any(x is None for x in speeds + positions) else \
+                KinematicState(np.array(positions), np.array(speeds), np.zeros(len(speeds)))
+            decided.append(execution.plan_start(
+                motion, brake, following, snapshot, measured, limits, now,
+                (model.lower_limits, model.upper_limits)))
+            return decided[-1].brake
 
-    def _send_brake(self, brake: execution.Brake, model: RobotModel,
-                    superseding: Optional[int] = None) -> None:
-        """Publish a stop along the commanded motion; the arm comes to rest at its point.
+        self._publish_brake(decide, model, superseding=seq)
+        return decided[-1].positions
 
-        ``superseding``: the new goal the stop is for; the execution it ends is pre-empted.
+    def _publish_brake(self, make, model: RobotModel, superseding: Optional[int] = None
+                       ) -> Optional[execution.Brake]:
+        """Publish the stop ``make`` computes, computed again until it goes out in time.
+
+        A stop computed for a moment the arm has since left (the thread was kept from
+        publishing it) starts from a state the controller no longer has: it is computed
+        again, from the command as it then stands.
+
+        Args:
+            make: ``make(commanded, brake, now)``, the stop of the command at ``now`` or None.
+            model: the robot model, for the message.
+            superseding: the new goal the stop is for; the execution it ends is pre-empted.
+
+        Returns:
+            The stop published, or None when ``make`` found none.
         """
-        msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
-                                     self._stamp(), model.root_link)
-        with self._lock:
-            previous = self._execution
-            self._commanded, self._brake = brake.motion, brake
-            self._commanded_joints = tuple(model.joint_names)
-            self._published = self._execution = None
-        self._trajectory_pub.publish(msg)
+        for attempt in range(execution.PUBLISH_ATTEMPTS):
+            with self._lock:
+                motion, seen = self._commanded, self._brake
+            now = self._now()
+            brake = make(motion, seen, now)
+            if brake is None:
+                return None
+            msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
+                                         self._stamp(), model.root_link)
+            with self._lock:
+                if self._commanded is not motion or self._brake is not seen:
+                    continue  # another thread commanded meanwhile: stop what runs now
+                if not execution.on_time(now, self._now()) and \
+                        attempt + 1 < execution.PUBLISH_ATTEMPTS:
+                    continue
+                previous = self._execution
+                self._commanded, self._brake = brake.motion, brake
+                self._commanded_joints = tuple(model.joint_names)
+                self._published = self._execution = None
+                # Under the lock: no other thread commands between the check and the message.
+                self._trajectory_pub.publish(msg)
+            break
+        else:
+            return None
         if previous is not None and superseding is not None and previous.seq != superseding:
             self._publish_status(GoalState.PREEMPTED, previous.seq, Status.PREEMPTED,
                                  f'execution stopped along its motion for goal {superseding}')
+        return brake
 
     def _stamp(self):
         """Return the header stamp of a trajectory: 0 (start on receipt) or the node's clock."""
@@ -141,11 +158,11 @@ class Commanding:
             # The brake goes out before anything else: the arm must not drive on while the
             # replan runs.
             model = published.model
-            brake = execution.brake(published.motion,
-                                    execution.joint_limits(model, goal.params), self._now(),
-                                    (model.lower_limits, model.upper_limits))
-            if brake is not None:
-                self._send_brake(brake, published.model)
+            limits = execution.joint_limits(model, goal.params)
+            # Only the motion found blocked is stopped: one commanded since is another's.
+            self._publish_brake(lambda motion, _, now: execution.brake(
+                motion, limits, now, (model.lower_limits, model.upper_limits))
+                if motion is published.motion else None, model)
         if decision.verdict is Verdict.REPLAN:
             with self._lock:
                 self._pending = goal._replace(state=dict(self._positions),
@@ -182,8 +199,7 @@ class Commanding:
         self._say(following.seq, goals.execution(following.seq, news))
         if news.state == GoalState.ABORTED:
             self.get_logger().warning(f'goal {following.seq}: execution aborted: {news.reason}')
-            brake = execution.brake_measured(
-                following.last_state, execution.joint_limits(model, params), when,
-                (model.lower_limits, model.upper_limits))
-            if brake is not None:
-                self._send_brake(brake, model)
+            limits = execution.joint_limits(model, params)
+            self._publish_brake(lambda *_: execution.brake_measured(
+                following.last_state, limits, when, (model.lower_limits, model.upper_limits)),
+                model)

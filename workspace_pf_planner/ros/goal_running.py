@@ -212,25 +212,33 @@ class GoalRunning:
                 self.get_clock().now().to_msg()))
 
     def _publish_reached(self, goal: Goal, model: RobotModel, planner: Planner, result) -> None:
-        now = self._now()
-        with self._lock:
-            brake, motion = self._brake, self._commanded
-        trajectory = execution.after_brake(brake, result.trajectory, now)
-        start = execution.controller_start(motion, result.path[0], now)
-        msg = conv.trajectory_to_msg(trajectory, model.joint_names, self._stamp(),
-                                     model.root_link)
-        commanded = CommandedMotion(trajectory, start, now)
-        monitor = execution.monitor(commanded, self._execution_settings)
-        with self._lock:
-            previous = self._execution
-            self._commanded, self._brake = commanded, None
-            self._commanded_joints = tuple(model.joint_names)
-            self._published = Published(goal, model, commanded,
-                                        obstacles_fingerprint(goal.obstacles))
-            self._execution = None  # followed once 'reached' is said, so that it comes first
-            self._published_model = model
-            self._lock.notify_all()
-        self._trajectory_pub.publish(msg)
+        while True:
+            now = self._now()
+            with self._lock:
+                brake, motion = self._brake, self._commanded
+            if not execution.continues(result.path[0], brake, motion, now):
+                self._plan_again(goal)
+                return
+            trajectory = execution.after_brake(brake, result.trajectory, now)
+            start = execution.controller_start(motion, result.path[0], now)
+            msg = conv.trajectory_to_msg(trajectory, model.joint_names, self._stamp(),
+                                         model.root_link)
+            commanded = CommandedMotion(trajectory, start, now)
+            monitor = execution.monitor(commanded, self._execution_settings)
+            with self._lock:
+                if self._brake is not brake or self._commanded is not motion:
+                    continue  # another thread commanded meanwhile: continue that instead
+                previous = self._execution
+                self._commanded, self._brake = commanded, None
+                self._commanded_joints = tuple(model.joint_names)
+                self._published = Published(goal, model, commanded,
+                                            obstacles_fingerprint(goal.obstacles))
+                self._execution = None  # followed once 'reached' is said, so it comes first
+                self._published_model = model
+                self._lock.notify_all()
+                # Under the lock: no other thread commands between the check and the message.
+                self._trajectory_pub.publish(msg)
+            break
         if previous is not None and previous.seq != goal.seq:
             self._publish_status(GoalState.PREEMPTED, previous.seq, Status.PREEMPTED,
                                  f'execution pre-empted by goal {goal.seq}')
@@ -245,6 +253,16 @@ class GoalRunning:
             if self._commanded is commanded:
                 self._execution = execution.Following(goal.seq, model.joint_names, monitor)
         self.get_logger().info(goals.reached_summary(goal, result))
+
+    def _plan_again(self, goal: Goal) -> None:
+        """Plan ``goal`` again: its plan starts from a state the arm has left."""
+        self.get_logger().warning(
+            f'goal {goal.seq}: the arm moved on while it was planned (its plan starts from a '
+            'state the arm has left); planning it again')
+        with self._lock:
+            if self._pending is None and not self._moot(goal):
+                self._pending = goal._replace(state=dict(self._positions))
+                self._lock.notify_all()
 
     def _publish_unreached(self, goal: Goal, result) -> None:
         outcome = goals.unreached(goal, result)

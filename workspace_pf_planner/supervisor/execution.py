@@ -6,6 +6,11 @@ The node keeps the motion it last commanded (``CommandedMotion``). A stop brakes
 motion within the limits; a plan that follows a stop starts at the stop point and is
 published behind the rest of the brake, so the command never jumps; the execution monitor
 turns joint states into ``executing``, ``succeeded`` and ``aborted``.
+
+Every message continues the state the controller has when it takes it: a plan starts where
+the last command leaves the arm (``plan_start``), a stop goes out only while the moment it
+was computed for is recent (``on_time``), and a plan goes out only behind the command it
+continues (``continues``).
 """
 
 from typing import NamedTuple, Optional, Tuple
@@ -18,8 +23,17 @@ from ..execution.interpolation import KinematicState, PointTrajectory
 from ..execution.limits import joint_limits, JointLimits  # noqa: F401 (the node's one way)
 from ..execution.monitor import ExecutionMonitor
 
-# A command slower than this in every joint is at rest: it needs no brake [rad/s].
+# A measured arm slower than this in every joint is at rest: it needs no brake [rad/s].
 AT_REST_SPEED = 1e-4
+# Longest time from the moment a stop is computed for to its publication [s]. A controller
+# that takes a stop later starts it from a state further along; within this it brakes from
+# there within the velocity limits, beyond it the stop is computed again.
+PUBLISH_WINDOW = 0.02
+# Times a stop is computed again while the node's thread is kept from publishing it in time;
+# the last one goes out late rather than not at all.
+PUBLISH_ATTEMPTS = 20
+# Largest distance between a plan's start and the stop point it is published behind [rad].
+SAME_POINT = 1e-6
 
 
 class ExecutionSettings(NamedTuple):
@@ -67,7 +81,10 @@ class Brake(NamedTuple):
 def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
           bounds: Tuple[np.ndarray, np.ndarray], measured: Optional[np.ndarray] = None
           ) -> Optional[Brake]:
-    """Return the stop of a motion that still moves at ``now``, or None when it is at rest.
+    """Return the stop of a motion that has not ended at ``now``, or None when it has.
+
+    A motion slow at ``now`` is stopped too: it may move again (a plan leaving its stop
+    point, a waypoint's blend), and only a stop keeps the arm where a new plan starts.
 
     Args:
         motion: what the controller was last told.
@@ -83,8 +100,6 @@ def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
     if measured is not None:
         start = KinematicState(np.asarray(measured, dtype=float), start.velocities,
                                start.accelerations)
-    if float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
-        return None
     return _within(Brake(stop_point(start, limits), start, now), bounds)
 
 
@@ -115,6 +130,67 @@ def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: fl
             float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
         return None
     return _within(Brake(stop_point(start, limits), start, now), bounds)
+
+
+class PlanStart(NamedTuple):
+    """Where a plan starts, at rest, and the stop to publish before it is planned."""
+
+    positions: np.ndarray  # (n,)
+    brake: Optional[Brake]  # None: the arm is not moved by a command to cut short
+    why: str  # 'stop point' (of a brake already sent), 'brake', 'hold', 'measured'
+
+
+def plan_start(motion: Optional[CommandedMotion], brake_: Optional[Brake], following: bool,
+               snapshot: np.ndarray, measured: Optional[KinematicState], limits: JointLimits,
+               now: float, bounds: Tuple[np.ndarray, np.ndarray]) -> PlanStart:
+    """Return where a plan starts: where the last command leaves the arm, at rest.
+
+    While this node commands the arm (``following``), the command is where the controller
+    is, and a joint state (measured earlier, received later) is not: a stop already sent
+    brings the arm to its point; a motion that has not ended is stopped now, along its
+    command; an ended one holds its last point. Otherwise a moving measured arm is stopped
+    from its newest state, and an arm at rest starts at the goal's snapshot.
+
+    Args:
+        motion: what the controller was last told, None before anything.
+        brake_: the stop among it that a plan must follow, None when there is none.
+        following: whether the last command drives the planned joints (a trajectory of this
+            node runs or a stop of it was sent).
+        snapshot: the planned joints' positions when the goal arrived (n,).
+        measured: the newest measured state, None when its velocities are not known.
+        limits: the joints' velocity, acceleration and jerk limits.
+        now: the time [s], on the motion's clock.
+        bounds: the joints' (lower, upper) position limits, which stop points keep.
+    """
+    if following and brake_ is not None:
+        return PlanStart(brake_.stop.state.positions.copy(), None, 'stop point')
+    if following and motion is not None:
+        stop = brake(motion, limits, now, bounds)
+        if stop is not None:
+            return PlanStart(stop.stop.state.positions.copy(), stop, 'brake')
+        return PlanStart(motion.state_at(now).positions.copy(), None, 'hold')
+    stop = brake_measured(measured, limits, now, bounds)
+    if stop is not None:
+        return PlanStart(stop.stop.state.positions.copy(), stop, 'brake')
+    return PlanStart(np.asarray(snapshot, dtype=float).copy(), None, 'measured')
+
+
+def on_time(computed_for: float, now: float) -> bool:
+    """Return whether a stop computed for the moment ``computed_for`` may go out at ``now``."""
+    return now - computed_for <= PUBLISH_WINDOW
+
+
+def continues(start: np.ndarray, brake_: Optional[Brake], motion: Optional[CommandedMotion],
+              now: float) -> bool:
+    """Return whether a plan starting at rest at ``start`` may be published at ``now``.
+
+    Behind a stop it must start at the stop point (it is published behind the brake's
+    rest); without one, the last command must have ended, else the arm is still moving
+    along it and the plan would start from a state it has left.
+    """
+    if brake_ is not None:
+        return bool(np.max(np.abs(brake_.stop.state.positions - start)) <= SAME_POINT)
+    return motion is None or now >= motion.end_time
 
 
 def after_brake(brake_: Optional[Brake], plan: PointTrajectory, now: float

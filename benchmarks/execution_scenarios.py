@@ -8,12 +8,15 @@
 Each run starts the planner node (config/panda.yaml) and the JTC emulator
 (``emulator.jtc_node``) as processes of their own, on a problem of
 benchmarks/generate_problems.py, and sends the goal. Once the emulator accepted the goal's
-trajectory, at a seeded moment (15-60 % of its duration) a 6-10 cm box is published on
-``obstacles``: ``path`` puts it at the tool or the elbow where they will be later along the
-motion, ``goal`` at the tool at the goal. Either box keeps 3 cm from the arm at the drop and
-over the next 0.4 s (room to brake), ``path`` from the goal configuration too (convex hulls of
-the link meshes, along the motion as the emulator's rules execute it), and touches the exact
-meshes where it is put.
+trajectory, when the arm's joint states show it has come a seeded share (15-60 %) of the
+motion's duration along it, a 6-10 cm box is published on ``obstacles``: ``path`` puts it at
+the tool or the elbow where they will be later along the motion, ``goal`` at the tool at the
+goal. The box comes down where the arm can still stop short of it: it keeps 3 cm (convex hulls
+of the link meshes) from everything the arm passes, from where its joint states put it at the
+drop, over the node's reaction time (0.5 s) and the stop from there within the acceleration
+and jerk limits of config/panda.yaml (``execution.braking.stop_point``, as the node brakes);
+``path`` keeps clear of the goal configuration too. It touches the exact meshes where it is
+put. A box within that reach cannot be avoided by a controller that brakes along its path.
 Per run and per scenario it prints: goal reached at rest (joint_states within 0.01 rad of the
 goal, every speed below 0.01 rad/s), trajectories refused by the emulator and why, command
 jumps (a joint_states step beyond the URDF velocity limit x time step x 1.1 + 1e-4), states in
@@ -58,6 +61,10 @@ from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: 
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
 from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
 from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
+from workspace_pf_planner.execution.braking import braking_samples, stop_point  # noqa: E402
+from workspace_pf_planner.execution.interpolation import KinematicState  # noqa: E402
+from workspace_pf_planner.execution.limits import joint_limits  # noqa: E402
+from workspace_pf_planner.params import PlannerParameters  # noqa: E402
 from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
 from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
@@ -75,7 +82,9 @@ STATE_RATE = 100.0
 DROP_FRACTION = (0.15, 0.6)  # moment of the drop, share of the motion's duration
 BOX_SIZE = (0.06, 0.10)  # edge of the dropped cube [m]
 PADDING = 0.03  # distance the box keeps from the arm at the drop and at the goal [m]
-BRAKE_TIME = 0.4  # motion after the drop that the box keeps clear of [s]
+REACTION = 0.5  # time from the drop to an accepted stop that the box leaves the node [s]
+LEAD = 0.2  # progress the arm may make while its box is checked at the drop [s]
+PLACEMENTS = 6  # tries to place a box ahead of the arm at a drop
 LINKS = ('panda_hand_tcp', 'panda_link4')  # the tool and the elbow
 GOAL_TOLERANCE = 0.01  # [rad]
 REST_SPEED = 0.01  # [rad/s]
@@ -212,7 +221,7 @@ def touches(geometry, obstacle, configurations, padding=0.0):
 
 
 def predicted_motion(msg, joints, start):
-    """Return (times [s], positions) of a trajectory as the controller executes it from rest.
+    """Return (times [s], positions, velocities) of a trajectory executed from rest.
 
     The emulator's own rules, offline: the motion between sparse points is the controller's
     spline, not the straight line between them.
@@ -223,7 +232,9 @@ def predicted_motion(msg, joints, start):
     controller.receive(trajectory, trajectory.stamp)
     end = conv.duration_to_seconds(msg.points[-1].time_from_start) + 2 * period
     times = np.arange(0.0, end, period)
-    return times, np.array([controller.update(trajectory.stamp + t).positions for t in times])
+    states = [controller.update(trajectory.stamp + t) for t in times]
+    return (times, np.array([x.positions for x in states]),
+            np.array([x.velocities for x in states]))
 
 
 def along(times, positions, moments):
@@ -232,27 +243,100 @@ def along(times, positions, moments):
             for t in moments]
 
 
-def choose_drop(rng, scenario, geometry, times, positions, goal):
-    """Return (drop time along the motion [s], box, where) or None when nothing fits."""
-    model, duration = geometry.model, float(times[-1])
-    for _ in range(20):
-        drop = rng.uniform(*DROP_FRACTION) * duration
-        brake = along(times, positions, np.linspace(drop, drop + BRAKE_TIME, 21))
+def reach(motion, moment, limits, since=None):
+    """Return what the arm may pass for a box dropped at ``moment`` [s], and when it rests.
+
+    Configurations from ``since`` (default ``moment``) over the node's reaction time after
+    ``moment``, then the stop from there within ``limits`` as the node brakes (the
+    controller's quintic to a point at rest).
+    """
+    times, positions, velocities = motion
+    react = min(moment + REACTION, float(times[-1]))
+    since = moment if since is None else since
+    passed = along(times, positions, np.linspace(since, react, 26 + int(50 * (moment - since))))
+    q, v = along(times, positions, [react])[0], along(times, velocities, [react])[0]
+    state = KinematicState(q, v, np.zeros_like(q))
+    stop = stop_point(state, limits)
+    _, braking = braking_samples(state, stop, 0.02)
+    return np.vstack([passed, braking]), react + stop.time
+
+
+def place_box(rng, scenario, geometry, motion, goal, moment, limits, since=None):
+    """Return (box, where) for a drop at ``moment`` [s] along the motion, or None.
+
+    The box touches the arm's exact meshes at a later configuration of the motion (``goal``:
+    at the goal) and keeps PADDING from all the arm passes (``reach``) before it can be at
+    rest.
+    """
+    model, duration = geometry.model, float(motion[0][-1])
+    passed, rest = reach(motion, moment, limits, since)
+    if rest + 0.05 >= duration:
+        return None  # no path left beyond the stop
+    for _ in range(4):
         edge = rng.uniform(*BOX_SIZE)
         if scenario == 'goal':
             candidates = [(duration, LINKS[0])]
         else:
-            later = rng.uniform(drop + BRAKE_TIME + 0.1, duration, 10)
+            later = rng.uniform(rest + 0.05, duration, 10)
             candidates = [(t, LINKS[rng.integers(len(LINKS))]) for t in later]
         for t, link in candidates:
-            q = goal if scenario == 'goal' else along(times, positions, [t])[0]
+            q = goal if scenario == 'goal' else along(motion[0], motion[1], [t])[0]
             obstacle = box('drop', model.point_position(q, link, (0.0, 0.0, 0.0)), edge)
-            if not touches(geometry, obstacle, [q]) or touches(geometry, obstacle, brake,
+            if not touches(geometry, obstacle, [q]) or touches(geometry, obstacle, passed,
                                                                PADDING):
                 continue
             if scenario == 'path' and touches(geometry, obstacle, [goal], PADDING):
                 continue
-            return drop, obstacle, f'{link} at {t:.2f} s'
+            return obstacle, f'{link} at {t:.2f} s'
+    return None
+
+
+def choose_drop(rng, scenario, geometry, motion, goal, limits, earliest):
+    """Return a drop moment along the motion [s] that leaves room to stop, or None.
+
+    From ``earliest`` [s] on (the arm moves while it is chosen). ``path``: room beyond the
+    stop, checked without collision checks (cheap); the box is placed at the drop. ``goal``:
+    the box at the goal must fit, and only an earlier drop leaves more room.
+    """
+    duration = float(motion[0][-1])
+    low, high = DROP_FRACTION[0] * duration, DROP_FRACTION[1] * duration
+    for _ in range(8):
+        drop = rng.uniform(max(low, earliest), max(high, earliest))
+        if reach(motion, drop + LEAD, limits)[1] + 0.05 >= duration:
+            high = drop
+        elif scenario == 'goal' and place_box(rng, scenario, geometry, motion, goal,
+                                              drop + LEAD, limits, drop) is None:
+            high = drop
+        else:
+            return drop
+    return None
+
+
+def progress(graph, motion, since):
+    """Return how far along the motion [s] the newest joint state puts the arm, or None.
+
+    The nearest configuration of the motion from ``since`` [s] on, plus the state's age.
+    """
+    times, positions, _ = motion
+    with graph.cond:
+        if not graph.log['states']:
+            return None
+        stamp, q, _ = graph.log['states'][-1]
+    ahead = times >= since - 1e-9
+    k = int(np.argmin(np.linalg.norm(positions[ahead] - q, axis=1)))
+    return float(times[ahead][k]) + max(0.0, time.time() - stamp)
+
+
+def wait_for_progress(graph, motion, target, timeout):
+    """Wait until the joint states put the arm ``target`` [s] along the motion; return it."""
+    deadline, reached = time.monotonic() + timeout, 0.0
+    while time.monotonic() < deadline:
+        now = progress(graph, motion, reached)
+        if now is not None:
+            reached = max(reached, now)
+            if reached >= target:
+                return reached
+        time.sleep(0.005)
     return None
 
 
@@ -312,7 +396,7 @@ def settle(graph, drop_time, timeout):
     return False
 
 
-def run_once(graph, scenario, problem, geometry, rng, paths, tag):
+def run_once(graph, scenario, problem, geometry, limits, rng, paths, tag):
     """Run one scenario on one problem; return its record."""
     urdf, share, log_dir = paths
     start, goal, scene = problem['start'], problem['goal'], problem['obstacles']
@@ -330,28 +414,45 @@ def run_once(graph, scenario, problem, geometry, rng, paths, tag):
                     f'{s[1]}/{s[2]}' for s in graph.log['statuses'])
             return record
         with graph.cond:
-            # The motion starts at its stamp, or on arrival when the stamp is 0 (JTC's rule).
             msg = graph.log['trajectories'][0]
-            begun = conv.duration_to_seconds(msg.header.stamp) or \
-                graph.log['accepted'][0]['time']
-        times, positions = predicted_motion(msg, graph.joints, start)
-        choice = choose_drop(rng, scenario, geometry, times, positions, goal)
-        if choice is None:
+        motion = predicted_motion(msg, graph.joints, start)
+        times = motion[0]
+        drop = choose_drop(rng, scenario, geometry, motion, goal, limits,
+                           (progress(graph, motion, 0.0) or 0.0) + 0.5)
+        if drop is None:
             record['skipped'] = 'no box placement'
             return record
-        drop, dropped, where = choice
-        time.sleep(max(0.0, begun + drop - time.time()))
+        # The box is chosen while the arm gets there, and checked again at the drop from
+        # where the arm's joint states put it then: a loaded machine makes the drop come
+        # later, never closer to the arm than its reach.
+        began = time.monotonic()
+        placed = place_box(rng, scenario, geometry, motion, goal, drop + LEAD, limits, drop)
+        placing = time.monotonic() - began  # [s], what a placement takes now
+        wait_for_progress(graph, motion, drop, float(times[-1]) + START_TIMEOUT)
+        lead = LEAD
+        for _ in range(PLACEMENTS):
+            if placed is not None:
+                now = progress(graph, motion, drop)
+                passed, _ = reach(motion, now + lead, limits, now)
+                clear = not touches(geometry, placed[0], passed, PADDING)
+                later = progress(graph, motion, drop)
+                if clear and later - now <= lead:
+                    break
+                lead = max(lead, 1.5 * (later - now))
+            now = progress(graph, motion, drop)
+            placed = place_box(rng, scenario, geometry, motion, goal,
+                               now + 1.5 * placing + lead, limits, now)
+        else:
+            placed = None
+        if placed is None:
+            record['skipped'] = 'no room to stop short of a box left at the drop'
+            return record
+        dropped, where = placed
         markers = obstacles_to_marker_array(scene, FRAME, 'scene')
         markers.markers.append(obstacle_to_marker(dropped, 0, FRAME, 'drop'))
-        # A loaded machine may wake this process late: the arm must still have room to brake.
-        late = time.time() - begun - drop
-        brake = np.linspace(drop + late, drop + late + BRAKE_TIME, 21)
-        if touches(geometry, dropped, along(times, positions, brake), PADDING):
-            record['skipped'] = f'drop {late:.2f} s late, no room to brake left'
-            return record
         drop_time = time.time()
         graph.obstacle_pub.publish(markers)
-        record['drop_late'] = round(late, 3)
+        record['drop_late'] = round(progress(graph, motion, drop) - drop, 3)
         record['settled'] = settle(graph, drop_time, float(times[-1]) + 30.0)
         record.update(measure(graph, geometry, scene, dropped, drop_time, goal))
         record.update(drop_fraction=round(drop / float(times[-1]), 3), box=where,
@@ -492,6 +593,9 @@ def main(argv=None):
     # The SRDF's disabled pairs, as the node is given them: a self-contact is one it checks.
     pairs, _ = parse_semantic((PANDA_URDF.parent.parent / 'srdf' / 'panda.srdf').read_text())
     geometry = RobotGeometry(problems[0]['model'], sorted(pairs))
+    # The limits the node brakes within: where a box leaves it room to stop.
+    limits = joint_limits(geometry.model, PlannerParameters.from_yaml(
+        str(REPO_ROOT / 'config' / 'panda.yaml')))
     log_dir = tempfile.mkdtemp(prefix='execution_scenarios_')
     print(f'node and emulator logs in {log_dir}', flush=True)
     context = rclpy.Context()
@@ -504,7 +608,7 @@ def main(argv=None):
             for i in range(args.runs):
                 problem = problems[i % len(problems)]
                 rng = np.random.default_rng([args.seed, len(results), i])
-                records.append(run_once(graph, scenario, problem, geometry, rng,
+                records.append(run_once(graph, scenario, problem, geometry, limits, rng,
                                         (PANDA_URDF, generate_problems.SHARE, log_dir),
                                         f'{scenario}{i:02d}'))
                 print_run(i, records[-1])

@@ -62,7 +62,8 @@ from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa:
 from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
 from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
 from workspace_pf_planner.execution.braking import braking_samples, stop_point  # noqa: E402
-from workspace_pf_planner.execution.interpolation import KinematicState  # noqa: E402
+from workspace_pf_planner.execution.interpolation import (  # noqa: E402
+    KinematicState, sample_knots)
 from workspace_pf_planner.execution.limits import joint_limits  # noqa: E402
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
 from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
@@ -79,11 +80,12 @@ HELD = {'panda_finger_joint1': 0.04}
 # Emulator cycles and joint_states [Hz]: the low end of what the emulator allows, so that
 # this process keeps up on a loaded machine.
 STATE_RATE = 100.0
-DROP_FRACTION = (0.15, 0.6)  # moment of the drop, share of the motion's duration
+DROP_FRACTION = (0.1, 0.6)  # moment of the drop, share of the motion's duration
 BOX_SIZE = (0.06, 0.10)  # edge of the dropped cube [m]
 PADDING = 0.03  # distance the box keeps from the arm at the drop and at the goal [m]
 REACTION = 0.5  # time from the drop to an accepted stop that the box leaves the node [s]
-LEAD = 0.2  # progress the arm may make while its box is checked at the drop [s]
+ROOM = 0.6  # path beyond the arm's reach, at least, where a box may come down [s]
+LEAD = 0.2  # span of progress after the chosen moment within which a box may drop [s]
 PLACEMENTS = 6  # tries to place a box ahead of the arm at a drop
 LINKS = ('panda_hand_tcp', 'panda_link4')  # the tool and the elbow
 GOAL_TOLERANCE = 0.01  # [rad]
@@ -116,6 +118,7 @@ class Graph:
         self.obstacle_pub = n.create_publisher(MarkerArray, 'obstacles', 10)
         self.finger_pub = n.create_publisher(JointState, 'joint_states', 10)
         self.cond = threading.Condition()
+        self.placing = 0.4  # what choosing a box took last [s]
         self.reset()
         for kind, topic, key in ((JointState, 'joint_states', 'states'),
                                  (String, f'{EMULATOR}/accepted', 'accepted'),
@@ -197,8 +200,11 @@ def send_goal(graph, goal, timeout):
 
         def answers():
             return [s for s in graph.log['statuses'][mark:] if s[1] not in WORKING]
-        # The first plan may wait for the kernels to compile: no resending meanwhile.
-        graph.wait(answers, deadline - time.monotonic())
+        # The first plan may wait for the kernels to compile: no resending meanwhile. The
+        # arm moves once the emulator took the trajectory, before the node says 'reached'.
+        graph.wait(lambda: answers() or graph.log['accepted'], deadline - time.monotonic())
+        if graph.log['accepted']:
+            return True
         if answers() and answers()[0][1] == 'rejected':
             time.sleep(0.3)  # the node is still starting (no model or arm state yet)
             continue
@@ -232,9 +238,11 @@ def predicted_motion(msg, joints, start):
     controller.receive(trajectory, trajectory.stamp)
     end = conv.duration_to_seconds(msg.points[-1].time_from_start) + 2 * period
     times = np.arange(0.0, end, period)
-    states = [controller.update(trajectory.stamp + t) for t in times]
-    return (times, np.array([x.positions for x in states]),
-            np.array([x.velocities for x in states]))
+    controller.update(trajectory.stamp)  # takes the message: its knots start at this state
+    # Every later cycle at once (it runs while the arm moves): each cycle commands the
+    # sample one period ahead, as ``update`` does.
+    q, v, _ = sample_knots(controller._active.knots, trajectory.stamp + times + period)
+    return times, q, v
 
 
 def along(times, positions, moments):
@@ -244,21 +252,27 @@ def along(times, positions, moments):
 
 
 def reach(motion, moment, limits, since=None):
-    """Return what the arm may pass for a box dropped at ``moment`` [s], and when it rests.
+    """Return what the arm may pass for a box dropped from ``since`` to ``moment`` [s].
 
-    Configurations from ``since`` (default ``moment``) over the node's reaction time after
-    ``moment``, then the stop from there within ``limits`` as the node brakes (the
-    controller's quintic to a point at rest).
+    For a drop at any moment between ``since`` (default ``moment``) and ``moment``: the
+    configurations over the node's reaction time after it, then the stop from there within
+    ``limits`` as the node brakes (the controller's quintic to a point at rest). Returns
+    the configurations and the latest time the arm would be at rest.
     """
     times, positions, velocities = motion
-    react = min(moment + REACTION, float(times[-1]))
     since = moment if since is None else since
-    passed = along(times, positions, np.linspace(since, react, 26 + int(50 * (moment - since))))
-    q, v = along(times, positions, [react])[0], along(times, velocities, [react])[0]
-    state = KinematicState(q, v, np.zeros_like(q))
-    stop = stop_point(state, limits)
-    _, braking = braking_samples(state, stop, 0.02)
-    return np.vstack([passed, braking]), react + stop.time
+    end = float(times[-1])
+    passed = [along(times, positions, np.linspace(
+        since, min(moment + REACTION, end), 26 + int(50 * (moment - since))))]
+    rest = 0.0
+    for react in np.linspace(since, moment, 1 + int(np.ceil((moment - since) / 0.1))):
+        react = min(react + REACTION, end)
+        q, v = along(times, positions, [react])[0], along(times, velocities, [react])[0]
+        state = KinematicState(q, v, np.zeros_like(q))
+        stop = stop_point(state, limits)
+        passed.append(braking_samples(state, stop, 0.03)[1])
+        rest = max(rest, react + stop.time)
+    return np.vstack(passed), rest
 
 
 def place_box(rng, scenario, geometry, motion, goal, moment, limits, since=None):
@@ -272,16 +286,23 @@ def place_box(rng, scenario, geometry, motion, goal, moment, limits, since=None)
     passed, rest = reach(motion, moment, limits, since)
     if rest + 0.05 >= duration:
         return None  # no path left beyond the stop
+    # The tool's and the elbow's origins where the arm passes: a box around one of them
+    # (padded) touches the arm there, found without the costlier hull distances.
+    origins = np.array([[model.point_position(q, link, (0.0, 0.0, 0.0)) for link in LINKS]
+                        for q in passed]).reshape(-1, 3)
     for _ in range(4):
         edge = rng.uniform(*BOX_SIZE)
         if scenario == 'goal':
             candidates = [(duration, LINKS[0])]
         else:
-            later = rng.uniform(rest + 0.05, duration, 10)
+            later = rng.uniform(rest + 0.05, duration, 20)
             candidates = [(t, LINKS[rng.integers(len(LINKS))]) for t in later]
         for t, link in candidates:
             q = goal if scenario == 'goal' else along(motion[0], motion[1], [t])[0]
-            obstacle = box('drop', model.point_position(q, link, (0.0, 0.0, 0.0)), edge)
+            centre = model.point_position(q, link, (0.0, 0.0, 0.0))
+            if np.min(np.max(np.abs(origins - centre), axis=1)) <= edge / 2 + PADDING:
+                continue
+            obstacle = box('drop', centre, edge)
             if not touches(geometry, obstacle, [q]) or touches(geometry, obstacle, passed,
                                                                PADDING):
                 continue
@@ -292,23 +313,25 @@ def place_box(rng, scenario, geometry, motion, goal, moment, limits, since=None)
 
 
 def choose_drop(rng, scenario, geometry, motion, goal, limits, earliest):
-    """Return a drop moment along the motion [s] that leaves room to stop, or None.
+    """Return (drop moment along the motion [s], placed box, placing time [s]), or None.
 
-    From ``earliest`` [s] on (the arm moves while it is chosen). ``path``: room beyond the
-    stop, checked without collision checks (cheap); the box is placed at the drop. ``goal``:
-    the box at the goal must fit, and only an earlier drop leaves more room.
+    The box fits a drop anywhere in the LEAD after the moment. Tried from ``earliest()``
+    [s] on (the arm moves while a box is chosen), later moments first, earlier ones after a
+    miss (they leave more path beyond the arm's reach).
     """
     duration = float(motion[0][-1])
     low, high = DROP_FRACTION[0] * duration, DROP_FRACTION[1] * duration
     for _ in range(8):
-        drop = rng.uniform(max(low, earliest), max(high, earliest))
-        if reach(motion, drop + LEAD, limits)[1] + 0.05 >= duration:
+        start = earliest()
+        drop = rng.uniform(max(low, start), max(high, start))
+        if reach(motion, drop + LEAD, limits)[1] + ROOM >= duration:
             high = drop
-        elif scenario == 'goal' and place_box(rng, scenario, geometry, motion, goal,
-                                              drop + LEAD, limits, drop) is None:
-            high = drop
-        else:
-            return drop
+            continue
+        began = time.monotonic()
+        placed = place_box(rng, scenario, geometry, motion, goal, drop + LEAD, limits, drop)
+        if placed is not None:
+            return drop, placed, time.monotonic() - began
+        high = drop
     return None
 
 
@@ -413,35 +436,34 @@ def run_once(graph, scenario, problem, geometry, limits, rng, paths, tag):
                 record['skipped'] = 'no trajectory accepted: ' + ', '.join(
                     f'{s[1]}/{s[2]}' for s in graph.log['statuses'])
             return record
+        graph.wait(lambda: graph.log['trajectories'], 5.0)
         with graph.cond:
             msg = graph.log['trajectories'][0]
         motion = predicted_motion(msg, graph.joints, start)
         times = motion[0]
-        drop = choose_drop(rng, scenario, geometry, motion, goal, limits,
-                           (progress(graph, motion, 0.0) or 0.0) + 0.5)
-        if drop is None:
+        # From when a box can be chosen before the arm gets there (what a placement took).
+        chosen = choose_drop(rng, scenario, geometry, motion, goal, limits, lambda: (
+            progress(graph, motion, 0.0) or 0.0) + 1.2 * graph.placing)
+        if chosen is None:
             record['skipped'] = 'no box placement'
             return record
-        # The box is chosen while the arm gets there, and checked again at the drop from
-        # where the arm's joint states put it then: a loaded machine makes the drop come
-        # later, never closer to the arm than its reach.
-        began = time.monotonic()
-        placed = place_box(rng, scenario, geometry, motion, goal, drop + LEAD, limits, drop)
-        placing = time.monotonic() - began  # [s], what a placement takes now
+        # The box was chosen for a drop anywhere in the LEAD after that moment; at the drop
+        # the joint states say where the arm is, and a box is placed again, further along,
+        # when they put it beyond: a loaded machine makes the drop come later, never closer
+        # to the arm than its reach.
+        drop, placed, placing = chosen
+        graph.placing = placing
+        valid_until = drop + LEAD
         wait_for_progress(graph, motion, drop, float(times[-1]) + START_TIMEOUT)
-        lead = LEAD
         for _ in range(PLACEMENTS):
-            if placed is not None:
-                now = progress(graph, motion, drop)
-                passed, _ = reach(motion, now + lead, limits, now)
-                clear = not touches(geometry, placed[0], passed, PADDING)
-                later = progress(graph, motion, drop)
-                if clear and later - now <= lead:
-                    break
-                lead = max(lead, 1.5 * (later - now))
             now = progress(graph, motion, drop)
-            placed = place_box(rng, scenario, geometry, motion, goal,
-                               now + 1.5 * placing + lead, limits, now)
+            if placed is not None and now <= valid_until:
+                break
+            # Ahead of the arm by what a placement took (one that finds no box takes longest).
+            began, ahead = time.monotonic(), now + (1.5 * placing if placed else 0.2)
+            placed = place_box(rng, scenario, geometry, motion, goal, ahead + LEAD, limits,
+                               now)
+            placing, valid_until = time.monotonic() - began, ahead + LEAD
         else:
             placed = None
         if placed is None:

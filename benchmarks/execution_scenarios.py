@@ -8,8 +8,9 @@
 Each run starts the planner node (config/panda.yaml) and the JTC emulator
 (``emulator.jtc_node``) as processes of their own, on a problem of
 benchmarks/generate_problems.py, and sends the goal. Once the emulator accepted the goal's
-trajectory, when the arm's joint states show it has come a seeded share (15-60 %) of the
-motion's duration along it, a 6-10 cm box is published on ``obstacles``: ``path`` puts it at
+trajectory, when the arm's joint states show it has come a seeded share (10-60 %; earlier
+when a later moment leaves no room, never before a box can be chosen) of the motion's
+duration along it, a 6-10 cm box is published on ``obstacles``: ``path`` puts it at
 the tool or the elbow where they will be later along the motion, ``goal`` at the tool at the
 goal. The box comes down where the arm can still stop short of it: it keeps 3 cm (convex hulls
 of the link meshes) from everything the arm passes, from where its joint states put it at the

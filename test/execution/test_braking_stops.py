@@ -1,17 +1,17 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of execution.braking: stops within the limits, continuation from a moving state."""
+"""Tests of execution.braking: stops within the limits, and plans continuing behind them."""
 
 import numpy as np
 import pytest
 
 from conftest import PANDA_READY
-from workspace_pf_planner.exceptions import InputError
-from workspace_pf_planner.execution.braking import (
-    brake_then, braking_samples, state_at, stop_point)
+from workspace_pf_planner.execution.braking import stop_point
+from workspace_pf_planner.execution.commanded import CommandedMotion
 from workspace_pf_planner.execution.interpolation import KinematicState, segment_state
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import smooth_trajectory
+from workspace_pf_planner.supervisor.execution import after_brake, Brake
 
 
 @pytest.fixture(scope='module')
@@ -65,7 +65,7 @@ def test_stop_from_constant_velocity_is_along_the_motion(panda_model):
     _, q, v, _, _ = _brake(state, stop)
     # The speed falls monotonically: it never turns back.
     assert np.all(np.diff(np.abs(v[:, 6])) <= 1e-9)
-    times, Q = braking_samples(state, stop, 0.005)
+    Q = CommandedMotion(stop.trajectory, state, 0.0).samples_from(0.0, 0.005)
     assert np.abs(np.diff(Q, axis=0)).max() <= 0.005 + 1e-12
     assert np.allclose(Q[0], state.positions) and np.allclose(Q[-1], stop.state.positions)
 
@@ -77,25 +77,25 @@ def test_stop_of_an_arm_at_rest_holds_it(panda_model):
     assert np.allclose(stop.state.positions, PANDA_READY) and stop.time == pytest.approx(0.1)
 
 
-def test_state_at_samples_the_published_trajectory(moving):
+def test_commanded_state_is_the_trajectory_at_the_elapsed_time(moving):
     """Show the state when a message takes effect is the trajectory's at that elapsed time."""
     smooth, _ = moving
-    state = state_at(smooth.trajectory, smooth.start, 100.0, 101.25)
+    motion = CommandedMotion(smooth.trajectory, smooth.start, 100.0)
+    state = motion.state_at(101.25)
     expected = smooth.trajectory.sample(1.25, smooth.start)
     assert np.allclose(state.positions, expected.positions)
     assert np.allclose(state.velocities, expected.velocities)
-    assert np.allclose(state_at(smooth.trajectory, smooth.start, 100.0, 99.0).positions,
-                       smooth.start.positions)
+    assert np.allclose(motion.state_at(99.0).positions, smooth.start.positions)
 
 
-def test_brake_then_continues_without_a_jump(moving):
-    """Show brake-then-plan starts at the moving state and is continuous at the stop."""
+def test_plan_behind_the_brake_continues_without_a_jump(moving):
+    """Show a plan published behind the brake starts at the moving state, without a jump."""
     smooth, limits = moving
     state = smooth.trajectory.sample(0.5 * smooth.duration, smooth.start)
     stop = stop_point(state, limits)
     goal = np.array(PANDA_READY)
     plan = smooth_trajectory(np.array([stop.state.positions, goal]), limits, lambda Q: -1)
-    joined = brake_then(stop, plan.trajectory, plan.start)
+    joined = after_brake(Brake(stop, state, 10.0), plan.trajectory, 10.0)
     assert joined.times[0] == pytest.approx(stop.time) and joined.degree == 5
     step = 1e-3
     ts = np.arange(0.0, joined.duration + 0.1, step)
@@ -105,5 +105,6 @@ def test_brake_then_continues_without_a_jump(moving):
     assert np.all(np.abs(np.diff(q, axis=0)) <= limits.velocity * step * (1 + 1e-6))
     assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
     assert np.allclose(q[-1], goal)
-    with pytest.raises(InputError):
-        brake_then(stop, plan.trajectory, KinematicState.at_rest(goal))
+    # Once the brake has run its course, the plan goes out alone.
+    assert after_brake(Brake(stop, state, 10.0), plan.trajectory, 10.0 + stop.time) is \
+        plan.trajectory

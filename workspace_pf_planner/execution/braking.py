@@ -1,24 +1,23 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Stop a moving arm along its motion, and continue from a moving state without a jump.
+"""Stop a moving arm along its motion within its limits.
 
 A Jazzy joint_trajectory_controller moves from the state it has when it first samples a
 new trajectory to the first point with the quintic of their positions, velocities and
 accelerations. One point at rest, far enough along the current motion and late enough,
 therefore brakes the arm within its limits; a plan that begins at that point continues
-from it. ``StopPoint`` is that point; the caller verifies its motion (``braking_samples``)
-with the same check as any other motion.
+from it (``supervisor.execution.after_brake`` publishes it behind the brake).
+``StopPoint`` is that point. The braking quintic leaves the motion's path where the path
+curves within the braking distance; it is not checked against the obstacles (a stop is
+what the arm does when the path ahead is no longer known to be free).
 """
 
 from dataclasses import dataclass
-from typing import Tuple
 
 import numpy as np
 
-from ..exceptions import InputError
 from .interpolation import KinematicState, PointTrajectory, segment_state
 from .limits import JointLimits
-from .timing import dense_samples
 
 # Samples of the braking quintic where its limits are measured.
 _BRAKE_SAMPLES = 64
@@ -106,52 +105,3 @@ def stop_point(state: KinematicState, limits: JointLimits, min_duration: float =
     zeros = np.zeros((1, q1.size))
     point = PointTrajectory(np.array([duration]), q1[None].copy(), zeros, zeros.copy())
     return StopPoint(rest, float(duration), point)
-
-
-def braking_samples(state: KinematicState, stop: StopPoint, max_step: float
-                    ) -> Tuple[np.ndarray, np.ndarray]:
-    """Return times and configurations of the braking motion, at most ``max_step`` apart."""
-    t, _, _, v, _ = _braking_motion(state, stop.time)
-    return dense_samples(stop.trajectory, state, max_step, float(np.abs(v).max()))
-
-
-def state_at(trajectory: PointTrajectory, start: KinematicState, took_effect: float,
-             when: float) -> KinematicState:
-    """Return the commanded state at time ``when`` of a trajectory that took effect earlier.
-
-    Args:
-        trajectory: the published trajectory.
-        start: the controller's state when it took effect.
-        took_effect: the time it took effect [s], on the same clock as ``when``.
-        when: the time of interest, e.g. when a new message will take effect [s].
-    """
-    return trajectory.sample(max(0.0, when - took_effect), start)
-
-
-def brake_then(stop: StopPoint, plan: PointTrajectory, plan_start: KinematicState
-               ) -> PointTrajectory:
-    """Return one trajectory: the brake to ``stop``, then ``plan`` from there.
-
-    Published when the arm is at the state ``stop`` was computed from, it continues the
-    running command (no jump in position, velocity or acceleration).
-
-    Args:
-        stop: the stop point of the moving state.
-        plan: a quintic trajectory (positions, velocities, accelerations) planned from
-            ``plan_start``.
-        plan_start: the state the plan starts from: at rest at the stop point.
-
-    Raises:
-        InputError: the plan does not start at rest at the stop point, or has no
-            accelerations.
-    """
-    if plan.degree != 5:
-        raise InputError('the plan must carry velocities and accelerations (quintic)')
-    if not (np.allclose(plan_start.positions, stop.state.positions, atol=1e-9) and
-            not np.any(plan_start.velocities) and not np.any(plan_start.accelerations)):
-        raise InputError('the plan must start at rest at the stop point')
-    return PointTrajectory(
-        np.concatenate(([stop.time], stop.time + plan.times)),
-        np.vstack((stop.trajectory.positions, plan.positions)),
-        np.vstack((stop.trajectory.velocities, plan.velocities)),
-        np.vstack((stop.trajectory.accelerations, plan.accelerations)))

@@ -13,6 +13,7 @@ would set the time. Data crosses into them as the named bundles of ``arrays``, b
   (nearest points, the pairs they cannot clear).
 - ``field``: τ, U and M of the potential field.
 - ``descent``: the descent's loop and its event protocol.
+- ``pose_ik``: a pose goal's goal-configuration descents (the tool's attraction alone).
 
 numba checks a cached kernel against its own source file only: after editing a module that
 others call (``kinematics``, ``sphere_distances``, ``field``), delete this package's
@@ -25,6 +26,7 @@ from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
 from .kinematics import forward_kinematics, point_jacobians
+from .pose_ik import pose_seed_descents
 from .sphere_distances import (first_sphere_contact, sphere_obstacle_proximities,
                                sphere_self_proximities)
 
@@ -40,6 +42,6 @@ __all__ = [
     'Event', 'Field', 'first_sphere_contact', 'forward_kinematics', 'FROM_Q', 'Jacobians',
     'JOINT_FIXED', 'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics',
     'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT', 'Obstacles', 'ObstacleKind', 'point_jacobians',
-    'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
+    'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
     'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
 ]

@@ -10,10 +10,12 @@ them.
 """
 
 import math
-from typing import List, Optional, Tuple
+import time
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import kernels
 from .budget import Budget
 from .escapes import escape
 from .field import PotentialField
@@ -23,14 +25,23 @@ from .pose_goal import (pose_control_points, pose_targets, pose_test, PoseGoal, 
 from .result import PlanResult, Status
 from .search import Search
 
-# Goal configurations the escapes get (the first found), and the seeds tried for them.
-GOAL_CONFIGURATIONS = 3
-GOAL_SEEDS = 48
-# Steps of each seed's descent, and the share of the time limit the goal search may take.
-SEED_ITERATIONS = 400
+# Goal configurations the escapes get at most, and how far apart they are [rad].
+GOAL_CONFIGURATIONS = 4
+GOAL_APART = 0.3
+# Seeds of the goal-configuration search: per batch, in all, and their spread about the
+# start and the stalled descent's end [rad].
+SEED_BATCH = 32
+GOAL_SEEDS = 512
+LOCAL_SPREAD = 0.5
+# Each seed's descent: its steps, the most λ of its metric step (it is the tool points'
+# squared error where that is less: the step becomes Gauss-Newton's at the pose and
+# converges there in a few steps), and its longest step [rad]. It is no path, so its steps
+# may be longer than the descent's.
+SEED_ITERATIONS = 60
+SEED_DAMPING = 1e-3
+SEED_STEP = 0.3
+# The share of the time limit the goal search may take.
 GOAL_SEARCH_SHARE = 0.4
-# Spread of the seeds about the stalled descent's end [rad].
-LOCAL_SPREAD = 0.3
 # Position error [m] within which a stalled pose descent tries again with smaller repulsion.
 NEAR_POSE = 0.05
 
@@ -78,7 +89,8 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
         search.goal = np.array(path[-1])
     elif reason in (Status.LOCAL_MINIMUM, Status.MAX_ITERATIONS) and \
             params.escape_local_minima and not budget.spent():
-        goals, tried = goal_configurations(search, field_, test, np.asarray(path[-1]))
+        goals, tried = goal_configurations(search, field_, test,
+                                           (np.asarray(path[-1]), start))
         stats['goal_configurations'] = len(goals)
         if not goals and not budget.preempted():
             return _result(planner, goal, link, Status.GOAL_UNREACHABLE,
@@ -86,11 +98,9 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
                            f'(descents of the pose field from {tried} seeds)',
                            np.array(path), budget, stats)
         if goals:
-            order = np.argsort([np.linalg.norm(q - path[-1]) for q in goals])
-            search.goal = goals[order[0]]
-            search.other_goals = [goals[k] for k in order[1:]]
+            search.goal, search.other_goals = goals[0], goals[1:]
             search.field = PotentialField(world, params, search.goal)
-            path, reason = escape(search, path)
+            path, reason = to_configuration(search, start)
     if reason == Status.REACHED:
         path, reason = finish_path(search, np.array(path))
     path = np.array(path)
@@ -107,6 +117,23 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
                    f'tree nodes); path of {len(path)} waypoints, {length:.3f} rad, '
                    f'{trajectory.duration:.2f} s', path, budget, stats, trajectory,
                    clearance, length)
+
+
+def to_configuration(search: Search, start: np.ndarray) -> Tuple[List[np.ndarray], Status]:
+    """Plan from ``start`` to ``search.goal`` as a joint goal is planned; return (path, reason).
+
+    The straight motion where it is free, else the descent on ``search.field``, then the
+    escapes, whose tree has ``search.other_goals`` as goal roots too. The stalled pose
+    descent's path is not kept: it ends pressed against what held it, where neither
+    shortcuts nor the tree's edges get through.
+    """
+    goal = search.goal
+    if search.params.try_direct_motion and search.motion.shortcut_motion_valid(start, goal):
+        return [start.copy(), goal.copy()], Status.REACHED
+    path, reason = search.descend(search.field, start, goal)
+    if reason != Status.REACHED and not search.budget.spent():
+        path, reason = escape(search, path)
+    return path, reason
 
 
 def pose_descent(search: Search, field_: PotentialField, q0: np.ndarray, test: PoseTest,
@@ -140,52 +167,53 @@ def _pose_errors(model, test: PoseTest, q: np.ndarray) -> Tuple[float, float]:
 
 
 def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
-                        stalled: np.ndarray) -> Tuple[List[np.ndarray], int]:
-    """Return collision-free configurations at the pose, found by the pose field's descents.
+                        near: Sequence[np.ndarray]) -> Tuple[List[np.ndarray], int]:
+    """Return collision-free configurations at the pose, found by the tool's attraction.
 
-    Three seeds in four are drawn uniformly in the sampling bounds and descend for at most
-    SEED_ITERATIONS steps on the tool's attraction alone, through the obstacles (no contact
-    check, no repulsion: IK by the tool's forces; only the end serves). Every fourth is drawn
-    near ``stalled`` (where the descent from the start stalled, LOCAL_SPREAD rad about it),
-    hull-checked free, and descends on the whole pose field, contacts checked
-    (``pose_descent``). Every end is checked on the exact meshes. Stops at
-    GOAL_CONFIGURATIONS, after GOAL_SEEDS seeds, or at
-    GOAL_SEARCH_SHARE of the time limit; the descents' steps are counted in
-    ``stats['goal_search_iterations']``, not in the plan's iteration budget. Returns the
-    configurations and the seeds tried.
+    Seeds descend on the tool points' attraction alone, through the obstacles
+    (``kernels.pose_seed_descents``: the field's damped metric step without repulsion or
+    contact checks, IK by the tool's forces; only the end serves). The seeds come in
+    batches of SEED_BATCH: a quarter about each configuration of ``near`` (the start, where
+    the descent stalled: LOCAL_SPREAD rad about it, so that the arm keeps that posture),
+    the rest uniform in the sampling bounds. The ends that reach the pose are checked on
+    the exact meshes, nearest ``near[-1]`` first. Stops after the first batch that gives one
+    (up to GOAL_CONFIGURATIONS, GOAL_APART rad apart), after GOAL_SEEDS seeds, or at
+    GOAL_SEARCH_SHARE of the time limit. Returns the configurations and the seeds tried.
     """
     world, model, params = search.world, search.model, search.params
+    budget = search.budget
     low, high = model.sampling_bounds()
-    own = Budget(params, search.budget.should_stop)
-    own.deadline = min(search.budget.deadline,
-                       own.start + GOAL_SEARCH_SHARE * params.time_limit)
-    own.max_iterations = 2 * GOAL_SEEDS * SEED_ITERATIONS  # the time share bounds it
+    deadline = min(budget.deadline, time.perf_counter() + GOAL_SEARCH_SHARE * params.time_limit)
+    points = field_.attractive_points
+    link = int(points.links[0])
+    local = np.ascontiguousarray(points.points, dtype=float)
+    targets = np.ascontiguousarray(field_.goal_positions, dtype=float)
     found: List[np.ndarray] = []
     tried = 0
-    # The attraction alone, for the descents through the obstacles: inside one, the
-    # repulsion (floored at MIN_DISTANCE) would hold the arm there.
-    attraction = PotentialField(world, params.replace(repulsive_gain=0.0), field_.q_goal,
-                                (field_.attractive_points, field_.goal_positions),
-                                joint_gain=0.0)
-    while tried < GOAL_SEEDS and len(found) < GOAL_CONFIGURATIONS and not own.spent():
-        local = tried % 4 == 3
-        seed = np.clip(stalled + LOCAL_SPREAD * search.rng.standard_normal(model.dof), low,
-                       high) if local else search.rng.uniform(low, high)
-        if local and world.in_collision(seed, exact=False):
-            continue
-        tried += 1
-        search.budget, main = own, search.budget
-        try:
-            if local:
-                descent, reason = pose_descent(search, field_, seed, test, SEED_ITERATIONS)
-            else:
-                descent, reason = search.descend(attraction, seed, seed, SEED_ITERATIONS,
-                                                 test, contacts=False)
-        finally:
-            search.budget = main
-        if reason == Status.REACHED and not world.in_collision(descent[-1], exact=True):
-            found.append(np.array(descent[-1]))
-    search.stats['goal_search_iterations'] = own.iterations
+    while tried < GOAL_SEEDS and time.perf_counter() < deadline and not budget.preempted():
+        seeds = search.rng.uniform(low, high, (SEED_BATCH, model.dof))
+        quarter = SEED_BATCH // 4
+        for k, q in enumerate(near[-2:]):
+            seeds[k * quarter:(k + 1) * quarter] = np.clip(
+                q + LOCAL_SPREAD * search.rng.standard_normal((quarter, model.dof)), low,
+                high)
+        tried += SEED_BATCH
+        reached = kernels.pose_seed_descents(
+            seeds, model.kernel_kinematics, model.kernel_jacobians, link, local, targets,
+            float(points.gains[0]), float(params.switch_distance), SEED_DAMPING, SEED_STEP,
+            SEED_ITERATIONS, test.pose_rotation, test.pose_position, test.position_tolerance,
+            test.orientation_tolerance, model.lower_limits, model.upper_limits)
+        ends = seeds[reached]
+        for q in ends[np.argsort(np.linalg.norm(ends - near[-1], axis=1))]:
+            if len(found) >= GOAL_CONFIGURATIONS or time.perf_counter() >= deadline:
+                break
+            if any(np.linalg.norm(q - other) < GOAL_APART for other in found):
+                continue
+            if not world.in_collision(q, exact=True):
+                found.append(q.copy())
+        if found:
+            break
+    search.stats['goal_seeds'] = tried
     return found, tried
 
 

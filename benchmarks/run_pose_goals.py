@@ -18,6 +18,10 @@ and the final tool pose by yourdfpy within the tolerances (1 mm, 0.01 rad by def
 
     python benchmarks/mbm_to_scenes.py --per-type 15 --out benchmarks/out/mbm_scenes
     python benchmarks/run_pose_goals.py --per-type 15 --budget 2.0
+    python benchmarks/generate_problems.py --robot ur5 --count 10 --seed 0 \
+        --out benchmarks/out/generated_ur5
+    python benchmarks/run_pose_goals.py --scenes benchmarks/out/generated_ur5 \
+        --params config/ur5.yaml --tool tool0 --per-type 10 --budget 2.0
 
 Prints a progress line per problem on stderr and a table per scene type on stdout.
 """
@@ -149,7 +153,9 @@ def main(argv=None):
     parser.add_argument('--types', default='')
     parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
     parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
-    parser.add_argument('--link', default='panda_hand_tcp', help='the tool link')
+    parser.add_argument('--tool', '--link', dest='link', default='panda_hand_tcp',
+                        help='the tool link (tool0 for config/ur5.yaml, link_eef for '
+                        'config/xarm7.yaml)')
     parser.add_argument('--position-tolerance', type=float, default=1e-3)
     parser.add_argument('--orientation-tolerance', type=float, default=0.01)
     parser.add_argument('--planners', default=','.join(PLANNERS))

@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import kernels
 from .budget import Budget
+from .control_points import ControlPoints
 from .escapes import escape
 from .field import PotentialField
 from .finish import finish_path
@@ -95,7 +96,7 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
         if not goals and not budget.preempted():
             return _result(planner, goal, link, Status.GOAL_UNREACHABLE,
                            f'no collision-free configuration found that reaches the pose '
-                           f'(descents of the pose field from {tried} seeds)',
+                           f'(descents on the tool\'s attraction from {tried} seeds)',
                            np.array(path), budget, stats)
         if goals:
             search.goal, search.other_goals = goals[0], goals[1:]
@@ -108,6 +109,9 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
         return _result(planner, goal, link, reason, _failure_words(reason, params), path,
                        budget, stats)
     trajectory = planner.time_path(path)
+    # The plan ends here, as a joint goal's does: the node measures the clearance after it
+    # publishes the trajectory.
+    planning_time = budget.elapsed()
     clearance = planner.trajectory_clearance(trajectory, path[0]) if measure_clearance \
         else float('nan')
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
@@ -116,7 +120,7 @@ def plan_pose(planner, start: np.ndarray, goal: PoseGoal, should_stop=None,
                    f'descents, {stats["random_walks"]} random walks, {stats["tree_nodes"]} '
                    f'tree nodes); path of {len(path)} waypoints, {length:.3f} rad, '
                    f'{trajectory.duration:.2f} s', path, budget, stats, trajectory,
-                   clearance, length)
+                   clearance, length, planning_time)
 
 
 def to_configuration(search: Search, start: np.ndarray) -> Tuple[List[np.ndarray], Status]:
@@ -185,9 +189,6 @@ def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
     low, high = model.sampling_bounds()
     deadline = min(budget.deadline, time.perf_counter() + GOAL_SEARCH_SHARE * params.time_limit)
     points = field_.attractive_points
-    link = int(points.links[0])
-    local = np.ascontiguousarray(points.points, dtype=float)
-    targets = np.ascontiguousarray(field_.goal_positions, dtype=float)
     found: List[np.ndarray] = []
     tried = 0
     while tried < GOAL_SEEDS and time.perf_counter() < deadline and not budget.preempted():
@@ -198,12 +199,8 @@ def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
                 q + LOCAL_SPREAD * search.rng.standard_normal((quarter, model.dof)), low,
                 high)
         tried += SEED_BATCH
-        reached = kernels.pose_seed_descents(
-            seeds, model.kernel_kinematics, model.kernel_jacobians, link, local, targets,
-            float(points.gains[0]), float(params.switch_distance), SEED_DAMPING, SEED_STEP,
-            SEED_ITERATIONS, test.pose_rotation, test.pose_position, test.position_tolerance,
-            test.orientation_tolerance, model.lower_limits, model.upper_limits)
-        ends = seeds[reached]
+        ends = seed_descents(model, points, field_.goal_positions, test,
+                             float(params.switch_distance), seeds)
         for q in ends[np.argsort(np.linalg.norm(ends - near[-1], axis=1))]:
             if len(found) >= GOAL_CONFIGURATIONS or time.perf_counter() >= deadline:
                 break
@@ -215,6 +212,34 @@ def goal_configurations(search: Search, field_: PotentialField, test: PoseTest,
             break
     search.stats['goal_seeds'] = tried
     return found, tried
+
+
+def seed_descents(model, points: ControlPoints, targets: np.ndarray, test: PoseTest,
+                  switch_distance: float, seeds: np.ndarray) -> np.ndarray:
+    """Return the ends of the seeds' descents (``kernels.pose_seed_descents``) at the pose.
+
+    Args:
+        model: the robot model.
+        points: the tool's attractive points (``pose_control_points``), on one link.
+        targets: where the pose puts them (P, 3) [m].
+        test: the pose test (its tolerances, already the descent's aim).
+        switch_distance: where the attraction turns from quadratic to conic [m].
+        seeds: (S, n) configurations.
+
+    Returns:
+        (R, n) the ends that reached the pose, in the seeds' order.
+    """
+    Q = np.array(seeds, dtype=float, order='C')
+    reached = kernels.pose_seed_descents(
+        Q, model.kernel_kinematics, model.kernel_jacobians, int(points.links[0]),
+        np.ascontiguousarray(points.points, dtype=float),
+        np.ascontiguousarray(targets, dtype=float), float(points.gains[0]),
+        float(switch_distance), SEED_DAMPING, SEED_STEP, SEED_ITERATIONS,
+        np.ascontiguousarray(test.pose_rotation, dtype=float),
+        np.ascontiguousarray(test.pose_position, dtype=float), float(test.position_tolerance),
+        float(test.orientation_tolerance), np.ascontiguousarray(model.lower_limits, float),
+        np.ascontiguousarray(model.upper_limits, float))
+    return Q[reached]
 
 
 def _failure_words(reason: Status, params) -> str:
@@ -230,8 +255,14 @@ def _failure_words(reason: Status, params) -> str:
 
 def _result(planner, goal: PoseGoal, link: str, status: Status, message: str,
             path: np.ndarray, budget: Budget, stats, trajectory=None,
-            clearance: Optional[float] = None, length: float = 0.0) -> PlanResult:
-    """Return the PlanResult with the pose errors at the path's end."""
+            clearance: Optional[float] = None, length: float = 0.0,
+            planning_time: Optional[float] = None) -> PlanResult:
+    """Return the PlanResult with the pose errors at the path's end.
+
+    ``planning_time`` None: the budget's time so far.
+    """
+    if planning_time is None:
+        planning_time = budget.elapsed()
     T = planner.model.link_pose_array(path[-1])[planner.model.link_index(link)]
     position_error, angle = goal.errors(T)
     if status != Status.REACHED:
@@ -240,5 +271,5 @@ def _result(planner, goal: PoseGoal, link: str, status: Status, message: str,
     if clearance is None:
         clearance = planner.motion.path_clearance(path[::10])
     return PlanResult(status, message, planner.model.joint_names, path, budget.iterations,
-                      budget.elapsed(), clearance, trajectory, length, stats,
-                      position_error, angle)
+                      planning_time, clearance, trajectory, length, stats, position_error,
+                      angle)

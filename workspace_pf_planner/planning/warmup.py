@@ -14,6 +14,8 @@ from .budget import Budget
 from .descent import descend
 from .field import PotentialField
 from .motion_check import MotionChecker
+from .pose_goal import pose_control_points, pose_targets, pose_test, PoseGoal
+from .pose_search import seed_descents
 
 # A two-joint arm of boxes: the compiled kernels take any robot's arrays with the same types,
 # so loading them for this one loads them for every robot.
@@ -51,3 +53,7 @@ def load_compiled_kernels() -> None:
             MotionChecker(world, params))
     world.in_collision(q, exact=False)  # the search's check (kernels.first_sphere_contact)
     model.points_jacobians(q, np.array([1]), tool[None])
+    goal = PoseGoal(tuple(tool), link='l2')
+    points = pose_control_points(model, 'l2', 1.0, goal.position_only)
+    seed_descents(model, points, pose_targets(points, goal), pose_test(model, goal, 'l2'),
+                  params.switch_distance, q[None])

@@ -209,6 +209,10 @@ def main(argv=None):
                                           tolerances, robots)
                 waypoints = np.asarray(result['trajectory']['positions'] if
                                        result.get('trajectory') else result['path'], float)
+                start = np.array([doc['start'][n] for n in result['joint_names']])
+                if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
+                    # The timed points begin after the start, where the arm rests first.
+                    waypoints = np.vstack([start, waypoints])
                 reached = result['status'] == 'reached'
                 verified, reason = False, ''
                 position_error = angle = float('nan')

@@ -8,16 +8,22 @@ import numpy as np
 import pytest
 
 from conftest import config_path, PANDA_READY, PANDA_SHARE, PANDA_URDF
-from planning.support import PANDA_GOAL, panda_scene_planner
+from planning.support import cage_planner, PANDA_GOAL, panda_scene_planner
 from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.planning.budget import Budget
+from workspace_pf_planner.planning.field import PotentialField
 from workspace_pf_planner.planning.planner import Planner
-from workspace_pf_planner.planning.pose_goal import (matrix_quaternion, PoseGoal,
+from workspace_pf_planner.planning.pose_goal import (matrix_quaternion, pose_control_points,
+                                                     pose_targets, pose_test, PoseGoal,
                                                      quaternion_matrix, rotation_angle)
+from workspace_pf_planner.planning.pose_search import (GOAL_APART, GOAL_CONFIGURATIONS,
+                                                       goal_configurations, seed_descents)
 from workspace_pf_planner.planning.result import Status
+from workspace_pf_planner.planning.search import Search
 from workspace_pf_planner.model.robot_model import RobotModel
 
 TOOL = 'panda_hand_tcp'
@@ -139,3 +145,69 @@ def test_unknown_pose_link_is_invalid_input():
     result = planner.plan_pose(np.array(PANDA_READY), PoseGoal((0.5, 0.0, 0.5), link='nope'))
     assert result.status == Status.INVALID_INPUT
     assert 'nope' in result.message
+
+
+def pose_search_of(planner, start, goal):
+    """Return the pose field, test and a Search of ``goal`` as plan_pose sets them up."""
+    model, params = planner.model, planner.params
+    points = pose_control_points(model, TOOL, params.attractive_gain, goal.position_only)
+    field_ = PotentialField(planner.world, params, start, (points, pose_targets(points, goal)),
+                            joint_gain=0.0)
+    search = Search(planner.motion, planner.tool_points, field_, start.copy(), Budget(params),
+                    np.random.default_rng(0))
+    return field_, pose_test(model, goal, TOOL), search
+
+
+def test_seed_descents_end_at_the_pose_or_not_at_all():
+    """Show the seeds' descents end within the aimed tolerances, and none out of reach.
+
+    Seeds 0.5 rad about a configuration at the pose mostly reach it; every end reported
+    is at the pose by a separate forward kinematics and within the joint limits.
+    """
+    planner = free_panda_planner()
+    model, params = planner.model, planner.params
+    goal = pose_at(model, PANDA_GOAL)
+    points = pose_control_points(model, TOOL, params.attractive_gain, False)
+    test = pose_test(model, goal, TOOL)
+    rng = np.random.default_rng(0)
+    seeds = np.clip(np.array(PANDA_GOAL) + 0.5 * rng.standard_normal((16, model.dof)),
+                    model.lower_limits, model.upper_limits)
+    ends = seed_descents(model, points, pose_targets(points, goal), test,
+                         params.switch_distance, seeds)
+    assert len(ends) >= 12
+    for q in ends:
+        position, angle = goal.errors(tool_pose(model, q))
+        assert position <= test.position_tolerance and angle <= test.orientation_tolerance
+        assert np.all(q >= model.lower_limits) and np.all(q <= model.upper_limits)
+    far = PoseGoal((1.5, 0.0, 0.5))
+    far_points = pose_control_points(model, TOOL, params.attractive_gain, far.position_only)
+    assert len(seed_descents(model, far_points, pose_targets(far_points, far),
+                             pose_test(model, far, TOOL), params.switch_distance,
+                             seeds)) == 0
+
+
+def test_goal_configurations_in_a_cage_are_free_and_at_the_pose():
+    """Show the goal search finds configurations inside the cage: free, at the pose, apart."""
+    planner, start, q_goal = cage_planner()
+    goal = pose_at(planner.model, q_goal)
+    field_, test, search = pose_search_of(planner, start, goal)
+    found, tried = goal_configurations(search, field_, test, (start, start))
+    assert 1 <= len(found) <= GOAL_CONFIGURATIONS and tried >= 1
+    for k, q in enumerate(found):
+        assert not planner.world.in_collision(q, exact=True)
+        position, angle = goal.errors(tool_pose(planner.model, q))
+        assert position <= test.position_tolerance and angle <= test.orientation_tolerance
+        assert all(np.linalg.norm(q - other) >= GOAL_APART for other in found[:k])
+
+
+def test_pose_in_a_cage_is_reached_through_goal_configurations():
+    """Show a hand pose inside a cage, where the pose descent stalls, is reached and verified.
+
+    The descent from the start is held off by the cage; the plan goes on to the goal
+    configurations that the tool's attraction finds.
+    """
+    planner, start, q_goal = cage_planner(time_limit=5.0)
+    goal = pose_at(planner.model, q_goal)
+    result = planner.plan_pose(start, goal)
+    check_pose_plan(planner, result, start, goal)
+    assert result.stats['goal_configurations'] >= 1

@@ -3,10 +3,10 @@
 """Planning to a pose of the tool: the pose field's descent, goal configurations, escapes.
 
 No inverse kinematics: the tool's points descend to where the pose puts them
-(``pose_goal``). Where that descent stalls, the escapes need goal configurations for their
-goal side; they are found by the same field, descents with only the tool's targets from
-random collision-free seeds (IK by the forces, collision-aware), and the tree joins any of
-them.
+(``pose_goal``). Where that descent stalls, goal configurations are found by the same
+forces: seeds descend on the tool's attraction alone, through the obstacles, and the ends
+that are collision-free serve (``goal_configurations``). The plan then goes from the start
+to them as a joint goal's does, the tree joining any of them.
 """
 
 import math

@@ -143,8 +143,8 @@ class Planner:
         The tool's points are pulled to where the pose puts them (``pose_goal``); the
         descent ends on the pose test. Where it stalls, goal configurations are found by
         the tool's attraction from seeds (``pose_search.goal_configurations``) and the plan
-        goes to them as a joint goal's, the tree joining any of them. The path, when reached, is finished and verified as a
-        joint goal's.
+        goes to them as a joint goal's, the tree joining any of them. The path, when
+        reached, is finished and verified as a joint goal's.
 
         Args:
             start: start configuration (n,).

@@ -85,8 +85,8 @@ class IndependentVerifier:
             a, b = waypoints[i], waypoints[i + 1]
             count = max(1, int(math.ceil(np.abs(b - a).max() / self.step)))
             for k in range(0 if i == 0 else 1, count + 1):
-                # The waypoint itself at the end: a + (b - a) can round past a limit b is at.
-                q = b if k == count else a + (b - a) * (k / count)
+                # Kept between a and b: a + (b - a) t can round a hair past a limit b is at.
+                q = np.clip(a + (b - a) * (k / count), np.minimum(a, b), np.maximum(a, b))
                 for name, value in zip(joint_names, q):
                     low, high = limits[name]
                     if not low <= value <= high:

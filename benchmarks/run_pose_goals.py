@@ -151,6 +151,8 @@ def main(argv=None):
     parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
     parser.add_argument('--per-type', type=int, default=15)
     parser.add_argument('--types', default='')
+    parser.add_argument('--only', default='',
+                        help='comma-separated scene files (as in index.json) to run alone')
     parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
     parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
     parser.add_argument('--tool', '--link', dest='link', default='panda_hand_tcp',
@@ -181,10 +183,14 @@ def main(argv=None):
     verifier = None
     robots = {}
     rows = []
-    total = sum(min(args.per_type, len(index[t])) for t in types)
+    total = sum(1 for t in types for r in index[t][:args.per_type] if not args.only or
+                r in args.only.split(','))
     done = 0
+    only = set(filter(None, args.only.split(',')))
     for scene_type in types:
         for relative in index[scene_type][:args.per_type]:
+            if only and relative not in only:
+                continue
             scene_path = os.path.join(args.scenes, relative)
             with open(scene_path, 'r', encoding='utf-8') as stream:
                 doc = yaml.safe_load(stream)

@@ -42,6 +42,9 @@ from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: 
 from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 
+# Slack of the joint-limit check [rad]: a timed point at a waypoint the path puts exactly at
+# a limit comes out of the timing's arithmetic up to an ulp past it (1.7628000000000001).
+LIMIT_ROUNDING = 1e-12
 
 class IndependentVerifier:
     """Checks reported paths with yourdfpy + FCL, sharing no code with the planner."""
@@ -85,11 +88,10 @@ class IndependentVerifier:
             a, b = waypoints[i], waypoints[i + 1]
             count = max(1, int(math.ceil(np.abs(b - a).max() / self.step)))
             for k in range(0 if i == 0 else 1, count + 1):
-                # Kept between a and b: a + (b - a) t can round a hair past a limit b is at.
-                q = np.clip(a + (b - a) * (k / count), np.minimum(a, b), np.maximum(a, b))
+                q = a + (b - a) * (k / count)
                 for name, value in zip(joint_names, q):
                     low, high = limits[name]
-                    if not low <= value <= high:
+                    if not low - LIMIT_ROUNDING <= value <= high + LIMIT_ROUNDING:
                         return False, f'{name}={value:.4f} outside [{low}, {high}]'
                 cfg = dict(fixed)
                 cfg.update(zip(joint_names, q))

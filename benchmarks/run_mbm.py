@@ -46,6 +46,7 @@ from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 # a limit comes out of the timing's arithmetic up to an ulp past it (1.7628000000000001).
 LIMIT_ROUNDING = 1e-12
 
+
 class IndependentVerifier:
     """Checks reported paths with yourdfpy + FCL, sharing no code with the planner."""
 

@@ -53,7 +53,9 @@ def pose_seed_descents(Q, kinematics, jacobians, link, local, targets, gain,
     ``local`` (P, 3): the tool's points in ``link``'s frame; ``targets`` (P, 3) [m]: where
     the pose puts them. The force on each point is the attractive force of the field
     (ζ e within ``switch_distance`` d of the target, ζ d e/‖e‖ beyond). A step is
-    (M + λI)⁻¹ τ, solved again without the joints it pushes past a limit, cut to
+    (M + λI)⁻¹ τ with λ = min(``damping``, ζ Σ‖e‖²) (Gauss-Newton's step near the pose,
+    where a fixed λ slows the last millimetres), solved again without the joints it pushes
+    past a limit, cut to
     ``max_step`` [rad], clipped to the limits. A row stops where the link's pose is within
     both tolerances (the angle unweighed when ``orientation_tolerance`` is inf), or after
     ``iterations`` steps.

@@ -42,6 +42,10 @@ from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: 
 from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
 
+# Slack of the joint-limit check [rad]: a timed point at a waypoint the path puts exactly at
+# a limit comes out of the timing's arithmetic up to an ulp past it (1.7628000000000001).
+LIMIT_ROUNDING = 1e-12
+
 
 class IndependentVerifier:
     """Checks reported paths with yourdfpy + FCL, sharing no code with the planner."""
@@ -88,7 +92,7 @@ class IndependentVerifier:
                 q = a + (b - a) * (k / count)
                 for name, value in zip(joint_names, q):
                     low, high = limits[name]
-                    if not low <= value <= high:
+                    if not low - LIMIT_ROUNDING <= value <= high + LIMIT_ROUNDING:
                         return False, f'{name}={value:.4f} outside [{low}, {high}]'
                 cfg = dict(fixed)
                 cfg.update(zip(joint_names, q))

@@ -18,6 +18,10 @@ and the final tool pose by yourdfpy within the tolerances (1 mm, 0.01 rad by def
 
     python benchmarks/mbm_to_scenes.py --per-type 15 --out benchmarks/out/mbm_scenes
     python benchmarks/run_pose_goals.py --per-type 15 --budget 2.0
+    python benchmarks/generate_problems.py --robot ur5 --count 10 --seed 0 \
+        --out benchmarks/out/generated_ur5
+    python benchmarks/run_pose_goals.py --scenes benchmarks/out/generated_ur5 \
+        --params config/ur5.yaml --tool tool0 --per-type 10 --budget 2.0
 
 Prints a progress line per problem on stderr and a table per scene type on stdout.
 """
@@ -147,9 +151,13 @@ def main(argv=None):
     parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
     parser.add_argument('--per-type', type=int, default=15)
     parser.add_argument('--types', default='')
+    parser.add_argument('--only', default='',
+                        help='comma-separated scene files (as in index.json) to run alone')
     parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
     parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
-    parser.add_argument('--link', default='panda_hand_tcp', help='the tool link')
+    parser.add_argument('--tool', '--link', dest='link', default='panda_hand_tcp',
+                        help='the tool link (tool0 for config/ur5.yaml, link_eef for '
+                        'config/xarm7.yaml)')
     parser.add_argument('--position-tolerance', type=float, default=1e-3)
     parser.add_argument('--orientation-tolerance', type=float, default=0.01)
     parser.add_argument('--planners', default=','.join(PLANNERS))
@@ -175,10 +183,14 @@ def main(argv=None):
     verifier = None
     robots = {}
     rows = []
-    total = sum(min(args.per_type, len(index[t])) for t in types)
+    total = sum(1 for t in types for r in index[t][:args.per_type] if not args.only or
+                r in args.only.split(','))
     done = 0
+    only = set(filter(None, args.only.split(',')))
     for scene_type in types:
         for relative in index[scene_type][:args.per_type]:
+            if only and relative not in only:
+                continue
             scene_path = os.path.join(args.scenes, relative)
             with open(scene_path, 'r', encoding='utf-8') as stream:
                 doc = yaml.safe_load(stream)
@@ -203,6 +215,10 @@ def main(argv=None):
                                           tolerances, robots)
                 waypoints = np.asarray(result['trajectory']['positions'] if
                                        result.get('trajectory') else result['path'], float)
+                start = np.array([doc['start'][n] for n in result['joint_names']])
+                if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
+                    # The timed points begin after the start, where the arm rests first.
+                    waypoints = np.vstack([start, waypoints])
                 reached = result['status'] == 'reached'
                 verified, reason = False, ''
                 position_error = angle = float('nan')

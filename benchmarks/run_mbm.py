@@ -245,8 +245,12 @@ def main(argv=None):
             for planner in planners:
                 result = run_pf(scene_path, params_path, workdir) if planner == 'pf' \
                     else ompl.run(scene)
-                waypoints = (result['trajectory']['positions'] if result.get('trajectory')
-                             else result['path'])
+                waypoints = np.asarray(result['trajectory']['positions'] if
+                                       result.get('trajectory') else result['path'], float)
+                start = np.array([doc['start'][n] for n in result['joint_names']])
+                if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
+                    # The timed points begin after the start, where the arm rests first.
+                    waypoints = np.vstack([start, waypoints])
                 reached = result['status'] == 'reached'
                 verified, reason = (verifier.verify(doc, result['joint_names'], waypoints)
                                     if reached else (False, ''))

@@ -39,6 +39,23 @@ def test_panda_free_space_reaches_goal(panda_model):
     check_reached_plan(planner, result, start, goal)
 
 
+def test_goal_on_joint_limits_is_timed_within_them(panda_model):
+    """Show a goal with joints exactly at their limits gives points never past them."""
+    params = PlannerParameters.from_yaml(config_path('panda.yaml')).replace(time_limit=3.0)
+    planner = Planner(CollisionWorld(RobotGeometry(panda_model), []), params)
+    start = np.array(PANDA_READY)
+    goal = start.copy()
+    # Joints whose limits are not round numbers in binary, as 1.7628 and 3.7525 are not.
+    for joint, limit in ((1, panda_model.lower_limits[1]), (5, panda_model.upper_limits[5])):
+        goal[joint] = limit
+    result = planner.plan(start, goal)
+    assert result.reached, result.message
+    positions = result.trajectory.positions
+    assert np.all(positions >= panda_model.lower_limits)
+    assert np.all(positions <= panda_model.upper_limits)
+    assert np.array_equal(positions[-1], goal)
+
+
 @pytest.mark.parametrize('scene_name, params_name', [
     ('two_link_scene.yaml', 'two_link.yaml'),
     pytest.param('planar_polygon_scene.yaml', 'planar_polygon.yaml', marks=pytest.mark.slow),

@@ -135,6 +135,7 @@ class BlendedPath(AbstractGeometricPath):
         self._p1, self._v1 = np.array(p1), np.array(v1)
         self._spans = np.array(spans)
         self.length = s
+        self.end = waypoints[-1].copy()  # exactly: a goal at a joint limit stays at it
         self._dof = waypoints.shape[1]
 
     @property
@@ -316,7 +317,7 @@ def _piece_points(path: BlendedPath, law: _TimeLaw, window: float, spacing: floa
     a = ddq * (sd ** 2)[:, None] + dq * sdd[:, None]
     v[[0, -1]] = 0.0
     a[[0, -1]] = 0.0
-    q[-1] = path(path.length)
+    q[-1] = path.end
     return t, s, q, v, a
 
 

@@ -9,6 +9,7 @@ timed (``timing``). This module runs a plan: endpoint checks, the phases, the wo
 result.
 """
 
+from dataclasses import replace
 from typing import Optional, Tuple
 
 import numpy as np
@@ -62,10 +63,13 @@ class Planner:
         Blended, timed within the limits, and the controller's spline verified as the path
         was (``execution.timing.smooth_trajectory``); the arm rests at ``path[0]`` first.
         """
-        params = self.params
-        return smooth_trajectory(path, joint_limits(self.model, params),
-                                 self.motion.executed_check(path), max_step=EXECUTED_STEP,
-                                 point_spacing=params.trajectory_sample_time).trajectory
+        params, model = self.params, self.model
+        trajectory = smooth_trajectory(path, joint_limits(model, params),
+                                       self.motion.executed_check(path), max_step=EXECUTED_STEP,
+                                       point_spacing=params.trajectory_sample_time).trajectory
+        # A point timed where the path touches a joint limit can land an ulp past it.
+        return replace(trajectory, positions=np.clip(trajectory.positions, model.lower_limits,
+                                                     model.upper_limits))
 
     def trajectory_clearance(self, trajectory: PointTrajectory, start: np.ndarray) -> float:
         """Return a lower bound of the clearance along a trajectory as the controller runs it.

@@ -200,6 +200,6 @@ class Commanding:
         if news.state == GoalState.ABORTED:
             self.get_logger().warning(f'goal {following.seq}: execution aborted: {news.reason}')
             limits = execution.joint_limits(model, params)
-            self._publish_brake(lambda *_: execution.brake_measured(
-                following.last_state, limits, when, (model.lower_limits, model.upper_limits)),
-                model)
+            self._publish_brake(lambda motion, seen, now: execution.brake_measured(
+                following.last_state, limits, now, (model.lower_limits, model.upper_limits),
+                measured_at=when), model)

@@ -25,6 +25,9 @@ from ..execution.monitor import ExecutionMonitor
 
 # A measured arm slower than this in every joint is at rest: it needs no brake [rad/s].
 AT_REST_SPEED = 1e-4
+# How far a measured state is carried on to the moment its stop is computed for [s]: joint
+# states come late under load; beyond this, the velocity measured is no guide.
+MEASURED_LOOKAHEAD = 0.5
 # Longest time from the moment a stop is computed for to its publication [s]. A controller
 # that takes a stop later starts it from a state further along; within this it brakes from
 # there within the velocity limits, beyond it the stop is computed again.
@@ -116,16 +119,24 @@ def _within(brake_: Brake, bounds: Tuple[np.ndarray, np.ndarray]) -> Brake:
 
 
 def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: float,
-                   bounds: Tuple[np.ndarray, np.ndarray]) -> Optional[Brake]:
+                   bounds: Tuple[np.ndarray, np.ndarray],
+                   measured_at: Optional[float] = None) -> Optional[Brake]:
     """Return the stop of an arm measured at ``state`` (accelerations unknown: zero).
 
     None when it is at rest or nothing was measured. A measured speed beyond the velocity
-    limits is not believed (a jump in the joint states): it is taken at the limit.
+    limits is not believed (a jump in the joint states): it is taken at the limit. A state
+    measured at ``measured_at``, before ``now``, is carried on at its velocity to ``now``
+    (at most ``MEASURED_LOOKAHEAD``): the arm has not waited at it, and a stop behind it
+    would drive the arm back.
     """
     if state is None:
         return None
     velocities = np.clip(state.velocities, -limits.velocity, limits.velocity)
-    start = KinematicState(state.positions, velocities, np.zeros_like(state.positions))
+    positions = np.asarray(state.positions, dtype=float)
+    if measured_at is not None and np.all(np.isfinite(velocities)):
+        positions = positions + velocities * float(np.clip(now - measured_at, 0.0,
+                                                           MEASURED_LOOKAHEAD))
+    start = KinematicState(positions, velocities, np.zeros_like(positions))
     if not np.all(np.isfinite(start.velocities)) or \
             float(np.max(np.abs(start.velocities))) <= AT_REST_SPEED:
         return None

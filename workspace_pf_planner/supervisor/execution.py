@@ -25,6 +25,10 @@ from ..execution.monitor import ExecutionMonitor
 
 # A measured arm slower than this in every joint is at rest: it needs no brake [rad/s].
 AT_REST_SPEED = 1e-4
+# How much later than its publication a controller may start a trajectory, as the node sees
+# it over DDS [s]: on a loaded machine messages and joint states arrive a few hundred ms late,
+# and an arm on its path but that late is not off it.
+START_LATENCY = 0.5
 # How far a measured state is carried on to the moment its stop is computed for [s]: joint
 # states come late under load; beyond this, the velocity measured is no guide.
 MEASURED_LOOKAHEAD = 0.5
@@ -227,7 +231,8 @@ def monitor(motion: CommandedMotion, settings: ExecutionSettings) -> ExecutionMo
     """Return the execution monitor of a published motion."""
     return ExecutionMonitor(motion.trajectory, motion.start, motion.took_effect,
                             settings.path_tolerance, settings.goal_tolerance,
-                            settings.goal_time_tolerance, settings.stopped_velocity_tolerance)
+                            settings.goal_time_tolerance, settings.stopped_velocity_tolerance,
+                            start_latency=START_LATENCY)
 
 
 class Following:

@@ -54,7 +54,7 @@ def _pose_distance(q, settings, kinematics, Q):
 
 
 @numba.njit(cache=True, nogil=True)
-def _clamp_at_limits(step, q, damped, tau, lower, upper):
+def clamp_at_limits(step, q, damped, tau, lower, upper):
     """Solve the step again without the joints it pushes past their limits (in place).
 
     A pose goal's tool moves by the other joints then: clipped, the step would stall there
@@ -148,7 +148,7 @@ def descend(resume, state, path, counters, goal, settings, kinematics, field, ex
                     damped[i, i] += settings.damping
                 step[:] = np.linalg.solve(damped, tau)
                 if settings.pose_link >= 0:
-                    _clamp_at_limits(step, q, damped, tau, lower, upper)
+                    clamp_at_limits(step, q, damped, tau, lower, upper)
             else:
                 step[:] = tau
             norm = math.sqrt(np.sum(step * step))

@@ -12,35 +12,15 @@ import math
 import numba
 import numpy as np
 
-from .descent import pose_errors
+from .descent import clamp_at_limits, pose_errors
 from .kinematics import forward_kinematics, variable_jacobian
 
 
 @numba.njit(cache=True, nogil=True)
 def _step_at_limits(q, damped, tau, lower, upper):
     """Return the damped step, solved again without the joints it pushes past their limits."""
-    n = q.shape[0]
     step = np.linalg.solve(damped, tau)
-    held = np.zeros(n, dtype=np.bool_)
-    for _ in range(3):
-        changed = False
-        for i in range(n):
-            if not held[i] and ((q[i] >= upper[i] and step[i] > 0.0) or
-                                (q[i] <= lower[i] and step[i] < 0.0)):
-                held[i] = True
-                changed = True
-        if not changed:
-            break
-        A = damped.copy()
-        b = tau.copy()
-        for i in range(n):
-            if held[i]:
-                for k in range(n):
-                    A[i, k] = 0.0
-                    A[k, i] = 0.0
-                A[i, i] = 1.0
-                b[i] = 0.0
-        step = np.linalg.solve(A, b)
+    clamp_at_limits(step, q, damped, tau, lower, upper)
     return step
 
 

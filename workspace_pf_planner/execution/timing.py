@@ -209,18 +209,24 @@ class _TimeLaw:
         return (S_hi - S_lo) / width, (s_hi - s_lo) / width, (sd_hi - sd_lo) / width
 
 
-def _polyline_distance(Q: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Return the joint-space distance (S,) of each configuration to the polyline (K, n)."""
+def polyline_projection(Q: np.ndarray, polyline: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Return each configuration's joint-space distance to a polyline (K, n) and its segment.
+
+    Both (S,): the distance to the nearest segment, and that segment's index (the first of
+    equally near ones).
+    """
     a, b = polyline[:-1], polyline[1:]
     d = b - a
     dd = np.maximum(np.einsum('kn,kn->k', d, d), 1e-300)
     best = np.full(len(Q), np.inf)
+    segment = np.zeros(len(Q), dtype=int)
     for start in range(0, len(Q), 512):
         chunk = Q[start:start + 512, None, :]
         w = np.clip(np.einsum('skn,kn->sk', chunk - a, d) / dd, 0.0, 1.0)
         gap = np.linalg.norm(chunk - (a + w[..., None] * d), axis=2)
+        segment[start:start + 512] = gap.argmin(axis=1)
         best[start:start + 512] = gap.min(axis=1)
-    return best
+    return best, segment
 
 
 def _unit_blend_deviation(u_in: np.ndarray, u_out: np.ndarray) -> float:
@@ -229,7 +235,7 @@ def _unit_blend_deviation(u_in: np.ndarray, u_out: np.ndarray) -> float:
     legs = np.array([-u_in, corner, u_out])
     path = BlendedPath(legs, np.array([0.0, 1.0, 0.0]))
     ss = np.linspace(0.0, path.length, 41)
-    return float(_polyline_distance(path(ss), legs).max())
+    return float(polyline_projection(path(ss), legs)[0].max())
 
 
 def _blend_radii(path: np.ndarray, max_deviation: float) -> np.ndarray:
@@ -525,7 +531,7 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         trajectory, start, t, s, intervals, ts, Q = _build(
             path, radii, limits, point_spacing, grid_step, max_step)
         attempts += 1
-        distance = _polyline_distance(Q, path)
+        distance, _ = polyline_projection(Q, path)
         failures = _failures(Q, distance > on_path_tolerance, first_collision, verified)
         if not failures:
             break

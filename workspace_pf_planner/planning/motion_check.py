@@ -14,6 +14,7 @@ from typing import Callable, List, Tuple
 import numpy as np
 
 from ..collision.world import CollisionWorld
+from ..execution.timing import polyline_projection
 from ..params import PlannerParameters
 from .advancement import MotionVerifier
 
@@ -132,7 +133,7 @@ class MotionChecker:
 
         def check(configurations: np.ndarray) -> int:
             Q = np.asarray(configurations, float)
-            first, last = (_segment_of(path, q) for q in (Q[0], Q[-1]))
+            first, last = polyline_projection(Q[[0, -1]], path)[1]
             blended = corners[first + 1:last + 1]
             return self.first_unsafe_executed(Q, float(blended.min(initial=keep)))
         return check
@@ -217,14 +218,6 @@ class MotionChecker:
             refined[todo] = True
             target = best
         return min(best, float(piece[~refined].min(initial=np.inf)))
-
-
-def _segment_of(path: np.ndarray, q: np.ndarray) -> int:
-    """Return the index of the segment of a polyline (K, n) nearest to ``q``."""
-    a, d = path[:-1], np.diff(path, axis=0)
-    lengths = np.maximum(np.einsum('kn,kn->k', d, d), 1e-300)
-    w = np.clip(np.einsum('kn,kn->k', q - a, d) / lengths, 0.0, 1.0)
-    return int(np.argmin(np.linalg.norm(q - (a + w[:, None] * d), axis=1)))
 
 
 def bisection_order(steps: int) -> List[int]:

@@ -15,7 +15,7 @@ the tool or the elbow where they will be later along the motion, ``goal`` at the
 goal. The box comes down where the arm can still stop short of it: it keeps 3 cm (convex hulls
 of the link meshes) from everything the arm passes, from where its joint states put it at the
 drop, over the node's reaction time (0.5 s) and the stop from there within the acceleration
-and jerk limits of config/panda.yaml (``execution.braking.stop_point``, as the node brakes);
+and jerk limits of config/panda.yaml (``execution.braking.path_stop``, as the node brakes);
 ``path`` keeps clear of the goal configuration too. It touches the exact meshes where it is
 put. A box within that reach cannot be avoided by a controller that brakes along its path.
 Per run and per scenario it prints: goal reached at rest (joint_states within 0.01 rad of the
@@ -62,10 +62,12 @@ from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: 
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
 from workspace_pf_planner.collision.shapes import Obstacle  # noqa: E402
 from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
-from workspace_pf_planner.execution.braking import braking_samples, stop_point  # noqa: E402
+from workspace_pf_planner.execution.braking import path_stop  # noqa: E402
+from workspace_pf_planner.execution.commanded import CommandedMotion  # noqa: E402
 from workspace_pf_planner.execution.interpolation import (  # noqa: E402
     KinematicState, sample_knots)
 from workspace_pf_planner.execution.limits import joint_limits  # noqa: E402
+from workspace_pf_planner.supervisor.execution import controller_start  # noqa: E402
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
 from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
@@ -228,10 +230,11 @@ def touches(geometry, obstacle, configurations, padding=0.0):
 
 
 def predicted_motion(msg, joints, start):
-    """Return (times [s], positions, velocities) of a trajectory executed from rest.
+    """Return (times [s], positions, velocities, commanded) of a trajectory executed from rest.
 
     The emulator's own rules, offline: the motion between sparse points is the controller's
-    spline, not the straight line between them.
+    spline, not the straight line between them. ``commanded`` is the CommandedMotion the
+    node keeps of it, on the same clock as ``times``.
     """
     trajectory = trajectory_from_msg(msg)
     period = 1.0 / STATE_RATE
@@ -243,7 +246,9 @@ def predicted_motion(msg, joints, start):
     # Every later cycle at once (it runs while the arm moves): each cycle commands the
     # sample one period ahead, as ``update`` does.
     q, v, _ = sample_knots(controller._active.knots, trajectory.stamp + times + period)
-    return times, q, v
+    commanded = CommandedMotion(conv.msg_to_trajectory(msg), KinematicState.at_rest(start),
+                                -period)
+    return times, q, v, commanded
 
 
 def along(times, positions, moments):
@@ -257,10 +262,10 @@ def reach(motion, moment, limits, since=None):
 
     For a drop at any moment between ``since`` (default ``moment``) and ``moment``: the
     configurations over the node's reaction time after it, then the stop from there within
-    ``limits`` as the node brakes (the controller's quintic to a point at rest). Returns
-    the configurations and the latest time the arm would be at rest.
+    ``limits`` as the node brakes (on the motion's path, ``path_stop``). Returns the
+    configurations and the latest time the arm would be at rest.
     """
-    times, positions, velocities = motion
+    times, positions, _, commanded = motion
     since = moment if since is None else since
     end = float(times[-1])
     passed = [along(times, positions, np.linspace(
@@ -268,10 +273,9 @@ def reach(motion, moment, limits, since=None):
     rest = 0.0
     for react in np.linspace(since, moment, 1 + int(np.ceil((moment - since) / 0.1))):
         react = min(react + REACTION, end)
-        q, v = along(times, positions, [react])[0], along(times, velocities, [react])[0]
-        state = KinematicState(q, v, np.zeros_like(q))
-        stop = stop_point(state, limits)
-        passed.append(braking_samples(state, stop, 0.03)[1])
+        state = controller_start(commanded, commanded.trajectory.positions[-1], react)
+        stop = path_stop(commanded, state, react, limits)
+        passed.append(CommandedMotion(stop.trajectory, state, 0.0).samples_from(0.0, 0.03))
         rest = max(rest, react + stop.time)
     return np.vstack(passed), rest
 
@@ -341,7 +345,7 @@ def progress(graph, motion, since):
 
     The nearest configuration of the motion from ``since`` [s] on, plus the state's age.
     """
-    times, positions, _ = motion
+    times, positions = motion[:2]
     with graph.cond:
         if not graph.log['states']:
             return None

@@ -34,7 +34,7 @@ def test_an_arm_at_rest_needs_no_brake():
 
 
 def test_a_plan_after_a_running_brake_starts_with_its_stop_point():
-    """Show a plan published while the brake runs puts the stop point first, at its rest time."""
+    """Show a plan published while the brake runs follows the brake's points still ahead."""
     rest = KinematicState.at_rest([0.0, 0.0])
     motion = CommandedMotion(PointTrajectory(np.array([1.0]), np.array([[0.5, 0.0]]),
                                              np.zeros((1, 2)), np.zeros((1, 2))), rest, 0.0)
@@ -45,8 +45,13 @@ def test_a_plan_after_a_running_brake_starts_with_its_stop_point():
     later = brake.took_effect + 0.5 * brake.stop.time
     behind = execution.after_brake(brake, plan, later)
     remaining = brake.rest_time - later
-    np.testing.assert_allclose(behind.times, [remaining, remaining + 0.5, remaining + 1.0])
-    np.testing.assert_allclose(behind.positions[0], stop)
+    np.testing.assert_allclose(behind.times[-3:], [remaining, remaining + 0.5, remaining + 1.0])
+    np.testing.assert_allclose(behind.positions[-3], stop)
+    # Before the stop point, the brake's own points, at their times from ``later``.
+    ahead = brake.stop.trajectory.times > later - brake.took_effect
+    np.testing.assert_allclose(behind.times[:-2],
+                               brake.stop.trajectory.times[ahead] - (later - brake.took_effect))
+    np.testing.assert_allclose(behind.positions[:-2], brake.stop.trajectory.positions[ahead])
     assert execution.after_brake(brake, plan, brake.rest_time + 1.0) is plan
 
 

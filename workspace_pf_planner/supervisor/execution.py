@@ -2,8 +2,8 @@
 # Copyright 2026 The workspace_pf_planner authors
 """What the node tells the controller, and how it follows the arm: no rclpy.
 
-The node keeps the motion it last commanded (``CommandedMotion``). A stop brakes along that
-motion within the limits; a plan that follows a stop starts at the stop point and is
+The node keeps the motion it last commanded (``CommandedMotion``). A stop brakes on that
+motion's path within the limits; a plan that follows a stop starts at the stop point and is
 published behind the rest of the brake, so the command never jumps; the execution monitor
 turns joint states into ``executing``, ``succeeded`` and ``aborted``.
 
@@ -17,7 +17,7 @@ from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
-from ..execution.braking import stop_point, StopPoint
+from ..execution.braking import path_stop, stop_point, StopPoint
 from ..execution.commanded import CommandedMotion
 from ..execution.interpolation import KinematicState, PointTrajectory
 from ..execution.limits import joint_limits, JointLimits  # noqa: F401 (the node's one way)
@@ -86,40 +86,36 @@ class Brake(NamedTuple):
 
 
 def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
-          bounds: Tuple[np.ndarray, np.ndarray], measured: Optional[np.ndarray] = None
-          ) -> Optional[Brake]:
+          bounds: Tuple[np.ndarray, np.ndarray]) -> Optional[Brake]:
     """Return the stop of a motion that has not ended at ``now``, or None when it has.
 
-    A motion slow at ``now`` is stopped too: it may move again (a plan leaving its stop
+    The stop runs on the motion's own path (``path_stop``), where it was verified free. A
+    motion slow at ``now`` is stopped too: it may move again (a plan leaving its stop
     point, a waypoint's blend), and only a stop keeps the arm where a new plan starts.
 
     Args:
         motion: what the controller was last told.
         limits: the joints' velocity, acceleration and jerk limits.
         now: the time [s], on the motion's clock.
-        bounds: the joints' (lower, upper) position limits, which the stop point keeps.
-        measured: the newest measured positions (n,): the controller brakes from where the
-            arm is, which may differ from the command (a message taken late, or not at all).
+        bounds: the joints' (lower, upper) position limits, which the stop points keep.
     """
     if motion is None or now >= motion.end_time:
         return None
     start = controller_start(motion, motion.trajectory.positions[-1], now)
-    if measured is not None:
-        start = KinematicState(np.asarray(measured, dtype=float), start.velocities,
-                               start.accelerations)
-    return _within(Brake(stop_point(start, limits), start, now), bounds)
+    return _within(Brake(path_stop(motion, start, now, limits), start, now), bounds)
 
 
 def _within(brake_: Brake, bounds: Tuple[np.ndarray, np.ndarray]) -> Brake:
-    """Return the brake with its stop point inside the joint limits (a clipped point)."""
+    """Return the brake with its points inside the joint limits (clipped points)."""
     lower, upper = bounds
     stop = brake_.stop
-    q = np.clip(stop.state.positions, lower, upper)
-    if np.array_equal(q, stop.state.positions):
+    positions = np.clip(stop.trajectory.positions, lower, upper)
+    if np.array_equal(positions, stop.trajectory.positions):
         return brake_
-    point = type(stop.trajectory)(stop.trajectory.times, q[None].copy(),
-                                  stop.trajectory.velocities, stop.trajectory.accelerations)
-    return brake_._replace(stop=type(stop)(KinematicState.at_rest(q), stop.time, point))
+    points = type(stop.trajectory)(stop.trajectory.times, positions,
+                                   stop.trajectory.velocities, stop.trajectory.accelerations)
+    rest = KinematicState.at_rest(positions[-1])
+    return brake_._replace(stop=type(stop)(rest, stop.time, points))
 
 
 def brake_measured(state: Optional[KinematicState], limits: JointLimits, now: float,
@@ -212,19 +208,22 @@ def after_brake(brake_: Optional[Brake], plan: PointTrajectory, now: float
                 ) -> PointTrajectory:
     """Return a plan that starts at rest at a stop point, published behind the brake.
 
-    While the brake still runs at ``now``, the stop point comes first at the brake's
-    remaining time, and the plan follows it: the controller finishes the same brake (the
-    quintic to a point at rest is fixed by its ends) and goes on without a jump.
+    While the brake still runs at ``now``, its points still ahead come first, timed from
+    ``now``, and the plan follows the last (the stop point): the controller finishes the
+    same brake (its quintics are fixed by their ends) and goes on without a jump.
     """
     remaining = 0.0 if brake_ is None else brake_.rest_time - now
     if remaining <= 1e-3:
         return plan
     stop = brake_.stop.trajectory
+    ahead = stop.times > now - brake_.took_effect + 1e-3
+    ahead[-1] = True
+    times = stop.times[ahead] - (now - brake_.took_effect)
     return PointTrajectory(
-        np.concatenate(([remaining], remaining + plan.times)),
-        np.vstack((stop.positions, plan.positions)),
-        np.vstack((stop.velocities, plan.velocities)),
-        np.vstack((stop.accelerations, plan.accelerations)))
+        np.concatenate((times, remaining + plan.times)),
+        np.vstack((stop.positions[ahead], plan.positions)),
+        np.vstack((stop.velocities[ahead], plan.velocities)),
+        np.vstack((stop.accelerations[ahead], plan.accelerations)))
 
 
 def monitor(motion: CommandedMotion, settings: ExecutionSettings) -> ExecutionMonitor:

@@ -345,21 +345,31 @@ def _tip(model, q):
 def _check_brake(planner, robot, model, count, world, since):
     """Assert message ``count`` is a stop the controller runs to rest, without a jump.
 
-    One point at rest, taken while the arm moved; the braking spline is valid in ``world``;
-    the arm comes to rest at its point; the commands since ``since`` never jump.
+    Points of the motion's path ending at rest, taken while the arm moved; the braking spline
+    is valid in ``world``; the arm comes to rest at its last point; the commands since
+    ``since`` never jump.
 
     Returns:
         The stop message.
     """
     assert planner.trajectory.wait_for(lambda m: len(m) >= count + 1, 5)
     stop = planner.trajectory.messages[count]
-    assert len(stop.points) == 1 and list(stop.joint_names) == JOINTS
-    assert list(stop.points[0].velocities) == [0.0, 0.0]
-    assert list(stop.points[0].accelerations) == [0.0, 0.0]
+    assert len(stop.points) >= 1 and list(stop.joint_names) == JOINTS
+    assert list(stop.points[-1].velocities) == [0.0, 0.0]
+    assert list(stop.points[-1].accelerations) == [0.0, 0.0]
     start = robot.start_of(stop)
     assert np.abs(start.velocities).max() > 1e-3, 'the arm was moving when it was stopped'
     check_trajectory(stop, world, model, start=start)
     return stop
+
+
+def _behind_brake(new, stop):
+    """Assert trajectory ``new`` begins with the last points of ``stop``, its rest among them."""
+    brake = np.array([p.positions for p in stop.points])
+    head = np.array([p.positions for p in new.points[:len(brake)]])
+    first = int(np.argmin(np.abs(brake - head[0]).max(axis=1)))
+    rest = len(brake) - first
+    np.testing.assert_allclose(head[:rest], brake[first:], atol=1e-12)
 
 
 def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
@@ -384,7 +394,7 @@ def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
     obstacle = Obstacle('box', 'box', conv.pose_to_matrix(box.pose), size=(0.3, 0.3, 1.0))
     world = CollisionWorld(RobotGeometry(model), [obstacle])
     stop = _check_brake(planner, robot, model, count, world, since)
-    np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+    np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
     check_executed(robot.controller.steps, model, since)
     time.sleep(0.3)
     assert len(planner.trajectory.messages) == count + 1 and robot.refusals() == []
@@ -417,7 +427,7 @@ def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, m
         assert 'braking to rest along its motion' in message
         stop = _check_brake(planner, robot, model, count,
                             CollisionWorld(RobotGeometry(model), ()), since)
-        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
         check_executed(robot.controller.steps, model, since)
         assert not any(s[0] == 'replanning' for s in planner.statuses(seq))
         assert len(planner.trajectory.messages) == count + 1 and robot.refusals() == []
@@ -461,14 +471,14 @@ def test_obstacle_across_the_path_after_publication_replans(system, model):
         new = planner.trajectory.messages[count + 1]
         check_trajectory(new, world, model, np.array(GOAL), robot.start_of(new))
         if len(new.points) > 1 and np.abs(robot.start_of(new).velocities).max() > 1e-6:
-            # Published while the brake still ran: the stop point comes first.
-            np.testing.assert_allclose(new.points[0].positions, stop.points[0].positions)
+            # Published while the brake still ran: the brake's points still ahead come first.
+            _behind_brake(new, stop)
         np.testing.assert_allclose(robot.wait_at_rest(), GOAL, atol=0.01)
         outcome = 'status blocked (braked), replanning, then reached: a verified trajectory ' \
             'behind the brake, executed to the goal'
     else:
         assert state == 'stopped' and 'brake brings it to rest' in message, message
-        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[0].positions, atol=1e-9)
+        np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
         outcome = 'status blocked (braked), replanning, then stopped at the stop point'
     # What the arm did, cycle by cycle, from the drop on: no jump, never into the ball.
     check_executed(robot.controller.steps, model, since)
@@ -524,7 +534,7 @@ def test_new_goal_while_the_arm_moves_brakes_it_first(system, model):
     new = planner.trajectory.messages[count + 1]
     check_trajectory(new, world, model, np.array(START), robot.start_of(new))
     if np.abs(robot.start_of(new).velocities).max() > 1e-6:
-        np.testing.assert_allclose(new.points[0].positions, stop.points[0].positions)
+        _behind_brake(new, stop)
     _wait_state(planner, second, 'succeeded', timeout=15)
     np.testing.assert_allclose(robot.wait_at_rest(), START, atol=0.01)
     check_executed(robot.controller.steps, model, since)

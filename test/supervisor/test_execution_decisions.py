@@ -123,6 +123,14 @@ def test_a_stop_goes_out_only_while_the_arm_is_near_the_state_it_was_computed_fr
         assert peak_speed(brake, taken) <= 1.001
     assert execution.on_time(1.0, 1.0 + 0.5 * execution.PUBLISH_WINDOW)
     assert not execution.on_time(1.0, 1.0 + 2 * execution.PUBLISH_WINDOW)
+    assert not execution.on_time(1.0, 1.0 - 2 * execution.PUBLISH_WINDOW)  # early
     # The defect this prevents: computed as the arm left rest, sent after it sped up.
     brake = execution.brake(CRUISE, LIMITS, 0.05, WIDE)
     assert peak_speed(brake, CRUISE.state_at(0.7)) > 2.0
+
+
+def test_a_stop_is_computed_ahead_by_how_long_computing_the_last_took():
+    """Show the lead follows a slower machine at once, a faster one by halves, up to a cap."""
+    assert execution.next_lead(0.0, 0.03) == 0.03
+    assert execution.next_lead(0.04, 0.01) == 0.02
+    assert execution.next_lead(0.0, 5.0) == execution.MAX_LEAD

@@ -73,16 +73,21 @@ class Commanding:
         for attempt in range(execution.PUBLISH_ATTEMPTS):
             with self._lock:
                 motion, seen = self._commanded, self._brake
-            now = self._now()
-            brake = make(motion, seen, now)
+            began = self._now()
+            moment = began + self._brake_lead  # when it will go out
+            brake = make(motion, seen, moment)
             if brake is None:
                 return None
             msg = conv.trajectory_to_msg(brake.stop.trajectory, model.joint_names,
                                          self._stamp(), model.root_link)
+            self._brake_lead = execution.next_lead(self._brake_lead, self._now() - began)
+            early = moment - self._now()
+            if early > 0.0:
+                time.sleep(early)
             with self._lock:
                 if self._commanded is not motion or self._brake is not seen:
                     continue  # another thread commanded meanwhile: stop what runs now
-                if not execution.on_time(now, self._now()) and \
+                if not execution.on_time(moment, self._now()) and \
                         attempt + 1 < execution.PUBLISH_ATTEMPTS:
                     continue
                 previous = self._execution

@@ -123,6 +123,8 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._commanded: Optional[CommandedMotion] = None
         self._commanded_joints: Optional[Tuple[str, ...]] = None
         self._brake: Optional[execution.Brake] = None
+        # How far ahead of now a stop is computed: how long computing the last one took [s].
+        self._brake_lead = 0.0
         self._execution: Optional[execution.Following] = None
         self._published_model = None
         # Received and refused messages, reported in each 'accepted' status [count].

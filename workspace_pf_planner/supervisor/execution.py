@@ -39,6 +39,9 @@ PUBLISH_WINDOW = 0.02
 # Times a stop is computed again while the node's thread is kept from publishing it in time;
 # the last one goes out late rather than not at all.
 PUBLISH_ATTEMPTS = 20
+# Longest lead of a stop [s]: a stop is computed for the moment it will be published, as far
+# ahead as computing the last one took (a loaded machine takes longer than the window).
+MAX_LEAD = 0.25
 # Largest distance between a plan's start and the stop point it is published behind [rad].
 SAME_POINT = 1e-6
 
@@ -187,8 +190,20 @@ def plan_start(motion: Optional[CommandedMotion], brake_: Optional[Brake], follo
 
 
 def on_time(computed_for: float, now: float) -> bool:
-    """Return whether a stop computed for the moment ``computed_for`` may go out at ``now``."""
-    return now - computed_for <= PUBLISH_WINDOW
+    """Return whether a stop computed for the moment ``computed_for`` may go out at ``now``.
+
+    Within the window either side: a stop published early starts from a state the arm has
+    not reached yet, as one published late starts from a state it has left.
+    """
+    return abs(now - computed_for) <= PUBLISH_WINDOW
+
+
+def next_lead(lead: float, took: float) -> float:
+    """Return how far ahead the next stop is computed [s], from how long this one ``took``.
+
+    It follows a slower machine at once and a faster one by halves.
+    """
+    return float(min(MAX_LEAD, max(took, 0.5 * lead)))
 
 
 def continues(start: np.ndarray, brake_: Optional[Brake], motion: Optional[CommandedMotion],

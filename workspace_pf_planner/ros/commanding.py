@@ -145,6 +145,7 @@ class Commanding:
                     self._published = None
             return
         if verdict is Verdict.UNCHANGED:
+            self._remainder.prepare(published.model)  # before any change must be checked
             return
         free = self._remainder.check(published, obstacles, now, self.get_logger().warning)
         goal = published.goal

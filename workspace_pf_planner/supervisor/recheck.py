@@ -79,6 +79,16 @@ class RemainderCheck:
         self._model: Optional[RobotModel] = None
         self._geometry: Optional[RobotGeometry] = None
 
+    def prepare(self, model: RobotModel) -> None:
+        """Build the geometry of ``model`` unless it is built: seconds for a robot's meshes.
+
+        Done when a trajectory goes out, so that the first obstacle change on it is checked,
+        and the arm stopped, without waiting for it.
+        """
+        if self._model is not model:
+            self._geometry = RobotGeometry(model, (), self_collision=False)
+            self._model = model
+
     def check(self, published: Published, obstacles: Sequence[Obstacle], now: float,
               warn) -> bool:
         """Return whether the motion from ``now`` [s] to its end misses the obstacles.
@@ -87,9 +97,7 @@ class RemainderCheck:
         every joint; the verification checks the straight moves between the samples.
         Obstacles that cannot be checked count as blocking; ``warn`` is told why.
         """
-        if self._model is not published.model:
-            self._geometry = RobotGeometry(published.model, (), self_collision=False)
-            self._model = published.model
+        self.prepare(published.model)
         remaining = published.motion.samples_from(now, REMAINDER_STEP)
         try:
             world = CollisionWorld(self._geometry, obstacles)

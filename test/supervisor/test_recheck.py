@@ -11,8 +11,9 @@ from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.supervisor.goal_state import GoalState
 from workspace_pf_planner.supervisor.goals import Goal, Refusal
-from workspace_pf_planner.supervisor.recheck import (decide, first_look, obstacles_fingerprint,
-                                                     Published, RemainderCheck, Verdict)
+from workspace_pf_planner.supervisor.recheck import (checked_against, decide, first_look,
+                                                     obstacles_fingerprint, Published,
+                                                     RemainderCheck, unchecked, Verdict)
 
 # The two-link arm swings joint1 from 0 to pi/2 in 2 s, published at t = 100 s: its tip
 # sweeps from (2, 0) to (0, 2).
@@ -35,6 +36,21 @@ def test_fingerprint_tells_obstacles_apart_by_shape_and_pose():
     bigger = Obstacle('ball', 'sphere', pose_matrix((1.0, 1.0, 0.0)), radius=0.2)
     assert obstacles_fingerprint([ball]) == obstacles_fingerprint([same])
     assert len({obstacles_fingerprint(o) for o in ([ball], [moved], [bigger], [])}) == 4
+
+
+def test_only_obstacles_new_or_moved_since_the_last_check_are_checked(two_link_model):
+    """Show a trajectory checked against obstacles needs a check only of those it was not."""
+    ball = Obstacle('ball', 'sphere', pose_matrix((1.0, 1.0, 0.0)), radius=0.1)
+    wall = Obstacle('wall', 'box', pose_matrix((0.0, -1.0, 0.0)), size=(1.0, 0.1, 0.1))
+    moved = Obstacle('ball', 'sphere', pose_matrix((1.0, 1.1, 0.0)), radius=0.1)
+    published = checked_against(_published(two_link_model), [ball, wall],
+                                obstacles_fingerprint([ball, wall]))
+    assert published.fingerprint == obstacles_fingerprint([ball, wall])
+    assert unchecked(published, [ball, wall]) == [] and unchecked(published, [wall]) == []
+    assert unchecked(published, [moved, wall]) == [moved]
+    # Once checked against the moved ball, the old pose counts as new.
+    later = checked_against(published, [moved, wall], obstacles_fingerprint([moved, wall]))
+    assert unchecked(later, [moved, wall]) == [] and unchecked(later, [ball]) == [ball]
 
 
 def test_first_look_needs_no_check_when_finished_or_unchanged(two_link_model):

@@ -18,7 +18,8 @@ from ..model.robot_model import RobotModel
 from ..planning.result import Status
 from ..supervisor import execution, goals
 from ..supervisor.goal_state import GoalState
-from ..supervisor.recheck import decide, first_look, obstacles_fingerprint, Verdict
+from ..supervisor.recheck import (checked_against, decide, first_look, obstacles_fingerprint,
+                                  unchecked, Verdict)
 from . import conversions as conv
 
 
@@ -147,7 +148,9 @@ class Commanding:
         if verdict is Verdict.UNCHANGED:
             self._remainder.prepare(published.model)  # before any change must be checked
             return
-        free = self._remainder.check(published, obstacles, now, self.get_logger().warning)
+        new = unchecked(published, obstacles)
+        warn = self.get_logger().warning
+        free = not new or self._remainder.check(published, new, now, warn)
         goal = published.goal
         with self._lock:
             if self._published is not published:
@@ -157,7 +160,7 @@ class Commanding:
             refusal = None if free or stale else self._refusal()
             decision = decide(published, free, stale, refusal, now)
             if decision.verdict is Verdict.CLEAR:
-                self._published = published._replace(fingerprint=fingerprint)
+                self._published = checked_against(published, obstacles, fingerprint)
                 return
             self._published = None
         if decision.verdict in (Verdict.REPLAN, Verdict.STOP):

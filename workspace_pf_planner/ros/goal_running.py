@@ -24,7 +24,7 @@ from ..supervisor import descriptions, execution, goals
 from ..supervisor.goal_state import GoalState
 from ..supervisor.goals import Goal
 from ..supervisor.rate_limited_log import log_cause
-from ..supervisor.recheck import obstacles_fingerprint, Published
+from ..supervisor.recheck import checked_against, obstacles_fingerprint, Published
 from . import conversions as conv
 from .visualization import result_markers
 
@@ -231,8 +231,9 @@ class GoalRunning:
                 previous = self._execution
                 self._commanded, self._brake = commanded, None
                 self._commanded_joints = tuple(model.joint_names)
-                self._published = Published(goal, model, commanded,
-                                            obstacles_fingerprint(goal.obstacles))
+                self._published = checked_against(
+                    Published(goal, model, commanded, 0), goal.obstacles,
+                    obstacles_fingerprint(goal.obstacles))
                 self._execution = None  # followed once 'reached' is said, so it comes first
                 self._published_model = model
                 self._lock.notify_all()

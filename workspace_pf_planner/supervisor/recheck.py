@@ -9,7 +9,7 @@ trustworthy state is there to replan from.
 """
 
 import enum
-from typing import NamedTuple, Optional, Sequence
+from typing import FrozenSet, List, NamedTuple, Optional, Sequence
 
 from ..exceptions import PlannerError
 from ..execution.commanded import CommandedMotion
@@ -32,13 +32,34 @@ class Published(NamedTuple):
     model: RobotModel  # the planning model (planned and held joints)
     motion: CommandedMotion  # the trajectory as the controller runs it
     fingerprint: int  # of the obstacles it was last checked against
+    checked: FrozenSet[int] = frozenset()  # their ``obstacle_key``s: the rest misses them
+
+
+def obstacle_key(o: Obstacle) -> int:
+    """Return a hash of one obstacle's name, shape and pose."""
+    return hash((o.name, o.kind, o.T_world_obstacle.tobytes(), tuple(o.size), o.radius,
+                 o.length, o.mesh_path, tuple(o.mesh_scale)))
 
 
 def obstacles_fingerprint(obstacles: Sequence[Obstacle]) -> int:
     """Return a hash of obstacles' shapes and poses: equal obstacles, equal fingerprints."""
-    return hash(tuple((o.name, o.kind, o.T_world_obstacle.tobytes(), tuple(o.size),
-                       o.radius, o.length, o.mesh_path, tuple(o.mesh_scale))
-                      for o in obstacles))
+    return hash(tuple(obstacle_key(o) for o in obstacles))
+
+
+def checked_against(published: Published, obstacles: Sequence[Obstacle], fingerprint: int
+                    ) -> Published:
+    """Return ``published`` as known to miss ``obstacles`` (of ``fingerprint``) too."""
+    keys = frozenset(obstacle_key(o) for o in obstacles)
+    return published._replace(fingerprint=fingerprint, checked=keys)
+
+
+def unchecked(published: Published, obstacles: Sequence[Obstacle]) -> List[Obstacle]:
+    """Return the obstacles the rest of ``published`` is not known to miss: new or moved.
+
+    The rest was verified against every obstacle in ``published.checked``; one removed
+    cannot block it, so only these need a check.
+    """
+    return [o for o in obstacles if obstacle_key(o) not in published.checked]
 
 
 class Verdict(enum.Enum):

@@ -9,7 +9,8 @@ from conftest import PANDA_READY
 from workspace_pf_planner.exceptions import ParameterError
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import (
-    BlendedPath, count_stops, smooth_trajectory, TrajectoryVerificationError)
+    _taper, _TimeLaw, BlendedPath, count_stops, smooth_trajectory, time_optimal_duration,
+    TrajectoryVerificationError)
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
@@ -96,6 +97,40 @@ def test_panda_path_smooth_within_limits_and_faster_than_rest_to_rest(panda_mode
     old = time_parameterize(path, limits.velocity, 2.0, 0.05)
     assert result.duration < 0.95 * old.duration
     assert np.all(np.diff(result.trajectory.times) > 0.0) and result.trajectory.times[0] > 0.0
+
+
+def test_straight_motion_close_to_time_optimal(panda_model):
+    """Show a straight move keeps its limits within 4.5 % of toppra's time-optimal duration.
+
+    The jerk window costs duration only at the ends, where it is narrow: the law's first and
+    last steps of acceleration need no more.
+    """
+    ready = np.array(PANDA_READY)
+    path = np.array([ready, ready + np.array([1.5, -0.8, 0.6, 0.9, -1.2, 0.7, 1.0])])
+    path = np.clip(path, panda_model.lower_limits + 0.1, panda_model.upper_limits - 0.1)
+    limits = JointLimits.from_parameters(panda_model.velocity_limits, 0.5, 2.0, 50.0)
+    result = smooth_trajectory(path, limits, lambda Q: -1)
+    _, v, a, j = _executed(result)
+    assert np.all(np.abs(v) <= limits.velocity * (1 + 1e-6))
+    assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
+    assert np.all(np.abs(j) <= limits.jerk * (1 + 1e-6))
+    optimal = time_optimal_duration(path, result.blend_radii, limits)
+    assert optimal < result.duration < 1.045 * optimal
+
+
+def test_tapered_window_derivatives_are_exact():
+    """Show the tapered window's path velocity and acceleration are those of its positions."""
+    law = _TimeLaw(np.linspace(0.0, 2.0, 41), np.concatenate(
+        ([0.0], np.minimum(1.0, np.sqrt(np.linspace(0.05, 1.95, 39) * 4.0)), [0.0])))
+    duration = law.duration + 0.05
+    t = np.linspace(0.0, duration, 20001)
+    width, rate, curve = _taper(t, duration, 0.12, 0.05)
+    s, sd, sdd = law.tapered(t - 0.025, width, rate, curve)
+    assert np.isclose(s[0], 0.0, atol=1e-12) and np.isclose(s[-1], 2.0, atol=1e-12)
+    assert np.isclose(width[0], 0.05) and np.isclose(width[len(t) // 2], 0.12)
+    h = t[1] - t[0]
+    assert np.allclose(np.gradient(s, h)[1:-1], sd[1:-1], atol=1e-3)
+    assert np.allclose(np.gradient(sd, h)[2:-2], sdd[2:-2], atol=0.05)
 
 
 def test_low_jerk_limit_is_kept(two_link_model):

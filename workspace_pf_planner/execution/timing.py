@@ -11,7 +11,9 @@ acceleration limits (a piecewise-constant path acceleration). toppra has no jerk
 ruckig cannot follow a given path, so the path position is averaged over a sliding window
 of width ``tau`` (``jerk_window``, a few a_max / j_max): the path acceleration becomes
 continuous and its rate is bounded by the largest step of acceleration over ``tau``, at a
-cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). The joint states
+cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). A narrow window
+costs less but leaves more to the local stretch; each piece keeps the fastest of a few
+windows after its stretch. The joint states
 at points ``point_spacing`` apart are then measured on the quintic splines the controller
 interpolates between them, and time is stretched locally where a limit is still exceeded
 (positions stay on the path).
@@ -38,9 +40,12 @@ from .interpolation import (
     KinematicState, PointTrajectory, quintic_coefficients, segment_state)
 from .limits import JointLimits
 
-# toppra works at this fraction of the limits: between its grid points and after the jerk
-# window the motion may exceed them slightly, and the local stretch then has little to do.
-_TOPPRA_MARGIN = 0.97
+# toppra works at these fractions of the velocity and acceleration limits: between its grid
+# points and after the jerk window the motion may exceed them slightly, and the local
+# stretch then has little to do. Both below _ACCEPT (the acceleration's square root), so
+# that the cruise and the acceleration at toppra's limits are not stretched.
+_TOPPRA_MARGIN = 0.99
+_TOPPRA_ACCELERATION_MARGIN = 0.97
 # Stretch to this fraction of the limit, and accept up to _ACCEPT: the peaks of a segment
 # may fall between its measured instants.
 _STRETCH_TARGET = 0.98
@@ -60,6 +65,9 @@ _JERK_WINDOW_BLENDED = 3.0
 # ...and at least this many point spacings: the quintic through points on either side of a
 # step in acceleration overshoots it.
 _WINDOW_POINTS = 1.0
+# The tapered window widens and narrows over this time [s]: slowly enough that its change
+# adds little acceleration and jerk (sdd * w * dw/dt and the like).
+_TAPER_TIME = 0.4
 # Share of the jerk limit the path velocity cap at the blends leaves to the curvature term
 # (the rest is for the path acceleration's own terms and the window).
 _CURVATURE_JERK = 0.5
@@ -208,6 +216,26 @@ class _TimeLaw:
         s_lo, S_lo, sd_lo, _ = self.evaluate(t - 0.5 * width)
         return (S_hi - S_lo) / width, (s_hi - s_lo) / width, (sd_hi - sd_lo) / width
 
+    def tapered(self, t: np.ndarray, width: np.ndarray, rate: np.ndarray, curve: np.ndarray):
+        """Return s, s-dot, s-ddot of the law averaged over a window that changes in time.
+
+        The window at ``t`` is [t - w/2, t + w/2] with w = ``width`` (positive), its first
+        and second time derivatives ``rate`` and ``curve``; the derivatives returned are
+        exact for it.
+        """
+        half, half_rate, half_curve = 0.5 * width, 0.5 * rate, 0.5 * curve
+        s_hi, S_hi, sd_hi, _ = self.evaluate(t + half)
+        s_lo, S_lo, sd_lo, _ = self.evaluate(t - half)
+        n = S_hi - S_lo
+        n1 = s_hi * (1.0 + half_rate) - s_lo * (1.0 - half_rate)
+        n2 = (sd_hi * (1.0 + half_rate) ** 2 - sd_lo * (1.0 - half_rate) ** 2
+              + (s_hi + s_lo) * half_curve)
+        s = n / width
+        sd = n1 / width - n * rate / width ** 2
+        sdd = (n2 / width - 2.0 * n1 * rate / width ** 2 - n * curve / width ** 2
+               + 2.0 * n * rate ** 2 / width ** 3)
+        return s, sd, sdd
+
 
 def polyline_projection(Q: np.ndarray, polyline: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Return each configuration's joint-space distance to a polyline (K, n) and its segment.
@@ -265,7 +293,8 @@ def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
 
 
 def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
-                  margin: float = _TOPPRA_MARGIN, jerk_aware: bool = True) -> _TimeLaw:
+                  margin: float = _TOPPRA_MARGIN, jerk_aware: bool = True,
+                  acceleration_margin: float = _TOPPRA_ACCELERATION_MARGIN) -> _TimeLaw:
     """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``.
 
     ``jerk_aware``: also bound the path velocity where the path's curvature changes (the
@@ -275,7 +304,8 @@ def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
     """
     velocity = margin * limits.velocity
     constraints = [toppra.constraint.JointAccelerationConstraint(
-        np.column_stack((-margin * limits.acceleration, margin * limits.acceleration)))]
+        np.column_stack((-acceleration_margin * limits.acceleration,
+                         acceleration_margin * limits.acceleration)))]
     third = np.abs(np.gradient(path(grid, 2), grid, axis=0)) if jerk_aware and \
         path.blend_intervals else None
     if third is None or not np.any(third > 1e-9):
@@ -311,12 +341,42 @@ def jerk_window(limits: JointLimits, spacing: float = 0.0, blended: bool = True)
                      _WINDOW_POINTS * spacing))
 
 
-def _piece_points(path: BlendedPath, law: _TimeLaw, window: float, spacing: float):
-    """Return times, s, positions, velocities, accelerations of one piece, rest to rest."""
-    duration = law.duration + window
+def _smoothstep(x: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the quintic step from 0 to 1 on [0, 1] and its first two derivatives."""
+    x = np.clip(x, 0.0, 1.0)
+    return (x ** 3 * (10.0 + x * (-15.0 + 6.0 * x)), 30.0 * x ** 2 * (1.0 - x) ** 2,
+            60.0 * x * (1.0 - x) * (1.0 - 2.0 * x))
+
+
+def _taper(t: np.ndarray, duration: float, wide: float, narrow: float):
+    """Return the window (and its two time derivatives) that is ``narrow`` at both ends.
+
+    Only the window at the ends costs duration (half of it each): inside, averaging moves
+    no time. The window widens to ``wide`` over ``_TAPER_TIME`` after the start and narrows
+    back as long before the end.
+    """
+    up, up_rate, up_curve = _smoothstep((t - narrow) / _TAPER_TIME)
+    down, down_rate, down_curve = _smoothstep(
+        (t - (duration - narrow - _TAPER_TIME)) / _TAPER_TIME)
+    span = wide - narrow
+    return (narrow + span * (up - down), span * (up_rate - down_rate) / _TAPER_TIME,
+            span * (up_curve - down_curve) / _TAPER_TIME ** 2)
+
+
+def _piece_points(path: BlendedPath, law: _TimeLaw, window: float, spacing: float,
+                  end_window: Optional[float] = None):
+    """Return times, s, positions, velocities, accelerations of one piece, rest to rest.
+
+    ``end_window``: narrower window at both ends (``_taper``), else ``window`` throughout.
+    """
+    end = window if end_window is None else end_window
+    duration = law.duration + end
     count = max(2, int(math.ceil(duration / spacing)))
     t = np.linspace(0.0, duration, count + 1)
-    s, sd, sdd = law.windowed(t - 0.5 * window, window)
+    if end_window is None:
+        s, sd, sdd = law.windowed(t - 0.5 * window, window)
+    else:
+        s, sd, sdd = law.tapered(t - 0.5 * end, *_taper(t, duration, window, end))
     s = np.clip(s, 0.0, path.length)
     q, dq, ddq = path(s, 0), path(s, 1), path(s, 2)
     v = dq * sd[:, None]
@@ -445,6 +505,28 @@ def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
     return list(zip(cuts[:-1], cuts[1:]))
 
 
+def _fastest_piece(path: BlendedPath, law: _TimeLaw, limits: JointLimits, spacing: float):
+    """Return the points of one piece (as ``_piece_points``), stretched within the limits.
+
+    Both the window of ``jerk_window`` throughout and the one tapered to the narrowest
+    window at the ends (a_max / j_max, as the law's first and last steps of acceleration
+    need) are tried; the piece keeps the one that is faster once stretched.
+    """
+    widest = jerk_window(limits, spacing, bool(path.blend_intervals))
+    narrowest = float(max(np.max(limits.acceleration / limits.jerk), _WINDOW_POINTS * spacing))
+    candidates = [None]
+    if narrowest < widest and law.duration > 2.0 * (narrowest + _TAPER_TIME):
+        candidates.append(narrowest)
+    spread = max(2, int(math.ceil(2.0 * jerk_window(limits, spacing) / spacing)))
+    best = None
+    for end_window in candidates:
+        t, s, q, v, a = _piece_points(path, law, widest, spacing, end_window)
+        t, q, v, a = _retime(t, q, v, a, limits, KinematicState.at_rest(q[0]), spread)
+        if best is None or t[-1] < best[0][-1]:
+            best = (t, s, q, v, a)
+    return best
+
+
 def _build(path, radii, limits, spacing, grid_step, max_step):
     """Time every piece, join them at their rests, stretch where over a limit."""
     times, s_all, qs, vs, as_ = [np.zeros(1)], [np.zeros(1)], [path[:1]], [], []
@@ -457,8 +539,7 @@ def _build(path, radii, limits, spacing, grid_step, max_step):
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
         law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step))
-        window = jerk_window(limits, spacing, bool(geometry.blend_intervals))
-        t, s, q, v, a = _piece_points(geometry, law, window, spacing)
+        t, s, q, v, a = _fastest_piece(geometry, law, limits, spacing)
         times.append(t0 + t[1:])
         s_all.append(s0 + s[1:])
         qs.append(q[1:])
@@ -581,6 +662,6 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
         law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0,
-                            jerk_aware=False)
+                            acceleration_margin=1.0, jerk_aware=False)
         total += law.duration
     return total

@@ -508,18 +508,21 @@ def _split(path: np.ndarray, radii: np.ndarray) -> List[Tuple[int, int]]:
 def _fastest_piece(path: BlendedPath, law: _TimeLaw, limits: JointLimits, spacing: float):
     """Return the points of one piece (as ``_piece_points``), stretched within the limits.
 
-    Both the window of ``jerk_window`` throughout and the one tapered to the narrowest
-    window at the ends (a_max / j_max, as the law's first and last steps of acceleration
-    need) are tried; the piece keeps the one that is faster once stretched.
+    The window tapered to the narrowest one at the ends (a_max / j_max, all the law's first
+    and last steps of acceleration need) is tried first; the window of ``jerk_window``
+    throughout costs its width and whatever it is stretched by, so it is tried only when
+    the tapered one was stretched by more, and the piece keeps the faster.
     """
     widest = jerk_window(limits, spacing, bool(path.blend_intervals))
     narrowest = float(max(np.max(limits.acceleration / limits.jerk), _WINDOW_POINTS * spacing))
     candidates = [None]
     if narrowest < widest and law.duration > 2.0 * (narrowest + _TAPER_TIME):
-        candidates.append(narrowest)
+        candidates.insert(0, narrowest)
     spread = max(2, int(math.ceil(2.0 * jerk_window(limits, spacing) / spacing)))
     best = None
     for end_window in candidates:
+        if best is not None and best[0][-1] <= law.duration + widest:
+            break
         t, s, q, v, a = _piece_points(path, law, widest, spacing, end_window)
         t, q, v, a = _retime(t, q, v, a, limits, KinematicState.at_rest(q[0]), spread)
         if best is None or t[-1] < best[0][-1]:
@@ -665,3 +668,4 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
                             acceleration_margin=1.0, jerk_aware=False)
         total += law.duration
     return total
+

@@ -668,4 +668,3 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
                             acceleration_margin=1.0, jerk_aware=False)
         total += law.duration
     return total
-

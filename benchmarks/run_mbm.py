@@ -137,15 +137,29 @@ class OmplRunner:
         self.max_step = max_step
         self._robots = {}
 
-    def run(self, scene):
-        """Plan one scene; a result document like the offline command's."""
-        from ompl import base as ob, geometric as og
+    def world(self, scene):
+        """Return the scene's resolved problem and its CollisionWorld on the exact meshes.
+
+        The robot's geometry is built once per robot and held positions, outside any clock,
+        as the planner's own start-up is.
+        """
         model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
         problem = resolve_problem(scene, model)
         key = (scene.urdf_path, tuple(sorted(problem.model.held_positions.items())))
         if key not in self._robots:
             self._robots[key] = RobotGeometry(problem.model)
-        world = CollisionWorld(self._robots[key], problem.obstacles)
+        return problem, CollisionWorld(self._robots[key], problem.obstacles)
+
+    def run(self, scene, budget=None):
+        """Plan one scene in ``budget`` seconds (None: the runner's); a result document.
+
+        The budget bounds the solve and the simplification together: past it, the validity
+        checker refuses every state, so that what is left of a simplification pass (OMPL
+        checks its time only between the pass's steps) rejects every change at once.
+        """
+        from ompl import base as ob, geometric as og
+        budget = self.budget if budget is None else budget
+        problem, world = self.world(scene)
         model = problem.model
         names = list(model.joint_names)
         if not (model.within_limits(problem.start) and model.within_limits(problem.goal)):
@@ -159,8 +173,13 @@ class OmplRunner:
             bounds.setHigh(k, float(model.upper_limits[k]))
         space.setBounds(bounds)
         setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(
-            lambda state: not world.in_collision(np.array([state[i] for i in range(n)])))
+        deadline = math.inf
+
+        def valid(state):
+            return time.perf_counter() < deadline and not world.in_collision(
+                np.array([state[i] for i in range(n)]))
+
+        setup.setStateValidityChecker(valid)
         info = setup.getSpaceInformation()
         info.setStateValidityCheckingResolution(self.max_step / space.getMaximumExtent())
         start, goal = space.allocState(), space.allocState()
@@ -170,13 +189,17 @@ class OmplRunner:
         setup.setStartAndGoalStates(start, goal)
         setup.setPlanner(og.RRTConnect(info))
         began = time.perf_counter()
-        solved = setup.solve(self.budget)
+        deadline = began + budget
+        solved = setup.solve(budget)
         exact = bool(solved) and setup.haveExactSolutionPath()
         path = []
         if exact:
-            remaining = max(0.0, self.budget - (time.perf_counter() - began))
-            setup.simplifySolution(remaining)
             geometric = setup.getSolutionPath()
+            remaining = deadline - time.perf_counter()
+            if remaining > 0.0:
+                # Not SimpleSetup.simplifySolution: with no time left it simplifies to the
+                # end, and with some it runs one whole pass first (atLeastOnce).
+                setup.getPathSimplifier().simplify(geometric, remaining, False)
             path = [[geometric.getState(i)[k] for k in range(n)]
                     for i in range(geometric.getStateCount())]
         elapsed = time.perf_counter() - began

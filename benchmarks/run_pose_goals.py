@@ -44,13 +44,10 @@ sys.path.insert(0, REPO)
 sys.path.insert(0, HERE)
 
 from run_mbm import IndependentVerifier, OmplRunner, percentile, run_pf  # noqa: E402
-from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa: E402
-from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
 from workspace_pf_planner.planning.pose_goal import (matrix_quaternion,  # noqa: E402
                                                      rotation_angle)
 from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: E402
-from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
-from workspace_pf_planner.scene import load_scene, resolve_problem  # noqa: E402
+from workspace_pf_planner.scene import load_scene  # noqa: E402
 
 PLANNERS = ('pf-pose', 'pf-joint', 'ik+ompl')
 
@@ -116,18 +113,9 @@ class DampedLeastSquaresIk:
         return None, seeds
 
 
-def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances, robots):
-    """Return the result document of IK then RRTConnect, in ``budget`` seconds in all.
-
-    The robot's geometry is built once per robot (``robots``, a cache) and outside the
-    clock, as OmplRunner and the planner's own start-up are.
-    """
-    model = RobotModel.from_urdf_file(scene.urdf_path, scene.package_paths)
-    problem = resolve_problem(scene, model)
-    key = (scene.urdf_path, tuple(sorted(problem.model.held_positions.items())))
-    if key not in robots:
-        robots[key] = RobotGeometry(problem.model)
-    world = CollisionWorld(robots[key], problem.obstacles)
+def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances):
+    """Return the result document of IK then RRTConnect, in ``budget`` seconds in all."""
+    problem, world = ompl.world(scene)
     began = time.perf_counter()
     ik = DampedLeastSquaresIk(world, link)
     q_goal, seeds = ik.solve(T_goal, rng, began + budget, *tolerances)
@@ -137,8 +125,7 @@ def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances, robots):
         return {'status': 'ik_failed', 'joint_names': names, 'path': [],
                 'planning_time': ik_time, 'ik_time': ik_time, 'seeds': seeds}
     goal_scene = dataclasses.replace(scene, goal=dict(zip(names, q_goal)))
-    ompl.budget = max(budget - ik_time, 1e-3)
-    result = ompl.run(goal_scene)
+    result = ompl.run(goal_scene, max(budget - ik_time, 1e-3))
     result['planning_time'] += ik_time
     result['ik_time'] = ik_time
     result['seeds'] = seeds
@@ -181,7 +168,6 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     tolerances = (args.position_tolerance, args.orientation_tolerance)
     verifier = None
-    robots = {}
     rows = []
     total = sum(1 for t in types for r in index[t][:args.per_type] if not args.only or
                 r in args.only.split(','))
@@ -212,7 +198,7 @@ def main(argv=None):
                     result = run_pf(scene_path, params_path, workdir)
                 else:
                     result = run_baseline(scene, T_goal, args.link, args.budget, ompl, rng,
-                                          tolerances, robots)
+                                          tolerances)
                 waypoints = np.asarray(result['trajectory']['positions'] if
                                        result.get('trajectory') else result['path'], float)
                 start = np.array([doc['start'][n] for n in result['joint_names']])

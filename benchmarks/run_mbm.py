@@ -219,98 +219,155 @@ def percentile(values, fraction):
     return ordered[min(len(ordered) - 1, int(math.ceil(fraction * len(ordered))) - 1)]
 
 
-def main(argv=None):
-    """Run the comparison; returns an exit code."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+def add_arguments(parser, per_type=15):
+    """Add the arguments every MotionBenchMaker script takes to ``parser``."""
     parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
-    parser.add_argument('--per-type', type=int, default=15)
+    parser.add_argument('--per-type', type=int, default=per_type)
     parser.add_argument('--types', default='')
     parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
     parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
-    parser.add_argument('--planners', default='pf,ompl')
     parser.add_argument('--verify-step', type=float, default=0.005,
                         help='joint-space step of the independent check [rad]')
     parser.add_argument('--json', help='write every result here')
-    args = parser.parse_args(argv)
-    # As the node and the scripts do: no problem's time includes compiling the kernels
-    # (after a change of kernels.py the first plan would otherwise pay ~20 s).
-    load_compiled_kernels()
-    index_path = os.path.join(args.scenes, 'index.json')
-    if not os.path.exists(index_path):
-        import mbm_to_scenes
-        mbm_to_scenes.main(['--out', args.scenes])
-    with open(index_path, 'r', encoding='utf-8') as stream:
-        index = json.load(stream)
-    types = [t for t in index if not args.types or t in args.types.split(',')]
-    planners = args.planners.split(',')
-    with open(args.params, 'r', encoding='utf-8') as stream:
-        params_doc = yaml.safe_load(stream)
-    params_doc['/**']['ros__parameters']['time_limit'] = args.budget
-    workdir = tempfile.mkdtemp(prefix='mbm_')
-    params_path = os.path.join(workdir, 'params.yaml')
-    with open(params_path, 'w', encoding='utf-8') as stream:
-        yaml.safe_dump(params_doc, stream)
-    ompl = OmplRunner(args.budget, 0.02) if 'ompl' in planners else None
-    verifier = None
-    rows = []
-    total = sum(min(args.per_type, len(index[t])) for t in types)
-    done = 0
-    for scene_type in types:
-        for relative in index[scene_type][:args.per_type]:
-            scene_path = os.path.join(args.scenes, relative)
+
+
+class Benchmark:
+    """The setup and loop the MotionBenchMaker scripts share.
+
+    The scene index (made by mbm_to_scenes.py when the default folder has none), the
+    planner's parameters with the budget as its time limit, the problems in order with a
+    progress count, and the independent check of each reported path.
+    """
+
+    def __init__(self, args, prefix, only=''):
+        """Read the index and write the parameters (``args`` from ``add_arguments``).
+
+        ``only``: comma-separated scene files (as in the index) to run alone.
+        """
+        # As the node and the scripts do: no problem's time includes compiling the kernels
+        # (after a change of kernels.py the first plan would otherwise pay ~20 s).
+        load_compiled_kernels()
+        self.args = args
+        self.index_path = os.path.join(args.scenes, 'index.json')
+        if not os.path.exists(self.index_path):
+            import mbm_to_scenes
+            mbm_to_scenes.main(['--out', args.scenes])
+        with open(self.index_path, 'r', encoding='utf-8') as stream:
+            index = json.load(stream)
+        self.types = [t for t in index if not args.types or t in args.types.split(',')]
+        only = set(filter(None, only.split(',')))
+        self.problems = [(t, relative) for t in self.types for relative in
+                         index[t][:args.per_type] if not only or relative in only]
+        with open(args.params, 'r', encoding='utf-8') as stream:
+            params_doc = yaml.safe_load(stream)
+        params_doc['/**']['ros__parameters']['time_limit'] = args.budget
+        self.workdir = tempfile.mkdtemp(prefix=prefix)
+        self.params_path = os.path.join(self.workdir, 'params.yaml')
+        with open(self.params_path, 'w', encoding='utf-8') as stream:
+            yaml.safe_dump(params_doc, stream)
+        self.verifier = None
+        self.done = 0
+
+    def __iter__(self):
+        """Yield (scene type, scene file as in the index, its path, its document, Scene)."""
+        for scene_type, relative in self.problems:
+            scene_path = os.path.join(self.args.scenes, relative)
             with open(scene_path, 'r', encoding='utf-8') as stream:
                 doc = yaml.safe_load(stream)
             scene = load_scene(scene_path)
-            if verifier is None:
-                verifier = IndependentVerifier(scene.urdf_path, scene.package_paths,
-                                               args.verify_step)
-            done += 1
+            if self.verifier is None:
+                self.verifier = IndependentVerifier(scene.urdf_path, scene.package_paths,
+                                                    self.args.verify_step)
+            self.done += 1
+            yield scene_type, relative, scene_path, doc, scene
+
+    def run_pf(self, scene_path):
+        """Run the offline command on one scene file; its result document."""
+        return run_pf(scene_path, self.params_path, self.workdir)
+
+    def check(self, doc, result):
+        """Return (waypoints, reached, verified, reason) of a result document.
+
+        The path is checked from ``doc``'s start to its goal: a caller whose goal is not a
+        configuration puts the path's end there.
+        """
+        waypoints = reported_waypoints(doc, result)
+        reached = result['status'] == 'reached'
+        verified, reason = (self.verifier.verify(doc, result['joint_names'], waypoints)
+                            if reached else (False, ''))
+        return waypoints, reached, verified, reason
+
+    def progress(self, relative, planner, result, reached, verified, reason):
+        """Print the problem's progress line on stderr."""
+        print(f'[{self.done}/{len(self.problems)}] {relative} {planner}: {result["status"]} '
+              f'{result["planning_time"] * 1e3:.0f} ms'
+              + (f' verify FAILED: {reason}' if reached and not verified else ''),
+              file=sys.stderr, flush=True)
+
+    def groups(self, rows, planners):
+        """Yield (scene type, planner, its rows) per type then for 'all', where there are rows."""
+        for scene_type in self.types + ['all']:
             for planner in planners:
-                result = run_pf(scene_path, params_path, workdir) if planner == 'pf' \
-                    else ompl.run(scene)
-                waypoints = np.asarray(result['trajectory']['positions'] if
-                                       result.get('trajectory') else result['path'], float)
-                start = np.array([doc['start'][n] for n in result['joint_names']])
-                if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
-                    # The timed points begin after the start, where the arm rests first.
-                    waypoints = np.vstack([start, waypoints])
-                reached = result['status'] == 'reached'
-                verified, reason = (verifier.verify(doc, result['joint_names'], waypoints)
-                                    if reached else (False, ''))
-                infeasible_ok = result['status'] == 'goal_out_of_limits'
-                row = {'type': scene_type, 'scene': relative, 'planner': planner,
-                       'status': result['status'], 'time': result['planning_time'],
-                       'length': path_length(result['path']) if reached else None,
-                       'verified': verified, 'reason': reason,
-                       'success': (reached and verified) or infeasible_ok}
-                rows.append(row)
-                print(f'[{done}/{total}] {relative} {planner}: {result["status"]} '
-                      f'{result["planning_time"] * 1e3:.0f} ms'
-                      + (f' verify FAILED: {reason}' if reached and not verified else ''),
-                      file=sys.stderr, flush=True)
-    robot = verifier.robot_name if verifier else '?'
+                mine = [r for r in rows if r['planner'] == planner and (
+                    scene_type == 'all' or r['type'] == scene_type)]
+                if mine:
+                    yield scene_type, planner, mine
+
+    def write_json(self, rows):
+        """Write the rows to ``--json``, when given."""
+        if self.args.json:
+            with open(self.args.json, 'w', encoding='utf-8') as stream:
+                json.dump(rows, stream, indent=1, default=lambda v: None)
+
+
+def reported_waypoints(doc, result):
+    """Return a result document's path (its timed points when it has them) from the start."""
+    waypoints = np.asarray(result['trajectory']['positions'] if result.get('trajectory')
+                           else result['path'], float)
+    start = np.array([doc['start'][n] for n in result['joint_names']])
+    if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
+        # The timed points begin after the start, where the arm rests first.
+        waypoints = np.vstack([start, waypoints])
+    return waypoints
+
+
+def main(argv=None):
+    """Run the comparison; returns an exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    add_arguments(parser)
+    parser.add_argument('--planners', default='pf,ompl')
+    args = parser.parse_args(argv)
+    bench = Benchmark(args, 'mbm_')
+    planners = args.planners.split(',')
+    ompl = OmplRunner(args.budget, 0.02) if 'ompl' in planners else None
+    rows = []
+    for scene_type, relative, scene_path, doc, scene in bench:
+        for planner in planners:
+            result = bench.run_pf(scene_path) if planner == 'pf' else ompl.run(scene)
+            _, reached, verified, reason = bench.check(doc, result)
+            infeasible_ok = result['status'] == 'goal_out_of_limits'
+            rows.append({'type': scene_type, 'scene': relative, 'planner': planner,
+                         'status': result['status'], 'time': result['planning_time'],
+                         'length': path_length(result['path']) if reached else None,
+                         'verified': verified, 'reason': reason,
+                         'success': (reached and verified) or infeasible_ok})
+            bench.progress(relative, planner, result, reached, verified, reason)
+    robot = bench.verifier.robot_name if bench.verifier else '?'
     source = ('MotionBenchMaker' if os.path.abspath(args.scenes) == os.path.join(
-        HERE, 'out', 'mbm_scenes') else f'{index_path}')
+        HERE, 'out', 'mbm_scenes') else f'{bench.index_path}')
     print(f'{source}, robot {robot}, {args.per_type} problems per type, budget {args.budget} s,'
           f' verify step {args.verify_step} rad')
     print('| scene type | planner | success | median time [ms] | p95 time [ms] | '
           'median path length [rad] | reported but failed verification |')
     print('|---|---|---|---|---|---|---|')
-    for scene_type in types + ['all']:
-        for planner in planners:
-            mine = [r for r in rows if r['planner'] == planner and (
-                scene_type == 'all' or r['type'] == scene_type)]
-            if not mine:
-                continue
-            times = [r['time'] * 1e3 for r in mine]
-            lengths = [r['length'] for r in mine if r['success'] and r['length'] is not None]
-            bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
-            print(f'| {scene_type} | {planner} | {sum(r["success"] for r in mine)}/{len(mine)} '
-                  f'| {statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
-                  f'{statistics.median(lengths) if lengths else float("nan"):.2f} | {bad} |')
-    if args.json:
-        with open(args.json, 'w', encoding='utf-8') as stream:
-            json.dump(rows, stream, indent=1)
+    for scene_type, planner, mine in bench.groups(rows, planners):
+        times = [r['time'] * 1e3 for r in mine]
+        lengths = [r['length'] for r in mine if r['success'] and r['length'] is not None]
+        bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
+        print(f'| {scene_type} | {planner} | {sum(r["success"] for r in mine)}/{len(mine)} '
+              f'| {statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
+              f'{statistics.median(lengths) if lengths else float("nan"):.2f} | {bad} |')
+    bench.write_json(rows)
     return 0
 
 

@@ -28,11 +28,9 @@ Prints a progress line per problem on stderr and a table per scene type on stdou
 
 import argparse
 import dataclasses
-import json
 import os
 import statistics
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -43,11 +41,10 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 sys.path.insert(0, HERE)
 
-from run_mbm import IndependentVerifier, OmplRunner, percentile, run_pf  # noqa: E402
+from run_mbm import (add_arguments, Benchmark, OmplRunner, percentile,  # noqa: E402
+                     reported_waypoints)
 from workspace_pf_planner.planning.pose_goal import (matrix_quaternion,  # noqa: E402
                                                      rotation_angle)
-from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: E402
-from workspace_pf_planner.scene import load_scene  # noqa: E402
 
 PLANNERS = ('pf-pose', 'pf-joint', 'ik+ompl')
 
@@ -135,135 +132,85 @@ def run_baseline(scene, T_goal, link, budget, ompl, rng, tolerances):
 def main(argv=None):
     """Run the comparison; returns an exit code."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--scenes', default=os.path.join(HERE, 'out', 'mbm_scenes'))
-    parser.add_argument('--per-type', type=int, default=15)
-    parser.add_argument('--types', default='')
+    add_arguments(parser)
     parser.add_argument('--only', default='',
                         help='comma-separated scene files (as in index.json) to run alone')
-    parser.add_argument('--budget', type=float, default=2.0, help='seconds per problem')
-    parser.add_argument('--params', default=os.path.join(REPO, 'config', 'panda.yaml'))
     parser.add_argument('--tool', '--link', dest='link', default='panda_hand_tcp',
                         help='the tool link (tool0 for config/ur5.yaml, link_eef for '
                         'config/xarm7.yaml)')
     parser.add_argument('--position-tolerance', type=float, default=1e-3)
     parser.add_argument('--orientation-tolerance', type=float, default=0.01)
     parser.add_argument('--planners', default=','.join(PLANNERS))
-    parser.add_argument('--verify-step', type=float, default=0.005,
-                        help='joint-space step of the independent check [rad]')
-    parser.add_argument('--json', help='write every result here')
     args = parser.parse_args(argv)
-    load_compiled_kernels()
-    with open(os.path.join(args.scenes, 'index.json'), 'r', encoding='utf-8') as stream:
-        index = json.load(stream)
-    types = [t for t in index if not args.types or t in args.types.split(',')]
+    bench = Benchmark(args, 'pose_goals_', args.only)
     planners = args.planners.split(',')
-    with open(args.params, 'r', encoding='utf-8') as stream:
-        params_doc = yaml.safe_load(stream)
-    params_doc['/**']['ros__parameters']['time_limit'] = args.budget
-    workdir = tempfile.mkdtemp(prefix='pose_goals_')
-    params_path = os.path.join(workdir, 'params.yaml')
-    with open(params_path, 'w', encoding='utf-8') as stream:
-        yaml.safe_dump(params_doc, stream)
     ompl = OmplRunner(args.budget, 0.02) if 'ik+ompl' in planners else None
     rng = np.random.default_rng(0)
     tolerances = (args.position_tolerance, args.orientation_tolerance)
-    verifier = None
+    pose_path = os.path.join(bench.workdir, 'pose_scene.yaml')
     rows = []
-    total = sum(1 for t in types for r in index[t][:args.per_type] if not args.only or
-                r in args.only.split(','))
-    done = 0
-    only = set(filter(None, args.only.split(',')))
-    for scene_type in types:
-        for relative in index[scene_type][:args.per_type]:
-            if only and relative not in only:
-                continue
-            scene_path = os.path.join(args.scenes, relative)
-            with open(scene_path, 'r', encoding='utf-8') as stream:
-                doc = yaml.safe_load(stream)
-            scene = load_scene(scene_path)
-            if verifier is None:
-                verifier = IndependentVerifier(scene.urdf_path, scene.package_paths,
-                                               args.verify_step)
-            names = list(scene.joints)
-            T_goal = independent_pose(verifier, doc, names,
-                                      [doc['goal'][n] for n in names], args.link)
-            pose_path = os.path.join(workdir, 'pose_scene.yaml')
-            with open(pose_path, 'w', encoding='utf-8') as stream:
-                yaml.safe_dump(pose_scene(doc, T_goal, args.link, *tolerances), stream)
-            done += 1
-            for planner in planners:
-                if planner == 'pf-pose':
-                    result = run_pf(pose_path, params_path, workdir)
-                elif planner == 'pf-joint':
-                    result = run_pf(scene_path, params_path, workdir)
-                else:
-                    result = run_baseline(scene, T_goal, args.link, args.budget, ompl, rng,
-                                          tolerances)
-                waypoints = np.asarray(result['trajectory']['positions'] if
-                                       result.get('trajectory') else result['path'], float)
-                start = np.array([doc['start'][n] for n in result['joint_names']])
-                if len(waypoints) and np.abs(waypoints[0] - start).max() > 1e-9:
-                    # The timed points begin after the start, where the arm rests first.
-                    waypoints = np.vstack([start, waypoints])
-                reached = result['status'] == 'reached'
-                verified, reason = False, ''
-                position_error = angle = float('nan')
-                if reached:
-                    # The path's end is the goal the path check compares with; the pose
-                    # check below says whether that end is at the pose.
-                    check_doc = dict(doc)
-                    if planner != 'pf-joint':
-                        check_doc['goal'] = dict(zip(result['joint_names'], waypoints[-1]))
-                    verified, reason = verifier.verify(check_doc, result['joint_names'],
-                                                       waypoints)
-                    T_end = independent_pose(verifier, doc, result['joint_names'],
-                                             waypoints[-1], args.link)
-                    position_error = float(np.linalg.norm(T_end[:3, 3] - T_goal[:3, 3]))
-                    angle = rotation_angle(T_goal[:3, :3], T_end[:3, :3])
-                    if planner != 'pf-joint' and verified and (
-                            position_error > tolerances[0] + 1e-9 or
-                            angle > tolerances[1] + 1e-9):
-                        verified, reason = False, (f'pose missed by {position_error * 1e3:.3f} '
-                                                   f'mm, {angle:.4f} rad')
-                rows.append({'type': scene_type, 'scene': relative, 'planner': planner,
-                             'status': result['status'], 'time': result['planning_time'],
-                             'verified': verified, 'reason': reason,
-                             'success': reached and verified,
-                             'position_error': position_error, 'orientation_error': angle,
-                             'ik_time': result.get('ik_time')})
-                print(f'[{done}/{total}] {relative} {planner}: {result["status"]} '
-                      f'{result["planning_time"] * 1e3:.0f} ms'
-                      + (f' verify FAILED: {reason}' if reached and not verified else ''),
-                      file=sys.stderr, flush=True)
-    print(f'MotionBenchMaker pose goals ({args.link}, {tolerances[0] * 1e3:g} mm, '
-          f'{tolerances[1]:g} rad), {args.per_type} problems per type, budget {args.budget} s, '
-          f'verify step {args.verify_step} rad')
+    for scene_type, relative, scene_path, doc, scene in bench:
+        verifier = bench.verifier
+        names = list(scene.joints)
+        T_goal = independent_pose(verifier, doc, names, [doc['goal'][n] for n in names],
+                                  args.link)
+        with open(pose_path, 'w', encoding='utf-8') as stream:
+            yaml.safe_dump(pose_scene(doc, T_goal, args.link, *tolerances), stream)
+        for planner in planners:
+            if planner == 'pf-pose':
+                result = bench.run_pf(pose_path)
+            elif planner == 'pf-joint':
+                result = bench.run_pf(scene_path)
+            else:
+                result = run_baseline(scene, T_goal, args.link, args.budget, ompl, rng,
+                                      tolerances)
+            # A pose plan's path is checked to its own end; the pose check below says
+            # whether that end is at the pose.
+            check_doc = doc
+            if planner != 'pf-joint' and result['status'] == 'reached':
+                end = reported_waypoints(doc, result)[-1]
+                check_doc = dict(doc, goal=dict(zip(result['joint_names'], end)))
+            waypoints, reached, verified, reason = bench.check(check_doc, result)
+            position_error = angle = float('nan')
+            if reached:
+                T_end = independent_pose(verifier, doc, result['joint_names'],
+                                         waypoints[-1], args.link)
+                position_error = float(np.linalg.norm(T_end[:3, 3] - T_goal[:3, 3]))
+                angle = rotation_angle(T_goal[:3, :3], T_end[:3, :3])
+                if planner != 'pf-joint' and verified and (
+                        position_error > tolerances[0] + 1e-9 or
+                        angle > tolerances[1] + 1e-9):
+                    verified, reason = False, (f'pose missed by {position_error * 1e3:.3f} '
+                                               f'mm, {angle:.4f} rad')
+            rows.append({'type': scene_type, 'scene': relative, 'planner': planner,
+                         'status': result['status'], 'time': result['planning_time'],
+                         'verified': verified, 'reason': reason,
+                         'success': reached and verified,
+                         'position_error': position_error, 'orientation_error': angle,
+                         'ik_time': result.get('ik_time')})
+            bench.progress(relative, planner, result, reached, verified, reason)
+    tolerance_words = f'{tolerances[0] * 1e3:g} mm, {tolerances[1]:g} rad'
+    print(f'MotionBenchMaker pose goals ({args.link}, {tolerance_words}), {args.per_type} '
+          f'problems per type, budget {args.budget} s, verify step {args.verify_step} rad')
     print('| scene type | planner | success | median time [ms] | p95 time [ms] | '
           'median pose error [mm / mrad] | reported but failed verification |')
     print('|---|---|---|---|---|---|---|')
-    for scene_type in types + ['all']:
-        for planner in planners:
-            mine = [r for r in rows if r['planner'] == planner and (
-                scene_type == 'all' or r['type'] == scene_type)]
-            if not mine:
-                continue
-            times = [r['time'] * 1e3 for r in mine]
-            good = [r for r in mine if r['success']]
-            errors = (f'{statistics.median(r["position_error"] for r in good) * 1e3:.3f} / '
-                      f'{statistics.median(r["orientation_error"] for r in good) * 1e3:.2f}'
-                      if good else '-')
-            bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
-            print(f'| {scene_type} | {planner} | {len(good)}/{len(mine)} | '
-                  f'{statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
-                  f'{errors} | {bad} |')
+    for scene_type, planner, mine in bench.groups(rows, planners):
+        times = [r['time'] * 1e3 for r in mine]
+        good = [r for r in mine if r['success']]
+        errors = (f'{statistics.median(r["position_error"] for r in good) * 1e3:.3f} / '
+                  f'{statistics.median(r["orientation_error"] for r in good) * 1e3:.2f}'
+                  if good else '-')
+        bad = sum(1 for r in mine if r['status'] == 'reached' and not r['verified'])
+        print(f'| {scene_type} | {planner} | {len(good)}/{len(mine)} | '
+              f'{statistics.median(times):.0f} | {percentile(times, 0.95):.0f} | '
+              f'{errors} | {bad} |')
     pose = [r['time'] for r in rows if r['planner'] == 'pf-pose']
     joint = [r['time'] for r in rows if r['planner'] == 'pf-joint']
     if pose and joint:
         ratio = statistics.median(pose) / statistics.median(joint)
         print(f'\nmedian planning time, pose / joint goals: {ratio:.2f}')
-    if args.json:
-        with open(args.json, 'w', encoding='utf-8') as stream:
-            json.dump(rows, stream, indent=1, default=lambda v: None)
+    bench.write_json(rows)
     return 0
 
 

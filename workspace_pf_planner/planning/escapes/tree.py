@@ -140,28 +140,35 @@ def bidirectional_tree(search: Search, start_path: Sequence[np.ndarray]
     trees = [Tree.chain(start_nodes), Tree(goals, [-1] * len(goals))]
     # Both trees also grow from their roots the way a gripper leaves a shelf (retreat)
     # or, where that is blocked sooner and the trees have not met by round LIFT_ROUND,
-    # a cage (lift): the trees' random extensions rarely get out of a narrow goal. From
-    # the lift's end a descent heads for the other tree's root.
+    # a cage (lift): the trees' random extensions rarely get out of a narrow goal. Every
+    # goal root does: where one configuration at a pose is held by a bar, another (a
+    # different posture of the arm) may get out. From the lifts' ends, the farthest first,
+    # descents head for the other tree's root.
     distance = search.params.goal_retreat_distance
-    blocked = []  # the trees whose root's retreat falls short
+    blocked = []  # (tree, root) whose retreat falls short
     for side, tree in enumerate(trees):
-        moved = retreat(motion, search.tool, tree.nodes[0], distance)
-        tree.grow_chain(0, moved[1:])
-        if len(moved) - 1 < round(distance / TOOL_STEP):
-            blocked.append(side)
+        for root in [k for k, parent in enumerate(tree.parents) if parent < 0]:
+            moved = retreat(motion, search.tool, tree.nodes[root], distance)
+            tree.grow_chain(root, moved[1:])
+            if len(moved) - 1 < round(distance / TOOL_STEP):
+                blocked.append((side, root))
     round_ = 0
     descents = 0
     while not budget.spent():
         round_ += 1
         if round_ == LIFT_ROUND:
-            for side in blocked:
-                end = trees[side].grow_chain(0, lift(motion, search.tool,
-                                                     trees[side].nodes[0])[1:])
-                if end:
-                    joined = _descend_between(search, trees, side, end, 0,
-                                              LIFT_DESCENT_ITERATIONS, max_step)
-                    if joined is not None:
-                        return joined
+            lifted = []
+            for side, root in blocked:
+                if budget.spent():
+                    break
+                chain = lift(motion, search.tool, trees[side].nodes[root])[1:]
+                if chain:
+                    lifted.append((len(chain), side, trees[side].grow_chain(root, chain)))
+            for _, side, end in sorted(lifted, key=lambda item: -item[0]):
+                joined = _descend_between(search, trees, side, end, 0,
+                                          LIFT_DESCENT_ITERATIONS, max_step)
+                if joined is not None:
+                    return joined
             continue
         if round_ % DESCENT_EVERY == 0:
             side = descents % 2

@@ -69,6 +69,49 @@ class IndependentVerifier:
                 up, m2, o2 = direct[master]
                 master, multiplier, offset = up, multiplier * m2, multiplier * o2 + offset
             self.mimic[name] = (master, multiplier, offset)
+        # The URDF's joints parent before child, for forward kinematics from the parsed
+        # model: yourdfpy's scene graph update costs more than the collision checks.
+        urdf = self.checker.robot.robot
+        children = {}
+        for joint in urdf.joints:
+            children.setdefault(joint.parent, []).append(joint)
+        root = ({link.name for link in urdf.links} -
+                {joint.child for joint in urdf.joints}).pop()
+        self.chain, frontier = [], [root]
+        while frontier:
+            for joint in children.get(frontier.pop(), []):
+                self.chain.append(joint)
+                frontier.append(joint.child)
+        self.root = root
+        self.robot_objects = [node[3] for node in self.checker.nodes]
+
+    def pose_robot(self, cfg):
+        """Move the robot's collision objects to ``cfg`` (joint name -> position).
+
+        Joints not in ``cfg`` stay at 0; mimic joints follow their masters. The same
+        transforms as yourdfpy's ``update_cfg`` and ``get_transform``, from the parsed URDF.
+        """
+        links = {self.root: np.eye(4)}
+        for joint in self.chain:
+            T = links[joint.parent] @ (np.eye(4) if joint.origin is None else joint.origin)
+            if joint.type in ('revolute', 'continuous', 'prismatic'):
+                value = float(cfg.get(joint.name, 0.0))
+                if joint.name in self.mimic:
+                    master, multiplier, offset = self.mimic[joint.name]
+                    value = multiplier * float(cfg.get(master, 0.0)) + offset
+                axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0),
+                                  float)
+                motion = np.eye(4)
+                if joint.type == 'prismatic':
+                    motion[:3, 3] = axis * value
+                else:
+                    motion[:3, :3] = _axis_rotation(axis / np.linalg.norm(axis), value)
+                T = T @ motion
+            links[joint.child] = T
+        for _, link, origin, obj in self.checker.nodes:
+            tf = links[link] @ origin
+            obj.setTransform(fcl.Transform(tf[:3, :3], tf[:3, 3]))
+        return links
 
     def verify(self, scene_doc, joint_names, waypoints):
         """(ok, reason) for a path of joint vectors, interpolated densely."""
@@ -79,6 +122,12 @@ class IndependentVerifier:
         waypoints = np.asarray(waypoints, float)
         if not len(waypoints):
             return False, 'empty path'
+        robot, world = fcl.DynamicAABBTreeCollisionManager(), \
+            fcl.DynamicAABBTreeCollisionManager()
+        robot.registerObjects(self.robot_objects)
+        world.registerObjects([obstacle for _, obstacle in obstacles])
+        robot.setup()
+        world.setup()
         start = np.array([scene_doc['start'][n] for n in joint_names])
         goal = np.array([scene_doc['goal'][n] for n in joint_names])
         if np.abs(waypoints[0] - start).max() > 1e-6:
@@ -96,16 +145,25 @@ class IndependentVerifier:
                         return False, f'{name}={value:.4f} outside [{low}, {high}]'
                 cfg = dict(fixed)
                 cfg.update(zip(joint_names, q))
-                # Every mimic joint follows its master, by the URDF's mimic tags.
-                for name, (master, multiplier, offset) in self.mimic.items():
-                    if master in cfg:
-                        cfg[name] = multiplier * cfg[master] + offset
-                self.checker.set_configuration(cfg)
+                self.pose_robot(cfg)
+                robot.update()
+                data = fcl.CollisionData(request=request)
+                robot.collide(world, data, fcl.defaultCollisionCallback)
+                if not data.result.is_collision:
+                    continue
+                # The broad phase says some pair touches: name the first, in order.
                 for label, _, _, robot_object in self.checker.nodes:
                     for name, obstacle in obstacles:
                         if fcl.collide(robot_object, obstacle, request, fcl.CollisionResult()):
                             return False, f'{label} hits {name} at segment {i}'
         return True, ''
+
+
+def _axis_rotation(axis, angle):
+    """Return the rotation (3, 3) by ``angle`` about the unit ``axis`` (Rodrigues)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * K @ K
 
 
 def run_pf(scene_path, params_path, workdir):

@@ -14,7 +14,7 @@ from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.budget import Budget
 from workspace_pf_planner.planning.escapes.lift import lift
 from workspace_pf_planner.planning.escapes.retreat import retreat
-from workspace_pf_planner.planning.escapes.tree import Tree
+from workspace_pf_planner.planning.escapes.tree import retreat_from_roots, Tree
 from workspace_pf_planner.planning.planner import Planner
 
 from .support import cage_planner, check_reached_plan, two_link_planner_with
@@ -76,6 +76,25 @@ def test_tool_lifts_out_of_a_cage_goal_where_retreats_are_blocked():
     assert rise > 0.2
     assert all(planner.motion.search_motion_valid(a, b, 0.02) for a, b in zip(lifted, lifted[1:]))
     check_reached_plan(planner, planner.plan(start, goal), start, goal)
+
+
+def test_every_root_of_a_tree_retreats_and_the_blocked_ones_are_told():
+    """Show each root of a goal tree grows its retreat, not only the first.
+
+    The first root is the cage goal, whose retreat the front bar blocks within 3 cm; the
+    second is the ready posture, whose retreat runs its full 30 cm below that root.
+    """
+    planner, _, goal = cage_planner()
+    tree = Tree([goal.copy(), np.array(PANDA_READY)], [-1, -1])
+    distance = planner.params.goal_retreat_distance
+    blocked = retreat_from_roots(planner.motion, planner.tool_points, tree, distance)
+    assert blocked == [0]
+
+    def below(root):
+        return [k for k in range(2, len(tree.nodes)) if tree.path_to(k)[0] is tree.nodes[root]]
+    assert len(below(0)) <= 3
+    assert len(below(1)) == round(distance / 0.01)
+    assert len(below(0)) + len(below(1)) == len(tree.nodes) - 2
 
 
 def test_planar_arm_has_no_retreat_out_of_its_plane():

@@ -8,6 +8,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from ..budget import Budget
+from ..control_points import ControlPoints
 from ..field import PotentialField
 from ..motion_check import MotionChecker
 from ..result import Status
@@ -102,6 +103,21 @@ class Tree:
         return None
 
 
+def retreat_from_roots(motion: MotionChecker, tool: Optional[ControlPoints], tree: Tree,
+                       distance: float) -> List[int]:
+    """Grow a chain below every root of ``tree`` by the tool's retreat (``retreat``).
+
+    Returns the roots whose retreat falls short of ``distance``.
+    """
+    blocked = []
+    for root in [k for k, parent in enumerate(tree.parents) if parent < 0]:
+        moved = retreat(motion, tool, tree.nodes[root], distance)
+        tree.grow_chain(root, moved[1:])
+        if len(moved) - 1 < round(distance / TOOL_STEP):
+            blocked.append(root)
+    return blocked
+
+
 def _nearest(nodes: np.ndarray, target: np.ndarray) -> int:
     return int(np.argmin(np.linalg.norm(nodes - target, axis=1)))
 
@@ -145,13 +161,8 @@ def bidirectional_tree(search: Search, start_path: Sequence[np.ndarray]
     # different posture of the arm) may get out. From the lifts' ends, the farthest first,
     # descents head for the other tree's root.
     distance = search.params.goal_retreat_distance
-    blocked = []  # (tree, root) whose retreat falls short
-    for side, tree in enumerate(trees):
-        for root in [k for k, parent in enumerate(tree.parents) if parent < 0]:
-            moved = retreat(motion, search.tool, tree.nodes[root], distance)
-            tree.grow_chain(root, moved[1:])
-            if len(moved) - 1 < round(distance / TOOL_STEP):
-                blocked.append((side, root))
+    blocked = [(side, root) for side, tree in enumerate(trees)
+               for root in retreat_from_roots(motion, search.tool, tree, distance)]
     round_ = 0
     descents = 0
     while not budget.spent():

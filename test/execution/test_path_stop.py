@@ -86,6 +86,7 @@ def test_a_motion_about_to_end_stops_on_its_path_by_its_end(curved, left):
     start = controller_start(motion, motion.trajectory.positions[-1], now)
     stop = path_stop(motion, start, now, limits)
     _, q, v, _ = _executed(stop, start)
-    assert stop.time <= max(left, 0.05) + 1e-9  # 0.05 s: the shortest brake
+    # The path advances by half the braking time: never past its end.
+    assert stop.time <= max(2.0 * left, 0.05) + 1e-9  # 0.05 s: the shortest brake
     assert _off_path(motion, q[::5]) <= 1e-4
     assert np.all(np.abs(v) <= limits.velocity * (1 + 1e-6))

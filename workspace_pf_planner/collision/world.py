@@ -171,7 +171,10 @@ class CollisionWorld:
                     int(e), int(self._active[o]), exact)[0])
                 if best > _REFINE_WITHIN:
                     bounds = self.broad_phase.obstacle_bounds(poses, best)
-            for flat in np.argsort(bounds, axis=None).tolist():
+            # Only pairs bounded under the best distance so far can be nearer: sort those.
+            candidates = np.flatnonzero(bounds < best)
+            order = candidates[np.argsort(bounds.ravel()[candidates], kind='stable')]
+            for flat in order.tolist():
                 k, rest = divmod(flat, bounds.shape[1] * bounds.shape[2])
                 e, o = divmod(rest, bounds.shape[2])
                 if bounds[k, e, o] >= best:

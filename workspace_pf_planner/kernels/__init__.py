@@ -13,6 +13,8 @@ would set the time. Data crosses into them as the named bundles of ``arrays``, b
   (nearest points, the pairs they cannot clear).
 - ``field``: τ, U and M of the potential field.
 - ``descent``: the descent's loop and its event protocol.
+- ``bounds``: lower bounds of element-obstacle distances (bounding spheres, exact shapes,
+  cover spheres) and the travel that can close them, for the verification.
 - ``pose_ik``: a pose goal's goal-configuration descents (the tool's attraction alone).
 
 numba checks a cached kernel against its own source file only: after editing a module that
@@ -22,6 +24,8 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 
 from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, Obstacles,
                      RepulsiveRows, Settings, Spheres)
+from .bounds import (closing_terms, ClosingTerms, column_terms, ElementCovers, entry_column,
+                     entry_fractions, entry_reaches, obstacle_bounds)
 from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
@@ -38,10 +42,12 @@ FROM_Q, CANDIDATE_CLEAR, CANDIDATE_TOUCHING, CANDIDATE_ROWS = Resume
 
 __all__ = [
     'AT_GOAL', 'AttractivePoints', 'BOX', 'CANDIDATE_CLEAR', 'CANDIDATE_ROWS',
-    'CANDIDATE_TOUCHING', 'Counter', 'CYLINDER', 'DescentState', 'descend', 'descent_field',
-    'Event', 'Field', 'first_sphere_contact', 'forward_kinematics', 'FROM_Q', 'Jacobians',
-    'JOINT_FIXED', 'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics',
-    'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT', 'Obstacles', 'ObstacleKind', 'point_jacobians',
-    'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
-    'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
+    'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_terms', 'Counter', 'CYLINDER',
+    'DescentState', 'descend', 'descent_field', 'ElementCovers', 'entry_column', 'entry_fractions',
+    'entry_reaches', 'Event', 'Field', 'first_sphere_contact', 'forward_kinematics', 'FROM_Q',
+    'Jacobians', 'JOINT_FIXED', 'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics',
+    'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT', 'obstacle_bounds', 'Obstacles', 'ObstacleKind',
+    'point_jacobians', 'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE',
+    'sphere_descent_field', 'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres',
+    'STALLED', 'STEPPED',
 ]

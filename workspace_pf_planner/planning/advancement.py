@@ -19,6 +19,7 @@ from typing import List, Tuple
 
 import numpy as np
 
+from .. import kernels
 from ..collision.world import CollisionWorld
 
 # Verified motions must keep at least this clearance [m]; closer cannot be told from contact.
@@ -47,6 +48,12 @@ class MotionVerifier:
         # distance: (P, n) masks of the joints that do.
         self.pair_joints = robot.pair_joints
         self.element_joints = (self.element_levers > 0.0).T.astype(float)  # (E, n)
+        self.terms = kernels.ClosingTerms(
+            np.ascontiguousarray(self.element_levers, dtype=float),
+            np.ascontiguousarray(self.element_joints), np.asarray(self.pair_a, dtype=np.int64),
+            np.asarray(self.pair_b, dtype=np.int64),
+            np.ascontiguousarray(self.pair_joints, dtype=float))
+        self.elements = self.element_levers.shape[1]
 
     def safe_fraction(self, q: np.ndarray, delta: np.ndarray, remaining: float) -> float:
         """Return how much of the motion ``delta`` may follow ``q`` with no contact.
@@ -66,8 +73,10 @@ class MotionVerifier:
         """
         T_links = self.world.robot.pose(q)
         distances, speeds, growths = self.closing_bounds(q[None], T_links[None], delta)
-        distances, speeds = distances[0], speeds[0]
-        fractions = travel_fractions(distances, speeds, growths)
+        obstacles = len(self.world.active_obstacles)
+        fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
+                                            obstacles, 1.0)[0]
+        distances, speeds, growths = distances[0], speeds[0], growths[0]
         measured = np.zeros(len(distances), dtype=bool)
         enough = remaining / 0.8
         while len(fractions):
@@ -80,7 +89,9 @@ class MotionVerifier:
             if distance < MIN_VERIFIED_CLEARANCE:
                 return -1.0
             measured[k] = True
-            fractions[k] = travel_fraction(distance, float(speeds[k]), float(growths[k]))
+            column = self.column(k, obstacles)
+            fractions[k] = travel_fraction(distance, float(speeds[column]),
+                                           float(growths[column]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
     def closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, delta: np.ndarray):
@@ -89,7 +100,8 @@ class MotionVerifier:
         One flat list per configuration, element-obstacle pairs (columns
         ``active_obstacles``) then checked element pairs: lower bounds of the distances
         without FCL (``CollisionWorld.contact_bounds``) (K, M), and the travel
-        s·speed + s²·growth/2 that can close each: speed (K, M), growth (M,) [m].
+        s·speed + s²·growth/2 that can close each, per ``closing_terms`` column (``column``
+        maps an entry to it): speed (K, E + P), growth (1, E + P) [m].
         ``measure`` replaces a bound by its FCL distance.
         """
         world, robot = self.world, self.world.robot
@@ -105,29 +117,26 @@ class MotionVerifier:
                                             robot.element_sphere_centres(T_links),
                                             robot.element_radii)  # (K, E, n)
         distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
-        speeds, growths = self.closing_speeds(levers, np.abs(delta)[None], gaps.shape[2])
-        return distances, speeds, growths[0]
+        speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
+        return distances, speeds, growths[:1]
 
-    def closing_speeds(self, levers: np.ndarray, magnitudes: np.ndarray, obstacles: int
-                       ) -> Tuple[np.ndarray, np.ndarray]:
+    def closing_terms(self, levers: np.ndarray, magnitudes: np.ndarray
+                      ) -> Tuple[np.ndarray, np.ndarray]:
         """Return the terms bounding how fast joint motions close each ``closing_bounds`` entry.
 
         ``levers`` (K, E, n) are the element levers of ``axis_lever_arms`` and
         ``magnitudes`` (K, n) per-joint motions |Δq|, either broadcast along K. Returns
-        speed (K, M) and growth (K, M): the travel that can close an entry along s·|Δq| is
-        at most s·speed + s²·growth/2 [m] (``safe_fraction``).
+        speed (K, E + P) and growth (K, E + P), one column per element (serving all its
+        obstacle entries) then per checked pair (``column``): the travel that can close an
+        entry along s·|Δq| is at most s·speed + s²·growth/2 [m] (``safe_fraction``).
         """
-        a, b = self.pair_a, self.pair_b
-        magnitudes = np.asarray(magnitudes, float)
-        bound = magnitudes @ self.element_levers  # chain-length speed bound (K, E)
-        speed = np.sum(levers * magnitudes[:, None, :], axis=2)  # (K, E)
-        growth = (magnitudes @ self.element_joints.T) * bound  # (K, E)
-        pair_joints = self.pair_joints[None] * magnitudes[:, None, :]  # (K, P, n)
-        pair_speed = np.sum(pair_joints * (levers[:, a] + levers[:, b]), axis=2)
-        pair_growth = pair_joints.sum(axis=2) * (bound[:, a] + bound[:, b])
-        speeds = np.concatenate([np.repeat(speed, obstacles, axis=1), pair_speed], axis=1)
-        growths = np.concatenate([np.repeat(growth, obstacles, axis=1), pair_growth], axis=1)
-        return speeds, growths
+        return kernels.closing_terms(np.ascontiguousarray(levers, dtype=float),
+                                     np.ascontiguousarray(magnitudes, dtype=float), self.terms)
+
+    def column(self, entry: int, obstacles: int) -> int:
+        """Return the ``closing_terms`` column of a ``closing_bounds`` entry."""
+        pairs = self.elements * obstacles
+        return entry // obstacles if entry < pairs else self.elements + entry - pairs
 
     def measure(self, entry: int) -> float:
         """Return the FCL distance at the posed configuration of a ``closing_bounds`` entry."""
@@ -157,10 +166,9 @@ class MotionVerifier:
         Q = q_a + s[:, None] * delta
         poses = self.model.link_pose_batch(Q)
         distances, speeds, growths = self.closing_bounds(Q, poses, delta)
-        K, M = distances.shape
-        fractions = 0.8 * travel_fractions(
-            distances.ravel(), speeds.ravel(), np.broadcast_to(growths, (K, M)).ravel()
-        ).reshape(K, M)
+        obstacles = len(self.world.active_obstacles)
+        fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
+                                            obstacles, 0.8)
         # Only the pairs that two neighbours' bounds do not clear need the sweep.
         columns = np.nonzero((fractions[:-1] + fractions[1:] < 1.0 / intervals).any(axis=0))[0]
         if not len(columns):
@@ -181,12 +189,13 @@ class MotionVerifier:
                     fractions[k] = 0.0  # contact or nearly: stepwise advancement decides
                     measured[k] = True
                     return
+                column = self.column(entry, obstacles)
                 fractions[k, c] = 0.8 * travel_fraction(
-                    distance, float(speeds[k, entry]), float(growths[entry]))
+                    distance, float(speeds[k, column]), float(growths[0, column]))
 
         reach = fractions[0].copy()  # per pair, cleared over [0, reach]
         stretches: List[Tuple[float, float]] = []
-        for k in range(1, K):
+        for k in range(1, len(Q)):
             apart = np.nonzero(s[k] - fractions[k] > reach)[0]
             if len(apart):
                 for j in (k - 1, k):
@@ -258,28 +267,32 @@ class MotionVerifier:
                                             robot.element_sphere_centres(poses),
                                             robot.element_radii)  # (K, E, n)
         magnitudes = np.abs(np.diff(Q, axis=0))  # (K - 1, n)
-        ahead = self.closing_speeds(levers[:-1], magnitudes, obstacles)
-        behind = self.closing_speeds(levers[1:], magnitudes, obstacles)
+        ahead = self.closing_terms(levers[:-1], magnitudes)
+        behind = self.closing_terms(levers[1:], magnitudes)
 
         def shares(d, terms):
-            speed, growth = terms
-            return 0.8 * travel_fractions(d.ravel(), speed.ravel(), growth.ravel()
-                                          ).reshape(d.shape)
+            return kernels.entry_fractions(np.ascontiguousarray(d), *terms, self.elements,
+                                           obstacles, 0.8)
         forward, backward = shares(distances[:-1], ahead), shares(distances[1:], behind)
         open_ = forward + backward < 1.0  # (K - 1, M)
         chords, entries = np.nonzero(open_)
         if not len(chords):
             return ~open_.any(axis=1)
-        elements = robot.element_poses(poses)
+        # Element frames only at the rows whose distances FCL may measure.
+        rows = np.unique(np.concatenate((chords, chords + 1)))
+        elements = robot.element_poses(poses[rows])
+        slot = np.zeros(len(Q), dtype=int)
+        slot[rows] = np.arange(len(rows))
         motion = np.concatenate((np.zeros((1, Q.shape[1])), np.cumsum(magnitudes, axis=0)))
         exact = {}
 
         def distance(row, entry):
             if (row, entry) not in exact:
-                robot.pose(Q[row], poses[row], (elements[0][row], elements[1][row]))
+                robot.pose(Q[row], poses[row], (elements[0][slot[row]], elements[1][slot[row]]))
                 exact[row, entry] = self.measure(entry)
             return exact[row, entry]
         for entry in np.unique(entries).tolist():
+            column = self.column(entry, obstacles)
             covered = 0  # chords before this one are proven for the entry
             for chord in chords[entries == entry].tolist():
                 if chord < covered:
@@ -290,7 +303,7 @@ class MotionVerifier:
                     continue
                 # One measured distance covers the following chords its travel bound allows.
                 window = motion[chord + 1:chord + 1 + POLYLINE_WINDOW] - motion[chord]
-                speed, growth = self._entry_terms(levers[chord], window, entry, obstacles)
+                speed, growth = kernels.column_terms(levers[chord], window, self.terms, column)
                 reach = int(np.argmin(speed + growth <= 0.8 * d_a)) if \
                     np.any(speed + growth > 0.8 * d_a) else len(window)
                 if reach:
@@ -300,30 +313,12 @@ class MotionVerifier:
                 d_b = distance(chord + 1, entry)
                 if d_b < MIN_VERIFIED_CLEARANCE:
                     continue
-                share_a = travel_fraction(d_a, float(ahead[0][chord, entry]),
-                                          float(ahead[1][chord, entry]))
-                share_b = travel_fraction(d_b, float(behind[0][chord, entry]),
-                                          float(behind[1][chord, entry]))
+                share_a = travel_fraction(d_a, float(ahead[0][chord, column]),
+                                          float(ahead[1][chord, column]))
+                share_b = travel_fraction(d_b, float(behind[0][chord, column]),
+                                          float(behind[1][chord, column]))
                 open_[chord, entry] = 0.8 * (share_a + share_b) < 1.0
         return ~open_.any(axis=1)
-
-    def _entry_terms(self, levers: np.ndarray, magnitudes: np.ndarray, entry: int,
-                     obstacles: int) -> Tuple[np.ndarray, np.ndarray]:
-        """Return ``closing_speeds``' speed and growth (J,) of one entry at one row.
-
-        ``levers`` (E, n) are the row's element levers, ``magnitudes`` (J, n) joint motions.
-        """
-        bound = magnitudes @ self.element_levers  # (J, E)
-        pairs = self.element_levers.shape[1] * obstacles
-        if entry < pairs:
-            element = entry // obstacles
-            speed = magnitudes @ levers[element]
-            growth = (magnitudes @ self.element_joints[element]) * bound[:, element]
-            return speed, growth
-        p = entry - pairs
-        a, b = self.pair_a[p], self.pair_b[p]
-        joints = magnitudes * self.pair_joints[p]
-        return joints @ (levers[a] + levers[b]), joints.sum(axis=1) * (bound[:, a] + bound[:, b])
 
     def stepwise_first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray,
                                 resolution: float) -> int:
@@ -332,7 +327,7 @@ class MotionVerifier:
         Conservative advancement along the whole polyline of rows (S, n), -1 when every
         chord is free. At a checked row the distances are bounded as in ``safe_fraction``;
         a robot point then travels at most speed + growth along the following chords, with
-        speed and growth of ``closing_speeds`` taken over the polyline's accumulated joint
+        speed and growth of ``closing_terms`` taken over the polyline's accumulated joint
         motions (the full growth, not half: the motion need not be straight). Every
         following row whose travel stays below 0.8 of every distance is certified with its
         chords, FCL measuring the limiting pairs best first; the next check starts at the
@@ -357,9 +352,10 @@ class MotionVerifier:
                                                 robot.element_sphere_centres(T_links[None]),
                                                 robot.element_radii)
             window = motion[i + 1:i + 1 + span] - motion[i]  # (J, n)
-            speeds, growths = self.closing_speeds(levers, window, gaps.shape[1])
-            travel = speeds + growths  # (J, M), growing along the rows
-            reach = np.sum(travel <= 0.8 * distances, axis=0)
+            speeds, growths = self.closing_terms(levers, window)
+            travel = speeds + growths  # (J, E + P), growing along the rows
+            obstacles = gaps.shape[1]
+            reach = kernels.entry_reaches(distances, travel, self.elements, obstacles, 0.8)
             measured = np.zeros(len(distances), dtype=bool)
             while len(reach):
                 k = int(np.argmin(reach))
@@ -372,7 +368,7 @@ class MotionVerifier:
                     reach[k] = 0  # the hulls touch: advance asks the exact meshes
                     break
                 measured[k] = True
-                reach[k] = int(np.sum(travel[:, k] <= 0.8 * distance))
+                reach[k] = int(np.sum(travel[:, self.column(k, obstacles)] <= 0.8 * distance))
             step = int(reach.min(initial=len(window)))
             if step == 0:
                 # This row's bounds do not reach the next: batching them again would not
@@ -406,25 +402,11 @@ class MotionVerifier:
             s = min(s + fraction, end)
 
 
-def travel_fractions(distance: np.ndarray, speed: np.ndarray, growth: np.ndarray
-                     ) -> np.ndarray:
-    """Return per entry the s with s·speed + s²·growth/2 = distance (inf: nothing closes)."""
-    out = np.full(len(distance), np.inf)
-    closing = np.isfinite(distance) & ((speed > 0.0) | (growth > 0.0))
-    d, v, g = np.maximum(distance[closing], 0.0), speed[closing], growth[closing]
-    with np.errstate(over='ignore', invalid='ignore'):  # absurd scales: see below
-        fractions = 2.0 * d / (v + np.sqrt(np.square(v) + 2.0 * g * d))
-    # Overflow (distances or speeds near 1e308) gives inf / inf: count it as no fraction.
-    fractions[np.isnan(fractions)] = 0.0
-    out[closing] = fractions
-    return out
-
-
 def travel_fraction(distance: float, speed: float, growth: float) -> float:
-    """Return ``travel_fractions`` of one entry, in scalar arithmetic.
+    """Return the s with s·speed + s²·growth/2 = distance (inf: nothing closes it).
 
-    The verification's best-first loop updates one entry per FCL measurement; numpy on
-    one-element arrays costs more than the FCL call.
+    The scalar twin of ``kernels.entry_fractions``, for the one entry an FCL measurement
+    updates.
     """
     if not (math.isfinite(distance) and (speed > 0.0 or growth > 0.0)):
         return math.inf

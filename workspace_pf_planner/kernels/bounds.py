@@ -1,0 +1,258 @@
+# SPDX-License-Identifier: Apache-2.0
+# Copyright 2026 The workspace_pf_planner authors
+"""Compiled lower bounds of distances, and the travel that can close them.
+
+The verification bounds every element-obstacle distance at hundreds of configurations and
+turns each bound into the share of a motion it keeps free (``planning.advancement``). As numpy
+over (configurations, elements, obstacles) arrays, most of the work is spent on pairs far
+apart; these loops refine one pair at a time, only as far as a query asks: element bounding
+sphere against obstacle bounding sphere, then against the exact analytic shape, then the
+element's cover spheres against it. Meshes keep their bounding sphere (FCL measures them).
+"""
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from .sphere_distances import _obstacle_distance
+
+
+class ElementCovers(NamedTuple):
+    """The robot's collision elements and their cover spheres (``BroadPhase.covers``).
+
+    Cover spheres contain every triangle of their element: distances measured on them are
+    lower bounds. An element's cover spheres are consecutive.
+    """
+
+    element_links: np.ndarray  # (E,) int64: link of each collision element
+    element_centres: np.ndarray  # (E, 3) [m]: bounding-sphere centre, in the link frame
+    element_radii: np.ndarray  # (E,) [m]: bounding-sphere radius
+    moves: np.ndarray  # (E,) bool: some planned joint moves the element (else: fixed bounds)
+    cover_starts: np.ndarray  # (E,) int64: each element's first cover sphere
+    cover_counts: np.ndarray  # (E,) int64: how many cover spheres each element has
+    cover_links: np.ndarray  # (C,) int64: link of each cover sphere
+    cover_centres: np.ndarray  # (C, 3) [m]: cover sphere centres, in the link frame
+    cover_radii: np.ndarray  # (C,) [m]: cover sphere radii
+
+
+class ClosingTerms(NamedTuple):
+    """The robot's constants that bound how fast joint motions close distances.
+
+    Entries of a distance list: element-obstacle pairs (element-major), then checked element
+    pairs. A link point moves at most Σ_j |Δq_j|·lever_j; levers grow by at most the chain
+    lengths ``element_levers`` (``MotionVerifier.safe_fraction``).
+    """
+
+    element_levers: np.ndarray  # (n, E) [m]: chain-length bound of each joint's lever
+    element_joints: np.ndarray  # (E, n) float: 1 where joint j moves element e
+    pair_a: np.ndarray  # (P,) int64: first element of each checked pair
+    pair_b: np.ndarray  # (P,) int64: second element of each checked pair
+    pair_joints: np.ndarray  # (P, n) float: 1 where joint j changes the pair's distance
+
+
+@numba.njit(cache=True)
+def _bound_distance(kind, R, t, size, centre, radius, x, y, z):
+    """Signed distance of point (x, y, z) to an obstacle: exact, or its bounding sphere."""
+    if kind < 0:  # a mesh: its bounding sphere bounds it from below
+        return math.sqrt((x - centre[0]) ** 2 + (y - centre[1]) ** 2
+                         + (z - centre[2]) ** 2) - radius
+    return _obstacle_distance(kind, R, t, size, x, y, z)
+
+
+@numba.njit(cache=True, nogil=True)
+def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers):
+    """Lower bounds (K, E, O) of element-obstacle distances at link poses T (K, L, 4, 4).
+
+    Each pair is refined only while its bound is below ``refine_below`` [m]: bounding
+    spheres, then the exact shape against the element's bounding sphere, then (with
+    ``use_covers``) its cover spheres; the largest of these lower bounds is kept. A far pair
+    costs one sphere distance. Elements no planned joint moves take ``fixed_bounds`` (E, O).
+
+    Args:
+        T: link poses (K, L, 4, 4).
+        covers: an ``ElementCovers`` bundle.
+        obstacles: the active obstacles (``kernels.Obstacles``).
+        fixed_bounds: (E, O) [m], read for the fixed elements only.
+        refine_below: [m]; inf refines every pair fully.
+        use_covers: whether the cover spheres refine the bounds left below it.
+    """
+    K = T.shape[0]
+    E = covers.element_links.shape[0]
+    columns = obstacles.kinds.shape[0]
+    out = np.empty((K, E, columns))
+    kinds, R, t, size = obstacles.kinds, obstacles.rotations, obstacles.translations, \
+        obstacles.sizes
+    o_centres, o_radii = obstacles.bound_centres, obstacles.bound_radii
+    world = np.empty((max(covers.cover_counts.max() if E else 0, 1), 3))
+    for k in range(K):
+        for e in range(E):
+            if not covers.moves[e]:
+                for o in range(columns):
+                    out[k, e, o] = fixed_bounds[e, o]
+                continue
+            M = T[k, covers.element_links[e]]
+            c = covers.element_centres[e]
+            x = M[0, 0] * c[0] + M[0, 1] * c[1] + M[0, 2] * c[2] + M[0, 3]
+            y = M[1, 0] * c[0] + M[1, 1] * c[1] + M[1, 2] * c[2] + M[1, 3]
+            z = M[2, 0] * c[0] + M[2, 1] * c[1] + M[2, 2] * c[2] + M[2, 3]
+            radius = covers.element_radii[e]
+            start, spheres = covers.cover_starts[e], covers.cover_counts[e]
+            placed = False  # the cover spheres' world centres, computed when first needed
+            for o in range(columns):
+                b = math.sqrt((x - o_centres[o, 0]) ** 2 + (y - o_centres[o, 1]) ** 2
+                              + (z - o_centres[o, 2]) ** 2) - radius - o_radii[o]
+                if b < refine_below:
+                    exact = _bound_distance(kinds[o], R[o], t[o], size[o], o_centres[o],
+                                            o_radii[o], x, y, z) - radius
+                    b = max(b, exact)
+                    if b < refine_below and use_covers and spheres > 0:
+                        if not placed:
+                            for s in range(spheres):
+                                S = T[k, covers.cover_links[start + s]]
+                                p = covers.cover_centres[start + s]
+                                for r in range(3):
+                                    world[s, r] = S[r, 0] * p[0] + S[r, 1] * p[1] + \
+                                        S[r, 2] * p[2] + S[r, 3]
+                            placed = True
+                        fine = np.inf
+                        for s in range(spheres):
+                            d = _bound_distance(kinds[o], R[o], t[o], size[o], o_centres[o],
+                                                o_radii[o], world[s, 0], world[s, 1],
+                                                world[s, 2]) - covers.cover_radii[start + s]
+                            fine = min(fine, d)
+                        b = max(b, fine)
+                out[k, e, o] = b
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def closing_terms(levers, magnitudes, terms):
+    """Speed and growth (K, E + P) bounding how fast joint motions close distances.
+
+    ``levers`` (K, E, n) bound each element's points' distances from each joint's axis
+    (``RobotModel.axis_lever_arms``), ``magnitudes`` (K, n) are joint motions |Δq|; either
+    may have one row, broadcast along K. Column e (< E) serves every element-obstacle entry
+    of element e, column E + p checked pair p. Along s·|Δq| an entry closes by at most
+    s·speed + s²·growth/2 [m].
+    """
+    element_levers, element_joints = terms.element_levers, terms.element_joints
+    pair_a, pair_b, pair_joints = terms.pair_a, terms.pair_b, terms.pair_joints
+    K = max(levers.shape[0], magnitudes.shape[0])
+    n, E = element_levers.shape
+    P = pair_a.shape[0]
+    speed = np.empty((K, E + P))
+    growth = np.empty((K, E + P))
+    bound = np.empty(E)
+    for k in range(K):
+        lever = levers[k if levers.shape[0] > 1 else 0]
+        m = magnitudes[k if magnitudes.shape[0] > 1 else 0]
+        for e in range(E):
+            chain, v, moving = 0.0, 0.0, 0.0
+            for j in range(n):
+                chain += m[j] * element_levers[j, e]
+                v += lever[e, j] * m[j]
+                moving += m[j] * element_joints[e, j]
+            bound[e] = chain
+            speed[k, e] = v
+            growth[k, e] = moving * chain
+        for p in range(P):
+            a, b = pair_a[p], pair_b[p]
+            v, moving = 0.0, 0.0
+            for j in range(n):
+                w = pair_joints[p, j] * m[j]
+                v += w * (lever[a, j] + lever[b, j])
+                moving += w
+            speed[k, E + p] = v
+            growth[k, E + p] = moving * (bound[a] + bound[b])
+    return speed, growth
+
+
+@numba.njit(cache=True)
+def _travel_fraction(distance, speed, growth):
+    """The s with s·speed + s²·growth/2 = distance (inf: nothing closes it)."""
+    if not (math.isfinite(distance) and (speed > 0.0 or growth > 0.0)):
+        return np.inf
+    d = max(distance, 0.0)
+    fraction = 2.0 * d / (speed + math.sqrt(speed * speed + 2.0 * growth * d))
+    return 0.0 if math.isnan(fraction) else fraction
+
+
+@numba.njit(cache=True)
+def entry_column(entry, elements, obstacles):
+    """The ``closing_terms`` column of a distance list's entry."""
+    pairs = elements * obstacles
+    return entry // obstacles if entry < pairs else elements + entry - pairs
+
+
+@numba.njit(cache=True, nogil=True)
+def entry_fractions(distances, speed, growth, elements, obstacles, scale):
+    """``scale`` times the share of a motion each distance stays open for: (K, M).
+
+    ``distances`` (K, M): element-obstacle entries (element-major, ``obstacles`` per
+    element, ``elements`` of them) then checked pairs; ``speed`` and ``growth`` (K, E + P)
+    as from ``closing_terms`` (one row: broadcast along K). An entry nothing closes gets inf.
+    """
+    K, M = distances.shape
+    out = np.empty((K, M))
+    for k in range(K):
+        ks = k if speed.shape[0] > 1 else 0
+        kg = k if growth.shape[0] > 1 else 0
+        for m in range(M):
+            column = entry_column(m, elements, obstacles)
+            out[k, m] = scale * _travel_fraction(distances[k, m], speed[ks, column],
+                                                 growth[kg, column])
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def entry_reaches(distances, travel, elements, obstacles, scale):
+    """Per entry (M,), how many rows of ``travel`` (J, E + P) stay within scale·distance.
+
+    ``travel`` [m] bounds how far each entry can close by each of J following rows.
+    """
+    M = distances.shape[0]
+    out = np.zeros(M, dtype=np.int64)
+    for m in range(M):
+        column = entry_column(m, elements, obstacles)
+        limit = scale * distances[m]
+        count = 0
+        for j in range(travel.shape[0]):
+            if travel[j, column] <= limit:
+                count += 1
+        out[m] = count
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def column_terms(levers, magnitudes, terms, column):
+    """``closing_terms``' speed and growth (J,) of one column at one row.
+
+    ``levers`` (E, n) are the row's element levers, ``magnitudes`` (J, n) joint motions.
+    """
+    element_levers, element_joints = terms.element_levers, terms.element_joints
+    n, E = element_levers.shape
+    J = magnitudes.shape[0]
+    speed = np.empty(J)
+    growth = np.empty(J)
+    for k in range(J):
+        m = magnitudes[k]
+        if column < E:
+            chain, v, moving = 0.0, 0.0, 0.0
+            for j in range(n):
+                chain += m[j] * element_levers[j, column]
+                v += levers[column, j] * m[j]
+                moving += m[j] * element_joints[column, j]
+            speed[k], growth[k] = v, moving * chain
+            continue
+        p = column - E
+        a, b = terms.pair_a[p], terms.pair_b[p]
+        chain, v, moving = 0.0, 0.0, 0.0
+        for j in range(n):
+            w = terms.pair_joints[p, j] * m[j]
+            v += w * (levers[a, j] + levers[b, j])
+            moving += w
+            chain += m[j] * (element_levers[j, a] + element_levers[j, b])
+        speed[k], growth[k] = v, moving * chain
+    return speed, growth

@@ -256,3 +256,40 @@ def column_terms(levers, magnitudes, terms, column):
             chain += m[j] * (element_levers[j, a] + element_levers[j, b])
         speed[k], growth[k] = v, moving * chain
     return speed, growth
+
+
+@numba.njit(cache=True, nogil=True)
+def element_lever_arms(T, z, o, jacobians, covers):
+    """How fast each planned joint moves each element's bounding sphere: (K, E, n).
+
+    ``RobotModel.axis_lever_arms`` at the elements' bounding spheres, from the forward
+    kinematics' link poses T (K, L, 4, 4), world joint axes z and origins o (K, V, 3)
+    (``kernels.forward_kinematics``): entry (k, e, j) bounds the distance of sphere e from
+    joint j's axis (revolute: from the centre to the axis line plus the radius; prismatic:
+    1), 0 when the joint does not move the element's link; mimic joints add to their master.
+    """
+    moves, revolute, A = jacobians.moves, jacobians.revolute, jacobians.A
+    K = T.shape[0]
+    E = covers.element_links.shape[0]
+    V, n = A.shape
+    out = np.zeros((K, E, n))
+    for k in range(K):
+        for e in range(E):
+            link = covers.element_links[e]
+            M = T[k, link]
+            c = covers.element_centres[e]
+            x = M[0, 0] * c[0] + M[0, 1] * c[1] + M[0, 2] * c[2] + M[0, 3]
+            y = M[1, 0] * c[0] + M[1, 1] * c[1] + M[1, 2] * c[2] + M[1, 3]
+            w = M[2, 0] * c[0] + M[2, 1] * c[1] + M[2, 2] * c[2] + M[2, 3]
+            for v in range(V):
+                if not moves[link, v]:
+                    continue
+                lever = 1.0
+                if revolute[v]:
+                    rx, ry, rz = x - o[k, v, 0], y - o[k, v, 1], w - o[k, v, 2]
+                    along = rx * z[k, v, 0] + ry * z[k, v, 1] + rz * z[k, v, 2]
+                    lever = math.sqrt(max(rx * rx + ry * ry + rz * rz - along * along, 0.0)) \
+                        + covers.element_radii[e]
+                for j in range(n):
+                    out[k, e, j] += lever * abs(A[v, j])
+    return out

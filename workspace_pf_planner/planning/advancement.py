@@ -54,6 +54,8 @@ class MotionVerifier:
             np.asarray(self.pair_b, dtype=np.int64),
             np.ascontiguousarray(self.pair_joints, dtype=float))
         self.elements = self.element_levers.shape[1]
+        self._kinematics = self.model.kernel_kinematics
+        self._jacobians = self.model.kernel_jacobians
 
     def safe_fraction(self, q: np.ndarray, delta: np.ndarray, remaining: float) -> float:
         """Return how much of the motion ``delta`` may follow ``q`` with no contact.
@@ -72,7 +74,10 @@ class MotionVerifier:
         only the few pairs that limit the step cost an FCL call.
         """
         T_links = self.world.robot.pose(q)
-        distances, speeds, growths = self.closing_bounds(q[None], T_links[None], delta)
+        _, z, o = self.model.joint_frames(q)  # cached with T_links
+        levers = kernels.element_lever_arms(T_links[None], z[None], o[None], self._jacobians,
+                                            self.world.broad_phase.covers)
+        distances, speeds, growths = self.closing_bounds(q[None], T_links[None], levers, delta)
         obstacles = len(self.world.active_obstacles)
         fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
                                             obstacles, 1.0)[0]
@@ -94,8 +99,11 @@ class MotionVerifier:
                                            float(growths[column]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
-    def closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, delta: np.ndarray):
+    def closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, levers: np.ndarray,
+                       delta: np.ndarray):
         """Return distance bounds and travel bounds along ±delta at configurations Q (K, n).
+
+        ``T_links`` (K, L, 4, 4) and ``levers`` (K, E, n) as from ``frames``.
 
         One flat list per configuration, element-obstacle pairs (columns
         ``active_obstacles``) then checked element pairs: lower bounds of the distances
@@ -104,7 +112,7 @@ class MotionVerifier:
         maps an entry to it): speed (K, E + P), growth (1, E + P) [m].
         ``measure`` replaces a bound by its FCL distance.
         """
-        world, robot = self.world, self.world.robot
+        world = self.world
         K = len(Q)
         if K == 1:  # the posed configuration, whose bounds are cached
             gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
@@ -113,12 +121,20 @@ class MotionVerifier:
             # clears its pair to the neighbours, so refining farther pairs buys no fewer
             # FCL calls.
             gaps, pair_gaps = world.batch_contact_bounds(T_links, CERTIFY_SPACING)
-        levers = self.model.axis_lever_arms(Q, robot.element_links,
-                                            robot.element_sphere_centres(T_links),
-                                            robot.element_radii)  # (K, E, n)
         distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
         speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
         return distances, speeds, growths[:1]
+
+    def frames(self, Q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Return link poses (K, L, 4, 4) and element levers (K, E, n) at Q (K, n).
+
+        One forward kinematics for both; the levers are ``RobotModel.axis_lever_arms`` at
+        the elements' bounding spheres.
+        """
+        T, z, o = kernels.forward_kinematics(np.ascontiguousarray(Q, dtype=float),
+                                             self._kinematics)
+        return T, kernels.element_lever_arms(T, z, o, self._jacobians,
+                                             self.world.broad_phase.covers)
 
     def closing_terms(self, levers: np.ndarray, magnitudes: np.ndarray
                       ) -> Tuple[np.ndarray, np.ndarray]:
@@ -164,8 +180,8 @@ class MotionVerifier:
         intervals = max(1, int(math.ceil(total / CERTIFY_SPACING)))
         s = np.linspace(0.0, 1.0, intervals + 1)
         Q = q_a + s[:, None] * delta
-        poses = self.model.link_pose_batch(Q)
-        distances, speeds, growths = self.closing_bounds(Q, poses, delta)
+        poses, levers = self.frames(Q)
+        distances, speeds, growths = self.closing_bounds(Q, poses, levers, delta)
         obstacles = len(self.world.active_obstacles)
         fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
                                             obstacles, 0.8)
@@ -259,13 +275,10 @@ class MotionVerifier:
         many.
         """
         world, robot = self.world, self.world.robot
-        poses = self.model.link_pose_batch(Q)
+        poses, levers = self.frames(Q)  # (K, L, 4, 4), (K, E, n)
         gaps, pair_gaps = world.batch_contact_bounds(poses, CERTIFY_SPACING)
         K, obstacles = len(Q), gaps.shape[2]
         distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)  # (K, M)
-        levers = self.model.axis_lever_arms(Q, robot.element_links,
-                                            robot.element_sphere_centres(poses),
-                                            robot.element_radii)  # (K, E, n)
         magnitudes = np.abs(np.diff(Q, axis=0))  # (K - 1, n)
         ahead = self.closing_terms(levers[:-1], magnitudes)
         behind = self.closing_terms(levers[1:], magnitudes)
@@ -348,9 +361,9 @@ class MotionVerifier:
             T_links = robot.pose(q)
             gaps, pair_gaps = world.contact_bounds(q)
             distances = np.concatenate([gaps.ravel(), pair_gaps])
-            levers = self.model.axis_lever_arms(q[None], robot.element_links,
-                                                robot.element_sphere_centres(T_links[None]),
-                                                robot.element_radii)
+            _, z, o = self.model.joint_frames(q)  # cached with T_links
+            levers = kernels.element_lever_arms(T_links[None], z[None], o[None],
+                                                self._jacobians, world.broad_phase.covers)
             window = motion[i + 1:i + 1 + span] - motion[i]  # (J, n)
             speeds, growths = self.closing_terms(levers, window)
             travel = speeds + growths  # (J, E + P), growing along the rows

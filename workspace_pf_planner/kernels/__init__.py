@@ -25,7 +25,7 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, Obstacles,
                      RepulsiveRows, Settings, Spheres)
 from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
-                     entry_column, entry_fractions, entry_reaches, obstacle_bounds)
+                     entry_fractions, entry_reaches, obstacle_bounds)
 from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
@@ -44,7 +44,7 @@ __all__ = [
     'AT_GOAL', 'AttractivePoints', 'BOX', 'CANDIDATE_CLEAR', 'CANDIDATE_ROWS',
     'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_terms', 'Counter', 'CYLINDER',
     'DescentState', 'descend', 'descent_field', 'element_lever_arms', 'ElementCovers',
-    'entry_column', 'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
+    'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
     'forward_kinematics', 'FROM_Q', 'Jacobians', 'JOINT_FIXED', 'JOINT_PRISMATIC',
     'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT',
     'obstacle_bounds', 'Obstacles', 'ObstacleKind', 'point_jacobians', 'pose_seed_descents',

@@ -103,14 +103,14 @@ class MotionVerifier:
                        delta: np.ndarray):
         """Return distance bounds and travel bounds along ±delta at configurations Q (K, n).
 
-        ``T_links`` (K, L, 4, 4) and ``levers`` (K, E, n) as from ``frames``.
-
         One flat list per configuration, element-obstacle pairs (columns
         ``active_obstacles``) then checked element pairs: lower bounds of the distances
         without FCL (``CollisionWorld.contact_bounds``) (K, M), and the travel
         s·speed + s²·growth/2 that can close each, per ``closing_terms`` column (``column``
         maps an entry to it): speed (K, E + P), growth (1, E + P) [m].
-        ``measure`` replaces a bound by its FCL distance.
+        ``measure`` replaces a bound by its FCL distance. ``T_links`` (K, L, 4, 4) and
+        ``levers`` (K, E, n) are the configurations' link poses and element levers
+        (``frames``).
         """
         world = self.world
         K = len(Q)
@@ -395,6 +395,19 @@ class MotionVerifier:
             # The next check's window: twice this step, since clearances change slowly.
             span = int(np.clip(2 * step, POLYLINE_MIN_WINDOW, POLYLINE_WINDOW))
         return -1
+
+    def load_kernels(self, q: np.ndarray) -> None:
+        """Run each of the verification's compiled kernels once, on a short motion from q.
+
+        A process's first call of a kernel loads it from numba's cache, or compiles it
+        (``planning.warmup``): the node does this before its first goal.
+        """
+        Q = q + np.linspace(0.0, 0.05, 4)[:, None]
+        self.certified_chords(Q)
+        self.stepwise_first_unproven(Q, np.ones(len(q)), 0.01)
+        self.safe_fraction(q, Q[-1] - q, 1.0)
+        _, levers = self.frames(Q)
+        kernels.column_terms(levers[0], np.abs(Q[1:] - q), self.terms, 0)
 
     def advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:
         """Return True when conservative advancement from ``s`` to ``end`` finds no contact.

@@ -52,6 +52,7 @@ def load_compiled_kernels() -> None:
     params = PlannerParameters().replace(time_limit=3600.0)
     descend(PotentialField(world, params, q), np.zeros(2), q, Budget(params),
             MotionChecker(world, params))
+    MotionChecker(world, params).verifier.load_kernels(q)  # the verification's bounds
     world.in_collision(q, exact=False)  # the search's check (kernels.first_sphere_contact)
     model.points_jacobians(q, np.array([1]), tool[None])
     goal = PoseGoal(tuple(tool), link='l2')

@@ -101,7 +101,11 @@ def main(argv=None):
             for source, items in (('exact', problem.obstacles), ('cloud', obstacles)):
                 result, built = plan(robot, items, params, problem.start, problem.goal)
                 reached = result.status == 'reached'
-                waypoints = result.trajectory.positions if reached else result.path
+                waypoints = np.asarray(result.trajectory.positions if reached
+                                       else result.path, float)
+                if reached and np.abs(waypoints[0] - problem.start).max() > 1e-9:
+                    # The timed points begin after the start, where the arm rests first.
+                    waypoints = np.vstack([problem.start, waypoints])
                 verified, reason = (verifier.verify(doc, list(result.joint_names), waypoints)
                                     if reached else (False, ''))
                 row = {'type': scene_type, 'scene': relative, 'source': source,

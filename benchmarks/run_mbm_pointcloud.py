@@ -35,7 +35,8 @@ from workspace_pf_planner.collision.robot_geometry import RobotGeometry  # noqa:
 from workspace_pf_planner.collision.world import CollisionWorld  # noqa: E402
 from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.params import PlannerParameters  # noqa: E402
-from workspace_pf_planner.perception.cloud_layer import CloudIntake  # noqa: E402
+from workspace_pf_planner.perception.cloud_layer import (  # noqa: E402
+    CloudIntake, MERGE_TOLERANCE, POINT_MARGIN)
 from workspace_pf_planner.perception.pointcloud import cloud_fields  # noqa: E402
 from workspace_pf_planner.planning.planner import Planner  # noqa: E402
 from workspace_pf_planner.planning.warmup import load_compiled_kernels  # noqa: E402
@@ -62,6 +63,10 @@ def main(argv=None):
     parser.add_argument('--noise', type=float, default=0.002)
     parser.add_argument('--voxel-size', type=float, default=0.02)
     parser.add_argument('--padding', type=float, default=0.02)
+    parser.add_argument('--point-margin', type=float, default=POINT_MARGIN,
+                        help='boxes reach this far past the points they hold [m]')
+    parser.add_argument('--merge-tolerance', type=float, default=MERGE_TOLERANCE,
+                        help='merged boxes reach at most this far past their cells\' [m]')
     parser.add_argument('--representation', default='box', choices=('box', 'sphere'))
     parser.add_argument('--verify-step', type=float, default=0.005)
     parser.add_argument('--json', help='write every row here')
@@ -93,7 +98,9 @@ def main(argv=None):
             cloud = np.vstack([scene_cloud(doc, views, args.spacing, args.noise),
                                robot_surface(problem.model, T_links, args.spacing)])
             message = pointcloud2(cloud, problem.model.link_names[0])
-            intake = CloudIntake(robot, args.voxel_size, args.padding)
+            intake = CloudIntake(robot, args.voxel_size, args.padding,
+                                 point_margin=args.point_margin,
+                                 merge_tolerance=args.merge_tolerance)
             t0 = time.perf_counter()
             layer = intake.take(cloud_fields(message), np.eye(4), T_links)
             obstacles = layer.obstacles(kind=args.representation)
@@ -126,7 +133,9 @@ def main(argv=None):
                       file=sys.stderr, flush=True)
     print(f'MotionBenchMaker as point clouds: {args.views} view(s), {args.spacing * 1e3:.0f} mm '
           f'sampling, {args.noise * 1e3:.0f} mm noise, voxel {args.voxel_size} m, padding '
-          f'{args.padding} m, {args.representation} obstacles, verify step {args.verify_step}')
+          f'{args.padding} m, point margin {args.point_margin} m, merge tolerance '
+          f'{args.merge_tolerance} m, {args.representation} obstacles, verify step '
+          f'{args.verify_step}')
     print('| scene type | obstacles | success | median time [ms] | points (median) | '
           'cloud obstacles (median) | intake + obstacles [ms] | verify failed |')
     print('|---|---|---|---|---|---|---|---|')

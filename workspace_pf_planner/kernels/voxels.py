@@ -9,6 +9,7 @@ the dozen temporaries of 300k points would cost more than the whole loop.
 """
 
 import numba
+import numpy as np
 
 
 @numba.njit(cache=True, nogil=True)
@@ -47,6 +48,65 @@ def occupy_cells(x, y, z, R, t, origin, inverse_size, shape, occupancy, found):
             count += 1
     for k in range(count):
         occupancy[found[k]] = False
+    return count
+
+
+# Each cell's points are bounded to a tenth of the cell along each axis: ten bits per axis
+# mark the slices of the cell its points fall in, the three masks one 32-bit word per cell.
+SLICES = 10
+
+
+@numba.njit(cache=True, nogil=True)
+def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, found, masks):
+    """As ``occupy_cells``, and mark the slices of each cell its points fall in.
+
+    A cell is cut in ``SLICES`` slices along each axis; bit ``a * SLICES + s`` of its mask is
+    set when a point is in slice s along axis a. One read-modify-write of one word per point,
+    where keeping least and greatest coordinates would chain loads through a cell's slot.
+
+    Args:
+        x: (N,) float32 or float64 x coordinates in the cloud's frame (any strides).
+        y: (N,) y coordinates.
+        z: (N,) z coordinates.
+        R: (3, 3) rotation of the cloud's frame in the grid's.
+        t: (3,) translation of the cloud's frame in the grid's [m].
+        origin: (3,) the grid's lower corner [m].
+        inverse_size: 1 / voxel size [1/m].
+        shape: (3,) int64 cells along x, y, z.
+        slices: (C,) uint32 scratch over the grid's cells, all 0; left all 0.
+        found: (>= min(N, C),) int64 receiving the occupied cells, in the order first seen.
+        masks: (>= min(N, C),) uint32 receiving each found cell's slice mask.
+    """
+    nx, ny, nz = shape[0], shape[1], shape[2]
+    top = SLICES - 1
+    count = 0
+    for i in range(x.shape[0]):
+        px, py, pz = float(x[i]), float(y[i]), float(z[i])
+        wx = R[0, 0] * px + R[0, 1] * py + R[0, 2] * pz + t[0]
+        wy = R[1, 0] * px + R[1, 1] * py + R[1, 2] * pz + t[1]
+        wz = R[2, 0] * px + R[2, 1] * py + R[2, 2] * pz + t[2]
+        fx = (wx - origin[0]) * inverse_size
+        fy = (wy - origin[1]) * inverse_size
+        fz = (wz - origin[2]) * inverse_size
+        # Written so that NaNs fail every comparison and are skipped.
+        if not (fx >= 0.0 and fx < nx and fy >= 0.0 and fy < ny and fz >= 0.0 and fz < nz):
+            continue
+        ix, iy, iz = int(fx), int(fy), int(fz)
+        cell = (ix * ny + iy) * nz + iz
+        # The products can round up to SLICES just below a cell's upper face.
+        sx = min(int((fx - ix) * SLICES), top)
+        sy = min(int((fy - iy) * SLICES), top)
+        sz = min(int((fz - iz) * SLICES), top)
+        mask = (np.uint32(1) << np.uint32(sx)) | (np.uint32(1) << np.uint32(SLICES + sy)) | \
+            (np.uint32(1) << np.uint32(2 * SLICES + sz))
+        old = slices[cell]
+        if old == 0:
+            found[count] = cell
+            count += 1
+        slices[cell] = old | mask
+    for k in range(count):
+        masks[k] = slices[found[k]]
+        slices[found[k]] = 0
     return count
 
 
@@ -107,3 +167,92 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inne
             if inside:
                 on_robot[k] = True
                 break
+
+
+@numba.njit(cache=True, nogil=True)
+def merge_along(line, position, low, high, inner_low, inner_high, axis, tolerance, group):
+    """Merge boxes that follow each other along ``axis`` and nearly agree across it.
+
+    Rows are sorted by line, then by position (a cell index along ``axis``). A row joins a
+    group of its line that ended at the position before it when the group's box, grown to
+    hold the row, reaches at most ``tolerance`` past the inner box (the intersection of the
+    members' extents) across ``axis``, and the row begins at most ``tolerance`` past the
+    group's end along it. Each group takes at most one row per position.
+
+    Args:
+        line: (R,) int64 the rows' lines (rows of different lines never merge).
+        position: (R,) int64 their cell index along ``axis``.
+        low: (R, 3) float64 the rows' boxes' lower corners.
+        high: (R, 3) their upper corners.
+        inner_low: (R, 3) the lower corners of their members' intersections.
+        inner_high: (R, 3) its upper corners.
+        axis: 0, 1 or 2.
+        tolerance: how far a box may reach past its inner box across ``axis``.
+        group: (R,) int64 receiving each row's group.
+
+    Returns:
+        The groups' boxes, inner boxes (lower, upper corners (G, 3) each) and first rows.
+    """
+    rows = line.shape[0]
+    g_low = np.empty((rows, 3))
+    g_high = np.empty((rows, 3))
+    g_inner_low = np.empty((rows, 3))
+    g_inner_high = np.empty((rows, 3))
+    g_first = np.empty(rows, dtype=np.int64)
+    taken = np.full(rows, -1, dtype=np.int64)  # the position a group last took a row at
+    previous = np.empty(rows, dtype=np.int64)  # the groups that took a row at position - 1
+    current = np.empty(rows, dtype=np.int64)
+    previous_count = 0
+    current_count = 0
+    count = 0
+    for r in range(rows):
+        if r == 0 or line[r] != line[r - 1] or position[r] != position[r - 1]:
+            if r > 0 and line[r] == line[r - 1] and position[r] == position[r - 1] + 1:
+                previous[:current_count] = current[:current_count]
+                previous_count = current_count
+            else:
+                previous_count = 0
+            current_count = 0
+        chosen = -1
+        for c in range(previous_count):
+            g = previous[c]
+            if taken[g] == position[r] or low[r, axis] - g_high[g, axis] > tolerance:
+                continue
+            fits = True
+            for b in range(3):
+                if b == axis:
+                    continue
+                u_low = min(g_low[g, b], low[r, b])
+                u_high = max(g_high[g, b], high[r, b])
+                if max(g_inner_low[g, b], inner_low[r, b]) - u_low > tolerance or \
+                        u_high - min(g_inner_high[g, b], inner_high[r, b]) > tolerance:
+                    fits = False
+                    break
+            if fits:
+                chosen = g
+                break
+        if chosen < 0:
+            chosen = count
+            count += 1
+            g_low[chosen] = low[r]
+            g_high[chosen] = high[r]
+            g_inner_low[chosen] = inner_low[r]
+            g_inner_high[chosen] = inner_high[r]
+            g_first[chosen] = r
+        else:
+            for b in range(3):
+                g_low[chosen, b] = min(g_low[chosen, b], low[r, b])
+                g_high[chosen, b] = max(g_high[chosen, b], high[r, b])
+                if b != axis:
+                    g_inner_low[chosen, b] = max(g_inner_low[chosen, b], inner_low[r, b])
+                    g_inner_high[chosen, b] = min(g_inner_high[chosen, b], inner_high[r, b])
+        taken[chosen] = position[r]
+        current[current_count] = chosen
+        current_count += 1
+        group[r] = chosen
+    # Along the axis a group is one piece from here on: its inner box spans it.
+    for g in range(count):
+        g_inner_low[g, axis] = g_low[g, axis]
+        g_inner_high[g, axis] = g_high[g, axis]
+    return (g_low[:count], g_high[:count], g_inner_low[:count], g_inner_high[:count],
+            g_first[:count])

@@ -18,12 +18,18 @@ import numpy as np
 from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import Obstacle
 from ..exceptions import InputError
+from ..kernels.voxels import merge_along
 from .self_filter import SelfFilter
 from .voxel_filter import VoxelGrid
 
 # Beyond the robot's reach, cells are kept this much farther [m] (they can still repel a link
 # near its limit of reach).
 _REACH_MARGIN = 0.1
+# Boxes reach this far [m] past the points they hold by default: the surface between samples
+# a few millimetres apart, and the sensor noise the samples do not show.
+POINT_MARGIN = 0.005
+# Merged boxes reach at most this far [m] past the boxes of the cells they merge by default.
+MERGE_TOLERANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -63,7 +69,9 @@ class CloudIntake:
     """Turn clouds into ``CloudLayer``s for one robot: the grid is built once."""
 
     def __init__(self, robot: RobotGeometry, voxel_size: float = 0.02,
-                 self_filter_padding: float = 0.02, reach: Optional[float] = None):
+                 self_filter_padding: float = 0.02, reach: Optional[float] = None,
+                 point_margin: float = POINT_MARGIN,
+                 merge_tolerance: float = MERGE_TOLERANCE):
         """Size the grid to the robot's reach.
 
         Args:
@@ -72,16 +80,26 @@ class CloudIntake:
             self_filter_padding: cells within this [m] of a link are taken for the robot.
             reach: radius [m] about the root beyond which points are dropped (default: the
                 robot's reach plus a margin).
+            point_margin: [m] each box reaches this far past the points it holds, for the
+                surface between samples (about half the points' spacing or more).
+            merge_tolerance: [m] how far a merged box may reach past the boxes of the
+                cells it merged (``merge_point_boxes``).
         """
         if not (math.isfinite(self_filter_padding) and self_filter_padding >= 0.0):
             raise InputError(f'self filter padding must be a finite number >= 0 [m], got '
                              f'{self_filter_padding}')
+        for name, value in (('point margin', point_margin),
+                            ('merge tolerance', merge_tolerance)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise InputError(f'{name} must be a finite number >= 0 [m], got {value}')
         self.robot = robot
         self.self_filter = SelfFilter(robot)
         self.padding = float(self_filter_padding)
+        self.point_margin = float(point_margin)
+        self.merge_tolerance = float(merge_tolerance)
         self.reach = float(robot.reach_radius() + _REACH_MARGIN if reach is None else reach)
         self.grid = VoxelGrid.about((0.0, 0.0, 0.0), self.reach, voxel_size)
-        self._occupancy = self.grid.scratch()
+        self._scratch = self.grid.bounds_scratch()
 
     def take(self, points, T_planning_cloud: np.ndarray,
              T_links: Optional[np.ndarray]) -> CloudLayer:
@@ -97,7 +115,7 @@ class CloudIntake:
         x, y, z = ((points[:, 0], points[:, 1], points[:, 2]) if isinstance(points, np.ndarray)
                    else points)
         grid = self.grid
-        flat = grid.occupied_fields(x, y, z, T_planning_cloud, self._occupancy)
+        flat, low, high = grid.occupied_bounds(x, y, z, T_planning_cloud, self._scratch)
         centres = grid.centres(flat)
         keep = np.einsum('ij,ij->i', centres, centres) <= (self.reach + grid.half_diagonal) ** 2
         removed = 0
@@ -107,7 +125,8 @@ class CloudIntake:
             removed = int(np.count_nonzero(on_robot & keep))
             keep &= ~on_robot
         flat = flat[keep]
-        box_centres, box_half = merge_cells(grid, flat)
+        box_centres, box_half = merge_point_boxes(grid, flat, low[keep], high[keep],
+                                                  self.merge_tolerance, self.point_margin)
         return CloudLayer(grid, flat, box_centres, box_half, len(x), removed)
 
 
@@ -132,6 +151,51 @@ def merge_cells(grid: VoxelGrid, flat: np.ndarray) -> Tuple[np.ndarray, np.ndarr
     high = np.stack([x1, y1, z1], axis=1).astype(float) + 1.0
     size = grid.voxel_size
     return (np.asarray(grid.origin) + 0.5 * (low + high) * size, 0.5 * (high - low) * size)
+
+
+def merge_point_boxes(grid: VoxelGrid, flat: np.ndarray, low: np.ndarray, high: np.ndarray,
+                      tolerance: float, margin: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
+    """Return axis-aligned boxes (centres (B, 3), half extents (B, 3)) over cells' points.
+
+    Each cell's points are a box (``VoxelGrid.occupied_bounds``). Boxes of neighbouring cells
+    merge along z, then y, then x, into the box holding them, while that box reaches at most
+    ``tolerance`` past the intersection of the merged boxes' extents across the axis of the
+    merge and the gaps along it are at most ``tolerance``: a sensed surface stays a slab as
+    thin as its points, and a slab crossing cell layers is still one box. Every box is then
+    grown by ``margin`` on every side.
+
+    Args:
+        grid: the grid.
+        flat: sorted unique flat cell indices.
+        low: (K, 3) the lower corners of each cell's points' box [m].
+        high: (K, 3) their upper corners [m].
+        tolerance: [m] how far a merged box may reach past the boxes it merged.
+        margin: [m] added on every side of every box.
+
+    Returns:
+        The boxes' centres and half extents; every point of a cell is in its box.
+    """
+    if not len(flat):
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    ijk = grid.unravel(flat)
+    _, ny, _ = grid.shape
+    low, high = np.ascontiguousarray(low, float), np.ascontiguousarray(high, float)
+    group = np.empty(len(flat), dtype=np.int64)
+    # Along z within each (x, y) column: the cells are in that order already.
+    low, high, inner_low, inner_high, first = merge_along(
+        ijk[:, 0] * ny + ijk[:, 1], ijk[:, 2], low, high, low, high, 2, tolerance, group)
+    ijk = ijk[first]
+    # Then along y within each x slice, then along x.
+    for axis in (1, 0):
+        line = ijk[:, 0] if axis == 1 else np.zeros(len(ijk), dtype=np.int64)
+        order = np.lexsort((low[:, 2], ijk[:, axis], line))
+        group = np.empty(len(order), dtype=np.int64)
+        low, high, inner_low, inner_high, first = merge_along(
+            np.ascontiguousarray(line[order]), np.ascontiguousarray(ijk[order, axis]),
+            low[order], high[order], inner_low[order], inner_high[order], axis, tolerance,
+            group)
+        ijk = ijk[order][first]
+    return 0.5 * (low + high), 0.5 * (high - low) + margin
 
 
 def _merge_intervals(keys: np.ndarray, low: np.ndarray, high: np.ndarray):

@@ -15,10 +15,16 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..exceptions import InputError
-from ..kernels.voxels import occupy_cells
+from ..kernels.voxels import occupy_cells, occupy_cells_bounded, SLICES
 
 # A grid larger than this many cells is refused (a voxel size far too small for the reach).
 MAX_CELLS = 64_000_000
+
+# One axis's slice mask of a cell (``kernels.voxels.SLICES`` bits) to its first and last
+# marked slice.
+_AXIS_BITS = np.uint32((1 << SLICES) - 1)
+_FIRST_SLICE = np.array([(m & -m).bit_length() - 1 for m in range(1 << SLICES)], dtype=float)
+_LAST_SLICE = np.array([m.bit_length() - 1 for m in range(1 << SLICES)], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -90,6 +96,48 @@ class VoxelGrid:
                              1.0 / self.voxel_size, np.asarray(self.shape, np.int64),
                              occupancy, found)
         return np.sort(found[:count])
+
+    def occupied_bounds(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+                        T_grid_points: np.ndarray, scratch: Optional[List[np.ndarray]] = None
+                        ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the occupied cells and a box about the points each holds.
+
+        Args:
+            x: (N,) x coordinates (``pointcloud.cloud_fields``); non-finite points and
+                points outside the grid are skipped.
+            y: (N,) y coordinates.
+            z: (N,) z coordinates.
+            T_grid_points: (4, 4) the points' frame in the grid's (the planning frame).
+            scratch: ``bounds_scratch()``'s arrays, reused across clouds.
+
+        Returns:
+            The sorted flat indices (K,) of the cells holding points, and per cell the lower
+            (K, 3) and upper (K, 3) corners [m] of a box holding its points: the cell's
+            slices (a tenth of a cell along each axis) that hold points, first to last.
+        """
+        slices, found, masks = self.bounds_scratch() if scratch is None else scratch
+        needed = min(len(x), self.cell_count)
+        if len(found) < needed:
+            found, masks = np.empty(needed, dtype=np.int64), np.empty(needed, dtype=np.uint32)
+            if scratch is not None:
+                scratch[1:] = [found, masks]
+        T = np.asarray(T_grid_points, dtype=float)
+        count = occupy_cells_bounded(
+            x, y, z, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]),
+            np.asarray(self.origin, float), 1.0 / self.voxel_size,
+            np.asarray(self.shape, np.int64), slices, found, masks)
+        order = np.argsort(found[:count])
+        flat, masks = found[order], masks[order]
+        axes = (masks[:, None] >> (SLICES * np.arange(3, dtype=np.uint32))) & _AXIS_BITS
+        corner = self.unravel(flat) * float(SLICES)
+        low = (corner + _FIRST_SLICE[axes]) * (self.voxel_size / SLICES) + self.origin
+        high = (corner + _LAST_SLICE[axes] + 1.0) * (self.voxel_size / SLICES) + self.origin
+        return flat, low, high
+
+    def bounds_scratch(self) -> List[np.ndarray]:
+        """Return the scratch arrays of ``occupied_bounds``: the cells' masks, cells, masks."""
+        return [np.zeros(self.cell_count, dtype=np.uint32), np.empty(0, dtype=np.int64),
+                np.empty(0, dtype=np.uint32)]
 
     def scratch(self) -> List[np.ndarray]:
         """Return the scratch arrays of ``occupied_fields``: an empty grid and a cell list.

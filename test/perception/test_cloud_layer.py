@@ -3,12 +3,15 @@
 """Tests of a cloud as an obstacle layer: self filter, merged boxes, obstacles."""
 
 import numpy as np
+import pytest
 
 from cloud_helpers import cloud_message, robot_surface
 from conftest import PANDA_READY
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.model.transforms import pose_matrix
-from workspace_pf_planner.perception.cloud_layer import CloudIntake, merge_cells
+from workspace_pf_planner.exceptions import InputError
+from workspace_pf_planner.perception.cloud_layer import (CloudIntake, merge_cells,
+                                                         merge_point_boxes)
 from workspace_pf_planner.perception.pointcloud import cloud_fields
 from workspace_pf_planner.perception.self_filter import SelfFilter
 from workspace_pf_planner.perception.voxel_filter import VoxelGrid
@@ -50,6 +53,76 @@ def test_a_sensed_plane_becomes_one_box():
     assert len(centres) == 1
     np.testing.assert_allclose(centres[0] - half[0], [0.1, 0.2, 0.3], atol=1e-9)
     np.testing.assert_allclose(centres[0] + half[0], [0.5, 0.6, 0.32], atol=1e-9)
+
+
+def inside_any(points, centres, half, slack=1e-9):
+    """Return a mask of the points inside at least one box (grown by ``slack``)."""
+    inside = np.zeros(len(points), dtype=bool)
+    for begin in range(0, len(points), 1000):
+        block = points[begin:begin + 1000, None, :]
+        inside[begin:begin + 1000] = (np.abs(block - centres[None]) <= half[None] + slack
+                                      ).all(axis=2).any(axis=1)
+    return inside
+
+
+def surfaces_and_specks(seed=5):
+    """Return noisy samples of a wall turned 0.4 rad about z, a level board and specks."""
+    rng = np.random.default_rng(seed)
+    u, v = (a.ravel() for a in np.meshgrid(np.arange(0.0, 0.6, 0.005),
+                                           np.arange(0.0, 0.5, 0.005)))
+    wall = np.stack([0.3 + u * np.cos(0.4), 0.1 + u * np.sin(0.4), v], axis=1)
+    # Level with a cell face, so that the noise puts its points in two layers of cells.
+    board = np.stack([u - 0.3, v - 0.6, np.full(u.size, 0.2)], axis=1)
+    specks = rng.uniform(-0.9, 0.9, (300, 3))
+    points = np.vstack([wall, board, specks])
+    return points + rng.normal(0.0, 0.002, points.shape)
+
+
+@pytest.mark.parametrize('tolerance', [0.0, 0.005, 0.02])
+def test_point_boxes_hold_every_point_and_little_else(tolerance):
+    """Every point is in a box; no box reaches past its cells' points by much more."""
+    grid = VoxelGrid.about((0.0, 0.0, 0.0), 1.0, 0.02)
+    points = surfaces_and_specks()
+    flat, low, high = grid.occupied_bounds(*points.T, np.eye(4))
+    margin = 0.003
+    centres, half = merge_point_boxes(grid, flat, low, high, tolerance, margin)
+    assert inside_any(points, centres, half).all()
+    assert (half >= margin).all()
+    # Samples of the boxes, shrunk by the margin: each near some cell's points' box.
+    rng = np.random.default_rng(6)
+    samples = (centres + (half - margin) * rng.uniform(-1.0, 1.0, (3, *half.shape))
+               ).reshape(-1, 3)
+    cell_centres, cell_half = 0.5 * (low + high), 0.5 * (high - low)
+    assert inside_any(samples, cell_centres, cell_half, 2.0 * tolerance + 1e-9).all()
+    if tolerance == 0.0:
+        assert not inside_any(samples, cell_centres, cell_half, -0.001).all()
+
+
+def test_a_board_across_two_cell_layers_stays_a_thin_slab():
+    """A noisy level board on a cell face: few boxes, each as thin as the points' spread."""
+    grid = VoxelGrid.about((0.0, 0.0, 0.0), 1.0, 0.02)
+    rng = np.random.default_rng(7)
+    u, v = (a.ravel() for a in np.meshgrid(np.arange(0.1, 0.5, 0.005),
+                                           np.arange(0.1, 0.5, 0.005)))
+    board = np.stack([u, v, np.full(u.size, 0.2)], axis=1)
+    board += rng.normal(0.0, 0.002, board.shape)
+    flat, low, high = grid.occupied_bounds(*board.T, np.eye(4))
+    assert len(np.unique(grid.unravel(flat)[:, 2])) >= 2
+    # A tolerance above the noise's spread across the board merges its cells' boxes.
+    centres, half = merge_point_boxes(grid, flat, low, high, 0.01, 0.0)
+    assert len(centres) < len(flat) / 10
+    whole_cells, whole_half = merge_cells(grid, flat)
+    assert 2.0 * whole_half[:, 2].max() >= 2 * grid.voxel_size
+    spread = np.ptp(board[:, 2])
+    assert (2.0 * half[:, 2] <= spread + 2 * grid.voxel_size / 10 + 1e-9).all()
+
+
+@pytest.mark.parametrize('name', ['point_margin', 'merge_tolerance'])
+def test_bad_margins_are_refused(panda_geometry, name):
+    """A negative or non-finite margin or tolerance is refused with a reason."""
+    for value in (-0.001, float('nan')):
+        with pytest.raises(InputError, match=name.replace('_', ' ')):
+            CloudIntake(panda_geometry, **{name: value})
 
 
 def test_self_filter_removes_the_robot_and_keeps_a_box_near_it(panda_model, panda_geometry):

@@ -56,3 +56,31 @@ def test_huge_grids_are_refused():
     """A grid too fine for its extent is refused instead of allocating gigabytes."""
     with pytest.raises(InputError, match='larger voxel size'):
         VoxelGrid.about((0.0, 0.0, 0.0), 2.0, 0.001)
+
+
+def test_cell_bounds_hold_the_points_to_a_slice():
+    """Each cell's box holds its points and reaches at most a tenth of a cell past them."""
+    grid = VoxelGrid.about((0.0, 0.0, 0.0), 1.0, 0.05)
+    points = np.random.default_rng(4).uniform(-1.2, 1.2, (20000, 3))
+    points[::9] = np.nan
+    scratch = grid.bounds_scratch()
+    flat, low, high = grid.occupied_bounds(*points.T, np.eye(4), scratch)
+    np.testing.assert_array_equal(flat, grid.occupied(points))
+    assert not scratch[0].any()
+    index = np.floor((points - np.array(grid.origin)) / grid.voxel_size)
+    inside = np.isfinite(points).all(axis=1)
+    inside[inside] = ((index[inside] >= 0) & (index[inside] < grid.shape)).all(axis=1)
+    cell = np.ravel_multi_index(index[inside].astype(int).T, grid.shape)
+    held = points[inside]
+    slot = np.searchsorted(flat, cell)
+    assert (held >= low[slot] - 1e-12).all() and (held <= high[slot] + 1e-12).all()
+    order = np.argsort(slot, kind='stable')
+    starts = np.flatnonzero(np.r_[True, np.diff(slot[order]) != 0])
+    least = np.minimum.reduceat(held[order], starts, axis=0)
+    greatest = np.maximum.reduceat(held[order], starts, axis=0)
+    slice_size = grid.voxel_size / 10
+    assert (least - low <= slice_size + 1e-12).all()
+    assert (high - greatest <= slice_size + 1e-12).all()
+    # The boxes stay inside their cells.
+    corner = grid.centres(flat) - 0.5 * grid.voxel_size
+    assert (low >= corner - 1e-12).all() and (high <= corner + grid.voxel_size + 1e-12).all()

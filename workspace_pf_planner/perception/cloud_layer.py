@@ -2,11 +2,13 @@
 # Copyright 2026 The workspace_pf_planner authors
 """A point cloud as obstacles: voxel-filtered, robot removed, merged into boxes.
 
-Each occupied cell is an obstacle the collision world and the compiled kernels already take
-(a box the cell's size, or a sphere through its corners). Thousands of cells as thousands of
-obstacles make every repulsion and broad-phase query as many columns wide, so the cells are
-merged first: runs along z, then equal runs along y, then equal slabs along x, each a box
-holding exactly its cells. A sensed wall or shelf board becomes a handful of boxes.
+Each occupied cell holds a box about its points (to a tenth of the cell), which the collision
+world and the compiled kernels take as an obstacle; a box the cell's size would inflate a
+surface by up to a cell, enough to put a grasp's fingers into the object they hold. Thousands
+of cells as thousands of obstacles make every repulsion and broad-phase query as many columns
+wide, so neighbouring cells' boxes are merged first, along z, then y, then x, while the
+merged box reaches at most a tolerance past them: a sensed wall or shelf board becomes a few
+thin slabs. ``merge_cells`` merges whole cells instead (boxes holding exactly the cells).
 """
 
 from dataclasses import dataclass
@@ -185,16 +187,15 @@ def merge_point_boxes(grid: VoxelGrid, flat: np.ndarray, low: np.ndarray, high: 
     low, high, inner_low, inner_high, first = merge_along(
         ijk[:, 0] * ny + ijk[:, 1], ijk[:, 2], low, high, low, high, 2, tolerance, group)
     ijk = ijk[first]
-    # Then along y within each x slice, then along x.
+    # Then along y within each x slice, then along x. A group is numbered by its first row,
+    # so the groups of one pass are already in the order the next one takes them in.
     for axis in (1, 0):
         line = ijk[:, 0] if axis == 1 else np.zeros(len(ijk), dtype=np.int64)
-        order = np.lexsort((low[:, 2], ijk[:, axis], line))
-        group = np.empty(len(order), dtype=np.int64)
+        group = np.empty(len(ijk), dtype=np.int64)
         low, high, inner_low, inner_high, first = merge_along(
-            np.ascontiguousarray(line[order]), np.ascontiguousarray(ijk[order, axis]),
-            low[order], high[order], inner_low[order], inner_high[order], axis, tolerance,
-            group)
-        ijk = ijk[order][first]
+            np.ascontiguousarray(line), np.ascontiguousarray(ijk[:, axis]), low, high,
+            inner_low, inner_high, axis, tolerance, group)
+        ijk = ijk[first]
     return 0.5 * (low + high), 0.5 * (high - low) + margin
 
 

@@ -29,7 +29,7 @@ from .voxel_filter import VoxelGrid
 _REACH_MARGIN = 0.1
 # Boxes reach this far [m] past the points they hold by default: the surface between samples
 # a few millimetres apart, and the sensor noise the samples do not show.
-POINT_MARGIN = 0.005
+POINT_MARGIN = 0.003
 # Merged boxes reach at most this far [m] past the boxes of the cells they merge by default.
 MERGE_TOLERANCE = 0.01
 

@@ -48,7 +48,9 @@ def plan(robot, obstacles, params, start, goal):
     t0 = time.perf_counter()
     world = CollisionWorld(robot, obstacles)
     built = time.perf_counter() - t0
-    return Planner(world, params).plan(start, goal), built
+    # The reached trajectory's clearance is measured after the planning time and over every
+    # box; the figures do not use it.
+    return Planner(world, params).plan(start, goal, measure_clearance=False), built
 
 
 def main(argv=None):

@@ -18,8 +18,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker
 
-from ros_test_support import (Client, colcon_workspace, installed, installed_share,
-                              isolated_domain, REPO_ROOT, start_installed, WAIT)
+from ros_test_support import (Client, colcon_workspace, compile_installed_kernels, installed,
+                              installed_share, isolated_domain, REPO_ROOT, start_installed,
+                              WAIT)
 from workspace_pf_planner.execution.interpolation import KinematicState
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array
@@ -47,8 +48,13 @@ def dds_domain():
 
 @pytest.fixture(scope='module')
 def workspace(tmp_path_factory):
-    """Build the repository once with colcon into a temporary workspace."""
-    return colcon_workspace(tmp_path_factory.mktemp('colcon_ws'))
+    """Build the repository once with colcon into a temporary workspace, kernels compiled.
+
+    The node then starts in seconds: a cold compile on a loaded machine outlasts the wait.
+    """
+    ws = colcon_workspace(tmp_path_factory.mktemp('colcon_ws'))
+    compile_installed_kernels(ws)
+    return ws
 
 
 @pytest.fixture(scope='module')

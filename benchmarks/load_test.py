@@ -341,6 +341,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'joint_state_max_gap_s': round(load.max_state_gap, 3),
             'trajectories': len(trajectories),
             'invalid_trajectories': len(invalid),
+            'invalid_reasons': sorted(invalid),
             'invalid_after_abort': len(invalid_after_abort),
             'aborts': len(abort_times),
             'controller_refusals': len(refusals),

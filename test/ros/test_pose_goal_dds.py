@@ -302,13 +302,15 @@ def test_pose_goal_while_the_arm_moves_brakes_it_first(client, node_process, pro
     with client.cond:
         stop, new = client.trajectories[count + 1], client.trajectories[count + 2]
         states = client.robot_states[states_from:]
-    assert len(stop.points) == 1
-    assert list(stop.points[0].velocities) == [0.0] * model.dof
-    assert list(stop.points[0].accelerations) == [0.0] * model.dof
-    # Behind the brake, the plan's first point is the stop point (when the brake still ran).
-    stop_time = conv.duration_to_seconds(stop.points[0].time_from_start)
-    if conv.duration_to_seconds(new.points[0].time_from_start) <= stop_time + 1e-9:
-        np.testing.assert_allclose(new.points[0].positions, stop.points[0].positions)
+    # The stop: points of the motion's path ending at rest.
+    assert list(stop.points[-1].velocities) == [0.0] * model.dof
+    assert list(stop.points[-1].accelerations) == [0.0] * model.dof
+    # Behind the brake (when it still ran), the plan begins with the brake's last points.
+    brake = np.array([p.positions for p in stop.points])
+    first = np.abs(brake - np.array(new.points[0].positions)).max(axis=1)
+    if first.min() <= 1e-12:
+        ahead = brake[int(np.argmin(first)):]
+        np.testing.assert_allclose([p.positions for p in new.points[:len(ahead)]], ahead)
     # The arm as its joint states say: never faster than the URDF limits between states.
     t = np.array([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states])
     q = np.array([[dict(zip(s.name, s.position))[n] for n in model.joint_names]

@@ -134,3 +134,13 @@ def test_a_stop_is_computed_ahead_by_how_long_computing_the_last_took():
     assert execution.next_lead(0.0, 0.03) == 0.03
     assert execution.next_lead(0.04, 0.01) == 0.02
     assert execution.next_lead(0.0, 5.0) == execution.MAX_LEAD
+
+
+def test_a_stop_keeps_the_joint_limits_the_motion_runs_up_to():
+    """Show a stop of a motion ending at a joint limit never passes it as the controller runs."""
+    bounds = (np.array([-5.0, -5.0]), np.array([2.0, 1.0]))  # CRUISE ends at both limits
+    for moment in (1.5, 2.0, 2.4, 2.7, 2.9):
+        brake = execution.brake(CRUISE, LIMITS, moment, bounds)
+        t = np.linspace(0.0, brake.stop.time, 2001)
+        q, v, _ = brake.stop.trajectory.sample_many(t, brake.start)
+        assert np.all(q <= bounds[1]) and np.all(np.abs(v) <= LIMITS.velocity * (1 + 1e-9))

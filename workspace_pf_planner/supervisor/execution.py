@@ -105,7 +105,23 @@ def brake(motion: Optional[CommandedMotion], limits: JointLimits, now: float,
     if motion is None or now >= motion.end_time:
         return None
     start = controller_start(motion, motion.trajectory.positions[-1], now)
-    return _within(Brake(path_stop(motion, start, now, limits), start, now), bounds)
+    on_path = _within(Brake(path_stop(motion, start, now, limits), start, now), bounds)
+    if _keeps(on_path, limits, bounds):
+        return on_path
+    # The controller's quintics between points near a joint limit can pass it by micro-
+    # radians: such a stop goes along the velocity instead.
+    return _within(Brake(stop_point(start, limits), start, now), bounds)
+
+
+def _keeps(brake_: Brake, limits: JointLimits, bounds: Tuple[np.ndarray, np.ndarray],
+           step: float = 2e-3) -> bool:
+    """Return whether the brake as the controller runs it keeps position and velocity limits."""
+    lower, upper = bounds
+    t = np.linspace(0.0, brake_.stop.time, int(np.ceil(brake_.stop.time / step)) + 2)
+    q, v, _ = brake_.stop.trajectory.sample_many(t, brake_.start)
+    return bool(np.all(q >= lower) and np.all(q <= upper) and
+                np.all(np.abs(v) <= np.maximum(limits.velocity,
+                                               np.abs(brake_.start.velocities))))
 
 
 def _within(brake_: Brake, bounds: Tuple[np.ndarray, np.ndarray]) -> Brake:

@@ -27,7 +27,7 @@ def test_transform_nans_and_points_outside_are_handled():
                        [-0.01, 0.5, 0.5]])
     T = pose_matrix([0.5, 0.0, 0.0], [0.0, 0.0, 0.7071068, 0.7071068])
     x, y, z = points.T
-    cells = grid.occupied_fields(x, y, z, T)
+    cells, _, _ = grid.occupied_bounds(x, y, z, T)
     # (0.05, 0.05) turned a quarter about z and moved by 0.5 along x is (0.45, 0.05).
     np.testing.assert_array_equal(grid.unravel(cells), [[4, 0, 0]])
     centres = voxel_downsample(points[:1], grid)
@@ -37,12 +37,12 @@ def test_transform_nans_and_points_outside_are_handled():
 def test_scratch_is_left_clear_for_the_next_cloud():
     """A reused scratch gives the second cloud only its own cells."""
     grid = VoxelGrid((0.0, 0.0, 0.0), 0.1, (10, 10, 10))
-    scratch = grid.scratch()
+    scratch = grid.bounds_scratch()
     first = np.array([[0.05, 0.05, 0.05]])
     second = np.array([[0.95, 0.95, 0.95]])
-    grid.occupied_fields(*first.T, np.eye(4), scratch)
+    grid.occupied_bounds(*first.T, np.eye(4), scratch)
     assert not scratch[0].any()
-    np.testing.assert_array_equal(grid.occupied_fields(*second.T, np.eye(4), scratch), [999])
+    np.testing.assert_array_equal(grid.occupied_bounds(*second.T, np.eye(4), scratch)[0], [999])
 
 
 @pytest.mark.parametrize('size', [0.0, -0.1, float('nan')])
@@ -65,12 +65,12 @@ def test_cell_bounds_hold_the_points_to_a_slice():
     points[::9] = np.nan
     scratch = grid.bounds_scratch()
     flat, low, high = grid.occupied_bounds(*points.T, np.eye(4), scratch)
-    np.testing.assert_array_equal(flat, grid.occupied(points))
     assert not scratch[0].any()
     index = np.floor((points - np.array(grid.origin)) / grid.voxel_size)
     inside = np.isfinite(points).all(axis=1)
     inside[inside] = ((index[inside] >= 0) & (index[inside] < grid.shape)).all(axis=1)
     cell = np.ravel_multi_index(index[inside].astype(int).T, grid.shape)
+    np.testing.assert_array_equal(flat, np.unique(cell))
     held = points[inside]
     slot = np.searchsorted(flat, cell)
     assert (held >= low[slot] - 1e-12).all() and (held <= high[slot] + 1e-12).all()

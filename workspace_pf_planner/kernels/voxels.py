@@ -12,45 +12,6 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True, nogil=True)
-def occupy_cells(x, y, z, R, t, origin, inverse_size, shape, occupancy, found):
-    """Write the flat indices of the cells holding points into ``found``; return how many.
-
-    Args:
-        x: (N,) float32 or float64 x coordinates in the cloud's frame (any strides).
-        y: (N,) y coordinates.
-        z: (N,) z coordinates.
-        R: (3, 3) rotation of the cloud's frame in the grid's.
-        t: (3,) translation of the cloud's frame in the grid's [m].
-        origin: (3,) the grid's lower corner [m].
-        inverse_size: 1 / voxel size [1/m].
-        shape: (3,) int64 cells along x, y, z.
-        occupancy: (C,) bool scratch over the grid's cells, all False; left all False.
-        found: (>= min(N, C),) int64 receiving the occupied cells, in the order first seen.
-    """
-    nx, ny, nz = shape[0], shape[1], shape[2]
-    count = 0
-    for i in range(x.shape[0]):
-        px, py, pz = float(x[i]), float(y[i]), float(z[i])
-        wx = R[0, 0] * px + R[0, 1] * py + R[0, 2] * pz + t[0]
-        wy = R[1, 0] * px + R[1, 1] * py + R[1, 2] * pz + t[1]
-        wz = R[2, 0] * px + R[2, 1] * py + R[2, 2] * pz + t[2]
-        fx = (wx - origin[0]) * inverse_size
-        fy = (wy - origin[1]) * inverse_size
-        fz = (wz - origin[2]) * inverse_size
-        # Written so that NaNs fail every comparison and are skipped.
-        if not (fx >= 0.0 and fx < nx and fy >= 0.0 and fy < ny and fz >= 0.0 and fz < nz):
-            continue
-        cell = (int(fx) * ny + int(fy)) * nz + int(fz)
-        if not occupancy[cell]:
-            occupancy[cell] = True
-            found[count] = cell
-            count += 1
-    for k in range(count):
-        occupancy[found[k]] = False
-    return count
-
-
 # Each cell's points are bounded to a tenth of the cell along each axis: ten bits per axis
 # mark the slices of the cell its points fall in, the three masks one 32-bit word per cell.
 SLICES = 10
@@ -58,11 +19,13 @@ SLICES = 10
 
 @numba.njit(cache=True, nogil=True)
 def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, found, masks):
-    """As ``occupy_cells``, and mark the slices of each cell its points fall in.
+    """Collect the cells holding points, and mark the slices of each cell its points fall in.
 
-    A cell is cut in ``SLICES`` slices along each axis; bit ``a * SLICES + s`` of its mask is
-    set when a point is in slice s along axis a. One read-modify-write of one word per point,
-    where keeping least and greatest coordinates would chain loads through a cell's slot.
+    ``found`` receives the occupied cells' flat indices in the order first seen; the return
+    value is how many. A cell is cut in ``SLICES`` slices along each axis; bit
+    ``a * SLICES + s`` of its mask is set when a point is in slice s along axis a. One
+    read-modify-write of one word per point, where keeping least and greatest coordinates
+    would chain loads through a cell's slot.
 
     Args:
         x: (N,) float32 or float64 x coordinates in the cloud's frame (any strides).

@@ -15,7 +15,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..exceptions import InputError
-from ..kernels.voxels import occupy_cells, occupy_cells_bounded, SLICES
+from ..kernels.voxels import occupy_cells_bounded, SLICES
 
 # A grid larger than this many cells is refused (a voxel size far too small for the reach).
 MAX_CELLS = 64_000_000
@@ -69,33 +69,7 @@ class VoxelGrid:
     def occupied(self, points: np.ndarray) -> np.ndarray:
         """Return the sorted, unique flat indices of the cells holding points (N, 3) [m]."""
         points = np.asarray(points)
-        return self.occupied_fields(points[:, 0], points[:, 1], points[:, 2], np.eye(4))
-
-    def occupied_fields(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
-                        T_grid_points: np.ndarray,
-                        scratch: Optional[List[np.ndarray]] = None) -> np.ndarray:
-        """Return the sorted flat indices of the cells holding points given by coordinates.
-
-        Args:
-            x: (N,) x coordinates (``pointcloud.cloud_fields``); non-finite points and
-                points outside the grid are skipped.
-            y: (N,) y coordinates.
-            z: (N,) z coordinates.
-            T_grid_points: (4, 4) the points' frame in the grid's (the planning frame).
-            scratch: ``scratch()``'s arrays, reused across clouds.
-        """
-        occupancy, found = self.scratch() if scratch is None else scratch
-        needed = min(len(x), self.cell_count)
-        if len(found) < needed:
-            found = np.empty(needed, dtype=np.int64)
-            if scratch is not None:
-                scratch[1] = found
-        T = np.asarray(T_grid_points, dtype=float)
-        count = occupy_cells(x, y, z, np.ascontiguousarray(T[:3, :3]),
-                             np.ascontiguousarray(T[:3, 3]), np.asarray(self.origin, float),
-                             1.0 / self.voxel_size, np.asarray(self.shape, np.int64),
-                             occupancy, found)
-        return np.sort(found[:count])
+        return self.occupied_bounds(points[:, 0], points[:, 1], points[:, 2], np.eye(4))[0]
 
     def occupied_bounds(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
                         T_grid_points: np.ndarray, scratch: Optional[List[np.ndarray]] = None
@@ -138,13 +112,6 @@ class VoxelGrid:
         """Return the scratch arrays of ``occupied_bounds``: the cells' masks, cells, masks."""
         return [np.zeros(self.cell_count, dtype=np.uint32), np.empty(0, dtype=np.int64),
                 np.empty(0, dtype=np.uint32)]
-
-    def scratch(self) -> List[np.ndarray]:
-        """Return the scratch arrays of ``occupied_fields``: an empty grid and a cell list.
-
-        The list grows to the largest cloud taken (never past the grid's cells).
-        """
-        return [np.zeros(self.cell_count, dtype=bool), np.empty(0, dtype=np.int64)]
 
     def centres(self, flat: np.ndarray) -> np.ndarray:
         """Return the centres of cells given by flat index: (K, 3) [m]."""

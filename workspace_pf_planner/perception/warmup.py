@@ -4,7 +4,7 @@
 
 import numpy as np
 
-from ..kernels.voxels import cells_on_robot, occupy_cells, occupy_cells_bounded
+from ..kernels.voxels import cells_on_robot, occupy_cells_bounded
 
 
 def load_cloud_kernels() -> None:
@@ -13,14 +13,13 @@ def load_cloud_kernels() -> None:
     A process's first call of each loads it from numba's cache (or compiles it, once per
     install); the types are those the node passes (float32 and float64 strided coordinates).
     """
-    occupancy, found = np.zeros(8, dtype=bool), np.empty(8, dtype=np.int64)
+    found = np.empty(8, dtype=np.int64)
     slices, masks = np.zeros(8, dtype=np.uint32), np.empty(8, dtype=np.uint32)
     R, t, origin = np.eye(3), np.zeros(3), np.zeros(3)
     shape = np.array([2, 2, 2], dtype=np.int64)
     for dtype in (np.float32, np.float64):
         records = np.full((4, 4), 0.5, dtype=dtype)  # strided views, as of a cloud's bytes
         for x in (records[:, 0], np.ascontiguousarray(records[:, 0])):
-            occupy_cells(x, x, x, R, t, origin, 1.0, shape, occupancy, found)
             occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slices, found, masks)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)

@@ -156,14 +156,17 @@ def _slowdown(u: np.ndarray, duration: float):
     return offset, rate, change
 
 
-def _slowed(motion: CommandedMotion, elapsed: float, duration: float, t: np.ndarray):
-    """Return positions, velocities, accelerations of the motion's path slowed at times ``t``.
+def _slowed(motion: CommandedMotion, elapsed: float, duration, u: np.ndarray):
+    """Return positions, velocities, accelerations of the motion's path slowed, at ``u`` = t / T.
 
-    From ``elapsed`` on the motion, over ``duration``: the same configurations, reached later.
+    From ``elapsed`` on the motion, over ``duration`` (which broadcasts against ``u``): the
+    same configurations, reached later. Each array is the broadcast shape plus the joints.
     """
-    offset, rate, change = _slowdown(t / duration, duration)
-    q, v, a = motion.trajectory.sample_many(elapsed + offset, motion.start)
-    return q, v * rate[:, None], a * (rate ** 2)[:, None] + v * change[:, None]
+    offset, rate, change = np.broadcast_arrays(*_slowdown(u, duration))
+    q, v, a = motion.trajectory.sample_many((elapsed + offset).ravel(), motion.start)
+    shape = offset.shape + (-1,)
+    q, v, a = q.reshape(shape), v.reshape(shape), a.reshape(shape)
+    return q, v * rate[..., None], a * (rate ** 2)[..., None] + v * change[..., None]
 
 
 def _path_points(motion: CommandedMotion, elapsed: float, duration: float) -> PointTrajectory:
@@ -171,7 +174,7 @@ def _path_points(motion: CommandedMotion, elapsed: float, duration: float) -> Po
     first = _FIRST_SHARE * duration
     count = max(2, int(np.ceil((duration - first) / _POINT_SPACING)))
     t = np.linspace(first, duration, count + 1)
-    q, v, a = _slowed(motion, elapsed, duration, t)
+    q, v, a = _slowed(motion, elapsed, duration, t / duration)
     v[-1] = 0.0
     a[-1] = 0.0
     return PointTrajectory(t, q, v, a)
@@ -186,11 +189,10 @@ def path_stop(motion: CommandedMotion, start: KinematicState, now: float,
     time is the smallest found, from below, at which the slowed path keeps every joint's
     velocity limit and its acceleration and jerk limits to within ``_PATH_LIMIT_SHARE``;
     where no such time is found, the arm stops along its velocity (``stop_point``), within
-    them. Before the first point the controller moves
-    from ``start`` as it does for any message taken in motion; the first point lies a third
-    of the braking time ahead, so that a stop taken a little late still brakes within the
-    velocity limits. A motion that ends before such a stop would is its own stop: the rest
-    of its points.
+    them. Before the first point the controller moves from ``start`` as it does for any
+    message taken in motion; the first point lies a third of the braking time ahead, so that
+    a stop taken a little late still brakes within the velocity limits. A motion nearer its
+    end than the shortest brake is its own stop: the rest of its points.
 
     Args:
         motion: the commanded motion, not ended at ``now``.
@@ -239,12 +241,8 @@ def _within_many(motion: CommandedMotion, start: KinematicState, elapsed: float,
                  limits: JointLimits, durations: np.ndarray) -> np.ndarray:
     """Return whether the path slowed over each of ``durations`` keeps the path stop's bounds."""
     T = durations[:, None]
-    offset, rate, change = _slowdown(np.linspace(0.0, 1.0, _PATH_SAMPLES), T)
-    q, v, a = motion.trajectory.sample_many((elapsed + offset).ravel(), motion.start)
-    shape = (len(durations), _PATH_SAMPLES, -1)
-    v, a = v.reshape(shape), a.reshape(shape)
-    acceleration = a * (rate ** 2)[None, :, None] + v * change[:, :, None]
-    velocity = v * rate[None, :, None]
+    _, velocity, acceleration = _slowed(motion, elapsed, T,
+                                        np.linspace(0.0, 1.0, _PATH_SAMPLES))
     jerk = np.diff(acceleration, axis=1) / (T / (_PATH_SAMPLES - 1))[:, :, None]
     v_bound = np.maximum(0.99 * limits.velocity, np.abs(start.velocities))
     a_bound = 0.99 * _PATH_LIMIT_SHARE * limits.acceleration

@@ -15,8 +15,10 @@ Prints rates, duration, the node's CPU and peak RSS (from /proc), goal-to-trajec
 latency median/p95 (goal sent to reached status received here, and goal sent to the
 status's ``published_at``, the node's clock as it publishes: the first also counts how late
 this busy process takes the node's messages), and whether anything invalid was published or
-refused by the controller. Exit status 0 when the node kept up, answered every goal and
-published only valid trajectories that the controller took.
+refused by the controller (judged on the trajectories this process's controller took within
+10 ms of their publication: it is not real-time, and one taken later starts from a state the
+node could not foresee; the others are counted apart). Exit status 0 when the node kept up,
+answered every goal and published only valid trajectories that the controller took.
 """
 
 import argparse
@@ -64,6 +66,9 @@ JOINT_STATE_TIMEOUT = 0.5  # the node's joint_state_timeout in this test [s]
 # it (the status itself comes late under load), follow that abort.
 AFTER_ABORT = 2.0
 STATUS_LAG = 0.5
+# The latest a message counts as taken on time: from the node's publish to the update of
+# this process's controller that takes it [s] (5 cycles at 500 Hz).
+TAKE_DEADLINE = 0.010
 PAGE = os.sysconf('SC_PAGE_SIZE')
 TICKS = os.sysconf('SC_CLK_TCK')
 
@@ -127,7 +132,7 @@ class Load:
         # The arm: a controller that runs one update per joint state; each message received
         # is kept with the controller's state at the update that took it.
         self.controller = EmulatedController(tuple(JOINTS), np.zeros(2), 1 / 500)
-        self.taken = []  # [message, start state or None]
+        self.taken = []  # [message, start state or None, delay or None]
         self.executions = {}  # goal -> 'succeeded' or 'aborted'
         self.abort_times = []  # time.monotonic() of each 'aborted' status received
         # Longest pause of this process's own joint-state stream [s]: when the machine
@@ -151,6 +156,8 @@ class Load:
             for entry in self.taken:
                 if entry[1] is None:
                     entry[1] = measured
+                    # From the node's publish to this update [s] (the same machine's clock).
+                    entry[2] = time.time() - entry[2]
             self.controller.update(stamp.nanoseconds * 1e-9)
             self.controller.steps.clear()  # not needed here; would grow 500 a second
         msg = JointState(name=JOINTS, position=measured.positions.tolist(),
@@ -194,13 +201,14 @@ class Load:
             if values['state'] == 'aborted':
                 self.abort_times.append(time.monotonic())
 
-    def _trajectory(self, msg):
+    def _trajectory(self, msg, info):
         now = time.monotonic()
+        published = info['source_timestamp'] * 1e-9  # the node's wall clock [s]
         clock = self.node.get_clock().now().nanoseconds * 1e-9
         with self.lock:
             self.controller.receive(trajectory_from_msg(msg), clock)
             self.trajectories.append(msg)
-            self.taken.append([msg, None])
+            self.taken.append([msg, None, published])
             self.traj_time.append(now)
 
 
@@ -295,7 +303,8 @@ def run(duration=60.0, obstacles=500, log_path=None):
         with load.lock:
             finals = dict(load.final)
             accepted = dict(load.accepted)
-            taken = [(m, start) for m, start in load.taken]
+            taken = [(m, start) for m, start, _ in load.taken]
+            delays = [d if start is not None else None for _, start, d in load.taken]
             received = list(load.traj_time)
             abort_times = list(load.abort_times)
             refusals = [r.reason for r in load.controller.refusals]
@@ -311,8 +320,15 @@ def run(duration=60.0, obstacles=500, log_path=None):
         # defect: issue 19). Counted apart; every other invalid trajectory fails the test.
         after_abort = [any(-STATUS_LAG <= t - a <= AFTER_ABORT for a in abort_times)
                        for t in received[:len(reasons)]]
-        invalid = [r for r, late in zip(reasons, after_abort) if r and not late]
-        invalid_after_abort = [r for r, late in zip(reasons, after_abort) if r and late]
+        # A real controller takes a message at its next update; this one, starved, may take it
+        # tens of ms after the node published it, from a state the node could not foresee.
+        # Judged on the messages taken on time; the others are counted apart.
+        late_take = [d is not None and d > TAKE_DEADLINE for d in delays]
+        invalid_late = [r for r, late in zip(reasons, late_take) if r and late]
+        invalid = [r for r, aborted, late in zip(reasons, after_abort, late_take)
+                   if r and not aborted and not late]
+        invalid_after_abort = [r for r, aborted, late in zip(reasons, after_abort, late_take)
+                               if r and aborted and not late]
         latencies = sorted(finals[s][2] - goal_time[s] for s in finals
                            if finals[s][0] == 'reached' and s in goal_time)
         node_latencies = sorted(published[s] - goal_wall[s] for s in published
@@ -343,6 +359,9 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'invalid_trajectories': len(invalid),
             'invalid_reasons': sorted(invalid),
             'invalid_after_abort': len(invalid_after_abort),
+            'invalid_taken_late': len(invalid_late),
+            'taken_late': sum(late_take),
+            'take_delay_ms': _median_p95_ms([d for d in delays if d is not None]),
             'aborts': len(abort_times),
             'controller_refusals': len(refusals),
             'executions': {k: list(executions.values()).count(k) for k in EXECUTION},

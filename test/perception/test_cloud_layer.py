@@ -176,3 +176,53 @@ def test_cloud_in_a_camera_frame_is_an_obstacle_the_world_sees(panda_model, pand
         world = CollisionWorld(panda_geometry, obstacles)
         assert world.in_collision(q)
         assert not world.in_collision(q + [1.5, 0, 0, 0, 0, 0, 0])
+
+
+@pytest.mark.parametrize('robot', ['two_link', 'panda'])
+def test_self_filter_keeps_what_the_arm_was_brought_next_to(robot, request):
+    """A cell the previous cloud held stays an obstacle when the arm comes within the padding.
+
+    The arm turns about its first joint towards a ball, 5 mrad at a time, a cloud at each
+    step, each taken with the one before. Wherever the arm is still free of the ball's boxes,
+    every cell is kept, as a plan that stops there must see the ball it stopped beside; the
+    filter without the previous cloud takes some of them for the arm. Once the arm is in the
+    ball, the cells its links touch are the arm's.
+    """
+    model = request.getfixturevalue(f'{robot}_model')
+    geometry = request.getfixturevalue(f'{robot}_geometry')
+    q0 = np.array(PANDA_READY) if robot == 'panda' else np.array([0.3, 0.6])
+    turn = np.zeros_like(q0)
+    turn[0] = 1.0
+    rng = np.random.default_rng(5)
+    directions = rng.normal(size=(4000, 3))
+    ball = model.link_pose_array(q0 + 0.6 * turn)[-1, :3, 3] + \
+        0.05 * directions / np.linalg.norm(directions, axis=1)[:, None]
+    points = ball.astype(np.float32)
+    intake = CloudIntake(geometry, 0.02, 0.02)
+    unfiltered = intake.take(points, np.eye(4), None)
+    world = CollisionWorld(geometry, unfiltered.obstacles())
+    previous, free_and_taken, touched = None, 0, False
+    for angle in np.arange(0.0, 0.6, 0.005):
+        q = q0 + angle * turn
+        T_links = model.link_pose_array(q)
+        layer = intake.take(points, np.eye(4), T_links, previous)
+        if not world.in_collision(q):
+            np.testing.assert_array_equal(layer.cells, unfiltered.cells, err_msg=f'{angle}')
+            free_and_taken += intake.take(points, np.eye(4), T_links).removed_on_robot > 0
+        else:
+            touched |= layer.removed_on_robot > 0
+        previous = layer
+    assert free_and_taken >= 1 and touched
+
+
+def test_self_filter_removes_the_resting_arm_cloud_after_cloud(panda_model, panda_geometry):
+    """The arm's own points stay removed in every cloud while it stands still."""
+    T_links = panda_model.link_pose_array(np.array(PANDA_READY))
+    rng = np.random.default_rng(6)
+    intake = CloudIntake(panda_geometry, 0.02, 0.02)
+    previous = None
+    for _ in range(3):
+        on_links = robot_surface(panda_model, T_links, 20000)
+        on_links = on_links + rng.normal(0.0, 0.002, on_links.shape)
+        previous = intake.take(on_links.astype(np.float32), np.eye(4), T_links, previous)
+        assert previous.removed_on_robot > 50 and not len(previous.cells)

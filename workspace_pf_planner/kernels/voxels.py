@@ -8,6 +8,8 @@ outside the grid, and collect each cell the first time a point marks it. As nump
 the dozen temporaries of 300k points would cost more than the whole loop.
 """
 
+import math
+
 import numba
 import numpy as np
 
@@ -74,16 +76,17 @@ def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, fou
 
 
 @numba.njit(cache=True, nogil=True)
-def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inner,
+def cells_on_robot(centres, half, bounds, bound_radii, covers, cover_radii, cover_inner,
                    cover_starts, cover_counts, planes, plane_starts, plane_counts, reach,
                    on_robot):
-    """Mark the points within ``reach`` of a robot element, screened coarse to fine.
+    """Mark the boxes that reach within ``reach`` of a robot element, screened coarse to fine.
 
-    A point within ``reach`` of a sphere inside an element's hull is on it at once; the
-    hull's planes decide for the points the cover spheres hold and no inner sphere does.
+    A box within ``reach`` of a sphere inside an element's hull is on it at once; the hull's
+    planes decide for the boxes the cover spheres hold and no inner sphere does.
 
     Args:
-        centres: (K, 3) points in the world frame [m].
+        centres: (K, 3) box centres in the world frame [m].
+        half: (K, 3) their half extents along the world axes (0: points) [m].
         bounds: (E, 3) the elements' bounding-sphere centres [m].
         bound_radii: (E,) their radii [m].
         covers: (S, 3) the elements' cover-sphere centres, element by element [m].
@@ -95,15 +98,18 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inne
         planes: (F, 4) hull face planes (n, -n·p) in the world frame, element by element.
         plane_starts: (E,) each element's first plane.
         plane_counts: (E,) its number of planes (0: the cover spheres decide).
-        reach: [m] how far from an element a point counts as on it.
+        reach: [m] how far from an element a box counts as on it.
         on_robot: (K,) bool receiving the marks.
     """
     for k in range(centres.shape[0]):
         x, y, z = centres[k, 0], centres[k, 1], centres[k, 2]
+        hx, hy, hz = half[k, 0], half[k, 1], half[k, 2]
+        # The spheres are screened with the box's circumscribed sphere.
+        spread = math.sqrt(hx * hx + hy * hy + hz * hz) + reach
         on_robot[k] = False
         for e in range(bounds.shape[0]):
             dx, dy, dz = x - bounds[e, 0], y - bounds[e, 1], z - bounds[e, 2]
-            limit = bound_radii[e] + reach
+            limit = bound_radii[e] + spread
             if dx * dx + dy * dy + dz * dz > limit * limit:
                 continue
             covered = False
@@ -111,11 +117,11 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inne
             for s in range(cover_starts[e], cover_starts[e] + cover_counts[e]):
                 dx, dy, dz = x - covers[s, 0], y - covers[s, 1], z - covers[s, 2]
                 squared = dx * dx + dy * dy + dz * dz
-                inner = cover_inner[s] + reach
+                inner = cover_inner[s] + spread
                 if cover_inner[s] > 0.0 and squared <= inner * inner:
                     inside = True
                     break
-                limit = cover_radii[s] + reach
+                limit = cover_radii[s] + spread
                 if squared <= limit * limit:
                     covered = True
             if not (covered or inside):
@@ -123,8 +129,11 @@ def cells_on_robot(centres, bounds, bound_radii, covers, cover_radii, cover_inne
             if not inside:
                 inside = True
                 for f in range(plane_starts[e], plane_starts[e] + plane_counts[e]):
-                    if planes[f, 0] * x + planes[f, 1] * y + planes[f, 2] * z + \
-                            planes[f, 3] > reach:
+                    # The box's corner deepest behind the plane.
+                    nearest = planes[f, 0] * x + planes[f, 1] * y + planes[f, 2] * z + \
+                        planes[f, 3] - abs(planes[f, 0]) * hx - abs(planes[f, 1]) * hy - \
+                        abs(planes[f, 2]) * hz
+                    if nearest > reach:
                         inside = False
                         break
             if inside:

@@ -73,6 +73,8 @@ class CloudBuffer:
                    T_links: Optional[np.ndarray]) -> CloudLayer:
         """Return the layer of a PointCloud2 whose frame is placed, without keeping it.
 
+        The newest layer is the previous one of its self filter (``CloudIntake.take``).
+
         Args:
             cloud: a ``sensor_msgs/PointCloud2``.
             T_planning_cloud: (4, 4) its frame in the planning frame.
@@ -82,7 +84,7 @@ class CloudBuffer:
             InputError: a malformed cloud, or one of more than ``max_points`` points.
         """
         return self.intake.take(cloud_fields(cloud, self.max_points), T_planning_cloud,
-                                T_links)
+                                T_links, self._current[0])
 
     def put(self, layer: CloudLayer, now: float) -> None:
         """Make ``layer``, taken at ``now`` [s], the newest: one assignment, for readers."""

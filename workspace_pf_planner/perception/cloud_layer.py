@@ -79,11 +79,12 @@ class CloudIntake:
         Args:
             robot: the robot's geometry (its root link is the planning frame's origin).
             voxel_size: the cells' edge [m].
-            self_filter_padding: cells within this [m] of a link are taken for the robot.
+            self_filter_padding: [m] a cell whose points come within this of a link is taken
+                for the robot (unless the previous layer held it: ``take``).
             reach: radius [m] about the root beyond which points are dropped (default: the
                 robot's reach plus a margin).
-            point_margin: [m] each box reaches this far past the points it holds, for the
-                surface between samples (about half the points' spacing or more).
+            point_margin: [m] each box reaches this far past the points it holds,
+                for the surface between samples (about half the points' spacing or more).
             merge_tolerance: [m] how far a merged box may reach past the boxes of the
                 cells it merged (``merge_point_boxes``).
         """
@@ -103,8 +104,8 @@ class CloudIntake:
         self.grid = VoxelGrid.about((0.0, 0.0, 0.0), self.reach, voxel_size)
         self._scratch = self.grid.bounds_scratch()
 
-    def take(self, points, T_planning_cloud: np.ndarray,
-             T_links: Optional[np.ndarray]) -> CloudLayer:
+    def take(self, points, T_planning_cloud: np.ndarray, T_links: Optional[np.ndarray],
+             previous: Optional[CloudLayer] = None) -> CloudLayer:
         """Return the layer of one cloud.
 
         Args:
@@ -113,6 +114,9 @@ class CloudIntake:
             T_planning_cloud: (4, 4) the cloud's frame in the planning frame.
             T_links: (L, 4, 4) link poses at the cloud's time for the self filter (None:
                 no self filter).
+            previous: the layer before (None: none). A cell it held as an obstacle stays one
+                when it comes within the padding of the arm, unless its points touch a link:
+                the arm was brought next to that obstacle, it did not become the arm.
         """
         x, y, z = ((points[:, 0], points[:, 1], points[:, 2]) if isinstance(points, np.ndarray)
                    else points)
@@ -122,8 +126,15 @@ class CloudIntake:
         keep = np.einsum('ij,ij->i', centres, centres) <= (self.reach + grid.half_diagonal) ** 2
         removed = 0
         if T_links is not None:
-            on_robot = self.self_filter.on_robot(T_links, centres,
-                                                 self.padding + grid.half_diagonal)
+            box_centres, box_half = 0.5 * (low + high), 0.5 * (high - low)
+            on_robot = self.self_filter.on_robot(T_links, box_centres, self.padding, box_half)
+            if previous is not None and previous.grid is grid and np.any(on_robot):
+                # Without this, a cloud taken as the arm stands next to an obstacle would
+                # open a hole in it where the next plan, starting there, could pass.
+                held = on_robot & np.isin(flat, previous.cells, assume_unique=True)
+                touching = self.self_filter.on_robot(T_links, box_centres[held], 0.0,
+                                                     box_half[held])
+                on_robot[np.flatnonzero(held)[~touching]] = False
             removed = int(np.count_nonzero(on_robot & keep))
             keep &= ~on_robot
         flat = flat[keep]

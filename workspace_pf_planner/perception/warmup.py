@@ -23,6 +23,6 @@ def load_cloud_kernels() -> None:
             occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slices, found, masks)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)
-    cells_on_robot(centres, np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)), np.ones(1),
-                   np.zeros(1), one, one + 1, np.zeros((1, 4)), one, one, 0.01,
+    cells_on_robot(centres, np.zeros((2, 3)), np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)),
+                   np.ones(1), np.zeros(1), one, one + 1, np.zeros((1, 4)), one, one, 0.01,
                    np.zeros(2, dtype=bool))

@@ -31,6 +31,9 @@ from .visualization import result_markers
 # How often the idle planning thread looks whether the joint state calls for another robot
 # geometry (held joints moved, a new model), built then instead of at the next goal [s].
 PREPARE_INTERVAL = 0.1
+# The longest a goal waits for the first cloud to be taken [s]: its intake compiles the
+# cloud kernels after an install (tens of seconds on a busy machine).
+FIRST_CLOUD_WAIT = 60.0
 
 
 class GoalRunning:
@@ -144,9 +147,21 @@ class GoalRunning:
     def _current_goal(self, goal: Goal) -> Optional[Goal]:
         """Return the goal with the robot model parsed since it arrived, None without one.
 
-        Obstacles in link frames are placed again with that model.
+        Obstacles in link frames are placed again with that model. A cloud being taken
+        while the node has none yet (the first, which compiles the cloud kernels after an
+        install) is waited for and joins the goal's obstacles: without it the arm would be
+        planned through what the camera already sees.
         """
         with self._lock:
+            if self._cloud_intake and self._cloud.layer(time.monotonic()) is None:
+                self.get_logger().info(f'goal {goal.seq}: waiting for the first point cloud '
+                                       'to be taken')
+                version = self._obstacle_version
+                self._lock.wait_for(lambda: self._closing or not self._cloud_intake,
+                                    timeout=FIRST_CLOUD_WAIT)
+                if self._obstacle_version != version and self._model is not None:
+                    obstacles, _ = self._store.snapshot(time.monotonic(), self._resolver())
+                    goal = goal._replace(obstacles=tuple(obstacles))
             if goal.model_version == self._model_version:
                 return goal
             if self._model is None:

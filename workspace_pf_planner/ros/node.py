@@ -110,6 +110,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._held = HeldObjects()
         self._held_geometry = HeldGeometry()
         self._cloud_markers_at = -math.inf  # time.monotonic() of the last cloud marker [s]
+        self._cloud_intake = False  # a cloud is being taken (the first may compile kernels)
         self._cloud_report: Dict[str, str] = {}
         self._goal_seq = self._latest_accepted = 0
         self._pending: Optional[Goal] = None
@@ -345,6 +346,16 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
 
     def _on_cloud(self, msg: PointCloud2) -> None:
         """Take a cloud as the newest obstacle layer, or refuse it with the reason."""
+        with self._lock:
+            self._cloud_intake = True
+        try:
+            self._take_cloud(msg)
+        finally:
+            with self._lock:
+                self._cloud_intake = False
+                self._lock.notify_all()
+
+    def _take_cloud(self, msg: PointCloud2) -> None:
         received = time.monotonic()
         with self._lock:
             self._counts['clouds_received'] += 1

@@ -251,6 +251,19 @@ def verify(msg, start, model, world, step=0.005):
     return None
 
 
+def _detail(msg, start, reason, delay):
+    """What a judged invalid trajectory was: points, first time, start state, take delay."""
+    trajectory = msg_to_trajectory(msg)
+    return {'reason': reason, 'points': len(trajectory.times),
+            'first_time': round(float(trajectory.times[0]), 4),
+            'first_point': np.round(trajectory.positions[0], 4).tolist(),
+            'start': None if start is None else {
+                'positions': np.round(start.positions, 4).tolist(),
+                'velocities': np.round(start.velocities, 4).tolist(),
+                'accelerations': np.round(start.accelerations, 4).tolist()},
+            'take_delay_ms': None if delay is None else round(1e3 * delay, 1)}
+
+
 def run(duration=60.0, obstacles=500, log_path=None):
     """Run the load for ``duration`` seconds; returns the figures as a dict."""
     env = dict(os.environ)
@@ -327,6 +340,9 @@ def run(duration=60.0, obstacles=500, log_path=None):
         invalid_late = [r for r, late in zip(reasons, late_take) if r and late]
         invalid = [r for r, aborted, late in zip(reasons, after_abort, late_take)
                    if r and not aborted and not late]
+        details = [_detail(m, start, r, d) for (m, start), r, aborted, late, d
+                   in zip(taken, reasons, after_abort, late_take, delays)
+                   if r and not aborted and not late]
         invalid_after_abort = [r for r, aborted, late in zip(reasons, after_abort, late_take)
                                if r and aborted and not late]
         latencies = sorted(finals[s][2] - goal_time[s] for s in finals
@@ -358,6 +374,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'trajectories': len(trajectories),
             'invalid_trajectories': len(invalid),
             'invalid_reasons': sorted(invalid),
+            'invalid_details': details,
             'invalid_after_abort': len(invalid_after_abort),
             'invalid_taken_late': len(invalid_late),
             'taken_late': sum(late_take),

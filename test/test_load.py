@@ -36,7 +36,7 @@ def test_node_holds_the_load(load_test, monkeypatch):
     # published them, from a state the node could not foresee) and those that follow an
     # aborted execution (figures['invalid_after_abort']: the node's stop from the measured
     # state starts where the arm has left, a known defect, counted there).
-    assert load_test.judge(figures) == [], figures
+    assert load_test.judge(figures) == [], figures['invalid_details'] or figures
     sent, got = figures['sent'], figures['node_received_by_last_goal']
     # The generator's own rate (about 400 Hz on a quiet 2-core machine; less when the
     # machine is busy, which only lightens the load).

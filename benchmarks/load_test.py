@@ -16,9 +16,11 @@ latency median/p95 (goal sent to reached status received here, and goal sent to 
 status's ``published_at``, the node's clock as it publishes: the first also counts how late
 this busy process takes the node's messages), and whether anything invalid was published or
 refused by the controller (judged on the trajectories this process's controller took within
-10 ms of their publication: it is not real-time, and one taken later starts from a state the
-node could not foresee; the others are counted apart). Exit status 0 when the node kept up,
-answered every goal and published only valid trajectories that the controller took.
+10 ms of their publication, and not within 2 s after one it took later: it is not real-time,
+and one taken late starts from a state the node could not foresee, as do the node's next
+ones while the arm lags its account; the others are counted apart). Exit status 0 when the
+node kept up, answered every goal and published only valid trajectories that the controller
+took.
 """
 
 import argparse
@@ -66,6 +68,9 @@ JOINT_STATE_TIMEOUT = 0.5  # the node's joint_state_timeout in this test [s]
 # it (the status itself comes late under load), follow that abort.
 AFTER_ABORT = 2.0
 STATUS_LAG = 0.5
+# Messages received up to this long after one taken late follow it [s] (a stop or a plan
+# lasts about as long).
+AFTER_LATE = 2.0
 # The latest a message counts as taken on time: from the node's publish to the update of
 # this process's controller that takes it [s] (5 cycles at 500 Hz).
 TAKE_DEADLINE = 0.010
@@ -251,10 +256,16 @@ def verify(msg, start, model, world, step=0.005):
     return None
 
 
-def _detail(msg, start, reason, delay):
+def _detail(msg, start, reason, delay, model):
     """What a judged invalid trajectory was: points, first time, start state, take delay."""
     trajectory = msg_to_trajectory(msg)
+    ts = np.linspace(0.0, trajectory.duration, 4000)
+    _, v, _ = trajectory.sample_many(ts, start if start is not None else
+                                     KinematicState.at_rest(trajectory.positions[0]))
+    peak = np.abs(v).max(axis=0) / model.velocity_limits
     return {'reason': reason, 'points': len(trajectory.times),
+            'peak_velocity_over_limit': np.round(peak, 4).tolist(),
+            'at_s': round(float(ts[int(np.argmax(np.abs(v).max(axis=1)))]), 4),
             'first_time': round(float(trajectory.times[0]), 4),
             'first_point': np.round(trajectory.positions[0], 4).tolist(),
             'start': None if start is None else {
@@ -336,15 +347,20 @@ def run(duration=60.0, obstacles=500, log_path=None):
         # A real controller takes a message at its next update; this one, starved, may take it
         # tens of ms after the node published it, from a state the node could not foresee.
         # Judged on the messages taken on time; the others are counted apart.
+        # A message taken late leaves the arm behind the node's account of it for as long
+        # as it runs: the node's next messages start from where it believes the arm is.
         late_take = [d is not None and d > TAKE_DEADLINE for d in delays]
-        invalid_late = [r for r, late in zip(reasons, late_take) if r and late]
-        invalid = [r for r, aborted, late in zip(reasons, after_abort, late_take)
-                   if r and not aborted and not late]
-        details = [_detail(m, start, r, d) for (m, start), r, aborted, late, d
-                   in zip(taken, reasons, after_abort, late_take, delays)
-                   if r and not aborted and not late]
-        invalid_after_abort = [r for r, aborted, late in zip(reasons, after_abort, late_take)
-                               if r and aborted and not late]
+        late_times = [t for t, late in zip(received, late_take) if late]
+        late = [was_late or any(0.0 < t - when <= AFTER_LATE for when in late_times)
+                for t, was_late in zip(received, late_take)]
+        invalid_late = [r for r, was_late in zip(reasons, late) if r and was_late]
+        invalid = [r for r, aborted, was_late in zip(reasons, after_abort, late)
+                   if r and not aborted and not was_late]
+        details = [_detail(m, start, r, d, model) for (m, start), r, aborted, was_late, d
+                   in zip(taken, reasons, after_abort, late, delays)
+                   if r and not aborted and not was_late]
+        invalid_after_abort = [r for r, aborted, was_late in zip(reasons, after_abort, late)
+                               if r and aborted and not was_late]
         latencies = sorted(finals[s][2] - goal_time[s] for s in finals
                            if finals[s][0] == 'reached' and s in goal_time)
         node_latencies = sorted(published[s] - goal_wall[s] for s in published

@@ -363,13 +363,15 @@ def _check_brake(planner, robot, model, count, world, since):
     return stop
 
 
-def _behind_brake(new, stop):
-    """Assert trajectory ``new`` begins with the last points of ``stop``, its rest among them."""
-    brake = np.array([p.positions for p in stop.points])
-    head = np.array([p.positions for p in new.points[:len(brake)]])
-    first = int(np.argmin(np.abs(brake - head[0]).max(axis=1)))
-    rest = len(brake) - first
-    np.testing.assert_allclose(head[:rest], brake[first:], atol=1e-12)
+def _behind_brake(stop, start):
+    """Assert a trajectory taken at controller state ``start`` went out once ``stop`` ended.
+
+    The arm was at (or, where the controller took the brake a little later than the node
+    reckoned, within a few ms of) the stop's rest point, nearly still.
+    """
+    rest = np.array(stop.points[-1].positions)
+    assert np.abs(start.positions - rest).max() < 0.01, (start.positions, rest)
+    assert np.abs(start.velocities).max() < 0.1, start.velocities
 
 
 def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
@@ -442,7 +444,7 @@ def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, m
 
 
 def test_obstacle_across_the_path_after_publication_replans(system, model):
-    """Show a ball dropped mid-path brakes the arm, then a verified replan behind the brake."""
+    """Show a ball dropped mid-path brakes the arm, then a verified replan once it rests."""
     planner, robot = system
     robot.wait_at_rest()
     _slow_motion(planner, 0.3)
@@ -470,12 +472,10 @@ def test_obstacle_across_the_path_after_publication_replans(system, model):
         assert planner.trajectory.wait_for(lambda m: len(m) >= count + 2, 5)
         new = planner.trajectory.messages[count + 1]
         check_trajectory(new, world, model, np.array(GOAL), robot.start_of(new))
-        if len(new.points) > 1 and np.abs(robot.start_of(new).velocities).max() > 1e-6:
-            # Published while the brake still ran: the brake's points still ahead come first.
-            _behind_brake(new, stop)
+        _behind_brake(stop, robot.start_of(new))
         np.testing.assert_allclose(robot.wait_at_rest(), GOAL, atol=0.01)
         outcome = 'status blocked (braked), replanning, then reached: a verified trajectory ' \
-            'behind the brake, executed to the goal'
+            'from the stop point once the brake ended, executed to the goal'
     else:
         assert state == 'stopped' and 'brake brings it to rest' in message, message
         np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
@@ -533,15 +533,14 @@ def test_new_goal_while_the_arm_moves_brakes_it_first(system, model):
     assert planner.trajectory.wait_for(lambda m: len(m) >= count + 2, 5)
     new = planner.trajectory.messages[count + 1]
     check_trajectory(new, world, model, np.array(START), robot.start_of(new))
-    if np.abs(robot.start_of(new).velocities).max() > 1e-6:
-        _behind_brake(new, stop)
+    _behind_brake(stop, robot.start_of(new))
     _wait_state(planner, second, 'succeeded', timeout=15)
     np.testing.assert_allclose(robot.wait_at_rest(), START, atol=0.01)
     check_executed(robot.controller.steps, model, since)
     assert robot.refusals() == []
     FAULTS['a new goal while the arm moves'] = \
-        'the execution is pre-empted: a stop point along the motion, then the new trajectory ' \
-        'behind it; the arm reaches the new goal without a jump'
+        'the execution is pre-empted: a stop along the motion, then the new trajectory once the ' \
+        'arm rests; the arm reaches the new goal without a jump'
 
 
 def test_arm_that_stops_following_aborts_the_execution(system, model):
@@ -561,7 +560,9 @@ def test_arm_that_stops_following_aborts_the_execution(system, model):
     assert not any(s[0] == 'succeeded' for s in planner.statuses(seq))
     # Measured at rest, the stalled arm needs no brake: nothing more is published.
     time.sleep(0.3)
-    assert len(planner.trajectory.messages) == count
+    extra = planner.trajectory.messages[count:]
+    assert not extra, ([(len(m.points), m.points[0].time_from_start, m.points[0].positions,
+                         m.points[0].velocities) for m in extra], planner.statuses(seq), stalled)
     robot.wait_at_rest()
     FAULTS['the arm stops following the command'] = f'execution aborted: {message}'
 

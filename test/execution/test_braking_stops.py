@@ -11,7 +11,6 @@ from workspace_pf_planner.execution.commanded import CommandedMotion
 from workspace_pf_planner.execution.interpolation import KinematicState, segment_state
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import smooth_trajectory
-from workspace_pf_planner.supervisor.execution import after_brake, Brake
 
 
 @pytest.fixture(scope='module')
@@ -86,25 +85,3 @@ def test_commanded_state_is_the_trajectory_at_the_elapsed_time(moving):
     assert np.allclose(state.positions, expected.positions)
     assert np.allclose(state.velocities, expected.velocities)
     assert np.allclose(motion.state_at(99.0).positions, smooth.start.positions)
-
-
-def test_plan_behind_the_brake_continues_without_a_jump(moving):
-    """Show a plan published behind the brake starts at the moving state, without a jump."""
-    smooth, limits = moving
-    state = smooth.trajectory.sample(0.5 * smooth.duration, smooth.start)
-    stop = stop_point(state, limits)
-    goal = np.array(PANDA_READY)
-    plan = smooth_trajectory(np.array([stop.state.positions, goal]), limits, lambda Q: -1)
-    joined = after_brake(Brake(stop, state, 10.0), plan.trajectory, 10.0)
-    assert joined.times[0] == pytest.approx(stop.time) and joined.degree == 5
-    step = 1e-3
-    ts = np.arange(0.0, joined.duration + 0.1, step)
-    q, v, a = joined.sample_many(ts, state)
-    assert np.allclose(q[0], state.positions) and np.allclose(v[0], state.velocities)
-    # No step in position beyond what the velocity limit allows in one sample.
-    assert np.all(np.abs(np.diff(q, axis=0)) <= limits.velocity * step * (1 + 1e-6))
-    assert np.all(np.abs(a) <= limits.acceleration * (1 + 1e-6))
-    assert np.allclose(q[-1], goal)
-    # Once the brake has run its course, the plan goes out alone.
-    assert after_brake(Brake(stop, state, 10.0), plan.trajectory, 10.0 + stop.time) is \
-        plan.trajectory

@@ -273,7 +273,7 @@ def test_pose_goal_while_the_arm_moves_brakes_it_first(client, node_process, pro
     """Show a pose goal during a pose goal's execution stops the arm, then goes on from there.
 
     The running execution is pre-empted; the stop is one point at rest, published while
-    the arm moved; the new trajectory starts at the stop point behind the brake; the arm
+    the arm moved; the new trajectory starts at the stop point once the brake ends; the arm
     reaches the new pose, its joint states never jumping, nothing refused.
     """
     model = problem.model

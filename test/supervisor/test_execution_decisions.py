@@ -3,6 +3,7 @@
 """The node's execution decisions: brakes within the limits, plans behind a running brake."""
 
 import numpy as np
+import pytest
 
 from workspace_pf_planner.execution.commanded import CommandedMotion
 from workspace_pf_planner.execution.interpolation import KinematicState, PointTrajectory
@@ -33,26 +34,17 @@ def test_an_arm_at_rest_needs_no_brake():
     assert execution.brake(motion, LIMITS, 0.5, BOUNDS) is not None
 
 
-def test_a_plan_after_a_running_brake_starts_with_its_stop_point():
-    """Show a plan published while the brake runs follows the brake's points still ahead."""
+def test_a_plan_behind_a_running_brake_waits_for_its_rest():
+    """Show a plan that starts at a stop point goes out when the brake has ended."""
     rest = KinematicState.at_rest([0.0, 0.0])
     motion = CommandedMotion(PointTrajectory(np.array([1.0]), np.array([[0.5, 0.0]]),
                                              np.zeros((1, 2)), np.zeros((1, 2))), rest, 0.0)
     brake = execution.brake(motion, LIMITS, 0.5, BOUNDS)
-    stop = brake.stop.state.positions
-    plan = PointTrajectory(np.array([0.5, 1.0]), np.array([stop, stop + [0.1, 0.0]]),
-                           np.zeros((2, 2)), np.zeros((2, 2)))
     later = brake.took_effect + 0.5 * brake.stop.time
-    behind = execution.after_brake(brake, plan, later)
-    remaining = brake.rest_time - later
-    np.testing.assert_allclose(behind.times[-3:], [remaining, remaining + 0.5, remaining + 1.0])
-    np.testing.assert_allclose(behind.positions[-3], stop)
-    # Before the stop point, the brake's own points, at their times from ``later``.
-    ahead = brake.stop.trajectory.times > later - brake.took_effect
-    np.testing.assert_allclose(behind.times[:-2],
-                               brake.stop.trajectory.times[ahead] - (later - brake.took_effect))
-    np.testing.assert_allclose(behind.positions[:-2], brake.stop.trajectory.positions[ahead])
-    assert execution.after_brake(brake, plan, brake.rest_time + 1.0) is plan
+    assert execution.wait_behind(brake, later) == pytest.approx(brake.rest_time - later)
+    assert execution.wait_behind(brake, brake.rest_time - 0.5 * execution.REST_SLACK) == 0.0
+    assert execution.wait_behind(brake, brake.rest_time + 1.0) == 0.0
+    assert execution.wait_behind(None, later) == 0.0
 
 
 # A motion that leaves rest, cruises at joint 0's velocity limit and comes to rest at 3 s.

@@ -6,8 +6,8 @@ A Jazzy joint_trajectory_controller moves from the state it has when it first sa
 new trajectory to the first point with the quintic of their positions, velocities and
 accelerations. A commanded motion is stopped on its own path (``path_stop``): points of
 the same path, slowed down to rest, so the arm stays where the motion was verified free; a
-plan that begins at the stop point continues from it (``supervisor.execution.after_brake``
-publishes it behind the brake). An arm whose motion is not known (measured only) is
+plan that begins at the stop point goes out once the arm rests there
+(``supervisor.execution.wait_behind``). An arm whose motion is not known (measured only) is
 stopped by one point at rest along its velocity (``stop_point``), a quintic that leaves
 the path where the path curves.
 """

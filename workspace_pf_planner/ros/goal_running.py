@@ -31,6 +31,8 @@ from .visualization import result_markers
 # How often the idle planning thread looks whether the joint state calls for another robot
 # geometry (held joints moved, a new model), built then instead of at the next goal [s].
 PREPARE_INTERVAL = 0.1
+# How often a plan waiting for a brake to end looks whether a newer goal made it moot [s].
+REST_WAIT_POLL = 0.05
 # The longest a goal waits for the first cloud to be taken [s]: its intake compiles the
 # cloud kernels after an install (tens of seconds on a busy machine).
 FIRST_CLOUD_WAIT = 60.0
@@ -234,7 +236,21 @@ class GoalRunning:
             if not execution.continues(result.path[0], brake, motion, now):
                 self._plan_again(goal)
                 return
-            trajectory = execution.after_brake(brake, result.trajectory, now)
+            wait = execution.wait_behind(brake, now)
+            if wait > 0.0:
+                time.sleep(min(wait, REST_WAIT_POLL))
+                if self._moot(goal):
+                    self._say_moot(goal, result)
+                    return
+                with self._lock:
+                    # The brake was replaced or dropped meanwhile (an aborted execution): the
+                    # arm will not rest at the plan's start.
+                    replaced = self._brake is not brake or self._commanded is not motion
+                if replaced:
+                    self._plan_again(goal)
+                    return
+                continue
+            trajectory = result.trajectory
             start = execution.controller_start(motion, result.path[0], now)
             msg = conv.trajectory_to_msg(trajectory, model.joint_names, self._stamp(),
                                          model.root_link)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..execution.braking import path_stop, stop_point, StopPoint
 from ..execution.commanded import CommandedMotion
-from ..execution.interpolation import KinematicState, PointTrajectory
+from ..execution.interpolation import KinematicState
 from ..execution.limits import joint_limits, JointLimits  # noqa: F401 (the node's one way)
 from ..execution.monitor import ExecutionMonitor
 
@@ -44,6 +44,8 @@ PUBLISH_ATTEMPTS = 20
 MAX_LEAD = 0.25
 # Largest distance between a plan's start and the stop point it is published behind [rad].
 SAME_POINT = 1e-6
+# A brake this close to its end [s] counts as ended: the plan behind it goes out.
+REST_SLACK = 1e-3
 
 
 class ExecutionSettings(NamedTuple):
@@ -235,26 +237,19 @@ def continues(start: np.ndarray, brake_: Optional[Brake], motion: Optional[Comma
     return motion is None or now >= motion.end_time
 
 
-def after_brake(brake_: Optional[Brake], plan: PointTrajectory, now: float
-                ) -> PointTrajectory:
-    """Return a plan that starts at rest at a stop point, published behind the brake.
+def wait_behind(brake_: Optional[Brake], now: float) -> float:
+    """Return how long a plan that starts at a stop point waits before it goes out [s].
 
-    While the brake still runs at ``now``, its points still ahead come first, timed from
-    ``now``, and the plan follows the last (the stop point): the controller finishes the
-    same brake (its quintics are fixed by their ends) and goes on without a jump.
+    Until the brake has brought the arm to rest (0 without a brake, or when it has). Sent
+    while the brake runs, the plan would have to repeat the brake's points still ahead,
+    timed from where the node believes the controller is along them; a controller that took
+    the brake a few milliseconds off that belief then runs them faster, past the velocity
+    limits where the arm was braked from near them.
     """
-    remaining = 0.0 if brake_ is None else brake_.rest_time - now
-    if remaining <= 1e-3:
-        return plan
-    stop = brake_.stop.trajectory
-    ahead = stop.times > now - brake_.took_effect + 1e-3
-    ahead[-1] = True
-    times = stop.times[ahead] - (now - brake_.took_effect)
-    return PointTrajectory(
-        np.concatenate((times, remaining + plan.times)),
-        np.vstack((stop.positions[ahead], plan.positions)),
-        np.vstack((stop.velocities[ahead], plan.velocities)),
-        np.vstack((stop.accelerations[ahead], plan.accelerations)))
+    if brake_ is None:
+        return 0.0
+    remaining = brake_.rest_time - now
+    return remaining if remaining > REST_SLACK else 0.0
 
 
 def monitor(motion: CommandedMotion, settings: ExecutionSettings) -> ExecutionMonitor:

@@ -16,11 +16,11 @@ latency median/p95 (goal sent to reached status received here, and goal sent to 
 status's ``published_at``, the node's clock as it publishes: the first also counts how late
 this busy process takes the node's messages), and whether anything invalid was published or
 refused by the controller (judged on the trajectories this process's controller took within
-10 ms of their publication, and not within 2 s after one it took later: it is not real-time,
-and one taken late starts from a state the node could not foresee, as do the node's next
-ones while the arm lags its account; the others are counted apart). Exit status 0 when the
-node kept up, answered every goal and published only valid trajectories that the controller
-took.
+10 ms of their publication, not within 2 s after one it took later, and not from a state
+already past the velocity limits: it is not real-time, and one taken late starts from a state
+the node could not foresee, as do the node's next ones while the arm lags its account; the
+others are counted apart). Exit status 0 when the node kept up, answered every goal and
+published only valid trajectories that the controller took.
 """
 
 import argparse
@@ -351,8 +351,13 @@ def run(duration=60.0, obstacles=500, log_path=None):
         # as it runs: the node's next messages start from where it believes the arm is.
         late_take = [d is not None and d > TAKE_DEADLINE for d in delays]
         late_times = [t for t, late in zip(received, late_take) if late]
-        late = [was_late or any(0.0 < t - when <= AFTER_LATE for when in late_times)
-                for t, was_late in zip(received, late_take)]
+        # So does a message taken with the arm already past its velocity limits: only the
+        # spline of an earlier message, one counted apart or judged invalid itself, put it there.
+        beyond = [start is not None and bool(np.any(
+            np.abs(start.velocities) > model.velocity_limits * 1.001 + 1e-9))
+            for _, start in taken]
+        late = [was_late or off or any(0.0 < t - when <= AFTER_LATE for when in late_times)
+                for t, was_late, off in zip(received, late_take, beyond)]
         invalid_late = [r for r, was_late in zip(reasons, late) if r and was_late]
         invalid = [r for r, aborted, was_late in zip(reasons, after_abort, late)
                    if r and not aborted and not was_late]

@@ -32,9 +32,10 @@ def test_node_holds_the_load(load_test, monkeypatch):
     figures = load_test.run(DURATION, 500)
     record_counts('test_load', figures)
     # judge() fails on every invalid trajectory but those the emulated controller of the
-    # saturated generator took late or within 2 s after one it took late
-    # (figures['invalid_taken_late']: over 10 ms after the node published it, from a state
-    # the node could not foresee, the arm then behind the node's account) and those that
+    # saturated generator took late, within 2 s after one it took late, or with the arm
+    # already past its velocity limits (figures['invalid_taken_late']: over 10 ms after the
+    # node published it, from a state the node could not foresee, the arm then behind the
+    # node's account) and those that
     # follow an aborted execution (figures['invalid_after_abort']: the node's stop from the
     # measured state starts where the arm has left, a known defect, counted there).
     assert load_test.judge(figures) == [], figures['invalid_details'] or figures

@@ -83,8 +83,8 @@ class CloudIntake:
                 for the robot (unless the previous layer held it: ``take``).
             reach: radius [m] about the root beyond which points are dropped (default: the
                 robot's reach plus a margin).
-            point_margin: [m] each box reaches this far past the points it holds,
-                for the surface between samples (about half the points' spacing or more).
+            point_margin: [m] each box reaches this far past the points it holds, for the
+                surface between samples (about half the points' spacing or more).
             merge_tolerance: [m] how far a merged box may reach past the boxes of the
                 cells it merged (``merge_point_boxes``).
         """
@@ -131,10 +131,11 @@ class CloudIntake:
             if previous is not None and previous.grid is grid and np.any(on_robot):
                 # Without this, a cloud taken as the arm stands next to an obstacle would
                 # open a hole in it where the next plan, starting there, could pass.
-                held = on_robot & np.isin(flat, previous.cells, assume_unique=True)
+                near = np.flatnonzero(on_robot)
+                held = near[np.isin(flat[near], previous.cells, assume_unique=True)]
                 touching = self.self_filter.on_robot(T_links, box_centres[held], 0.0,
                                                      box_half[held])
-                on_robot[np.flatnonzero(held)[~touching]] = False
+                on_robot[held[~touching]] = False
             removed = int(np.count_nonzero(on_robot & keep))
             keep &= ~on_robot
         flat = flat[keep]

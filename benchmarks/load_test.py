@@ -225,6 +225,11 @@ def _median_p95_ms(seconds):
             'p95': round(1e3 * float(np.percentile(seconds, 95)), 1)}
 
 
+def past_velocity_limits(velocities, model):
+    """Return whether any of ``velocities`` (..., n) passes the robot's velocity limits."""
+    return bool(np.any(np.abs(velocities) > model.velocity_limits * 1.001 + 1e-9))
+
+
 def verify(msg, start, model, world, step=0.005):
     """Why a trajectory is invalid, or None when it is valid.
 
@@ -249,7 +254,7 @@ def verify(msg, start, model, world, step=0.005):
             break
         count *= 4
     if not np.all(np.isfinite(q)) or not all(model.within_limits(x, 1e-9) for x in q) or \
-            np.any(np.abs(v) > model.velocity_limits * 1.001 + 1e-9):
+            past_velocity_limits(v, model):
         return 'limits'
     if any(world.in_collision(x) for x in q):
         return 'collision'
@@ -353,9 +358,8 @@ def run(duration=60.0, obstacles=500, log_path=None):
         late_times = [t for t, late in zip(received, late_take) if late]
         # So does a message taken with the arm already past its velocity limits: only the
         # spline of an earlier message, one counted apart or judged invalid itself, put it there.
-        beyond = [start is not None and bool(np.any(
-            np.abs(start.velocities) > model.velocity_limits * 1.001 + 1e-9))
-            for _, start in taken]
+        beyond = [start is not None and past_velocity_limits(start.velocities, model)
+                  for _, start in taken]
         late = [was_late or off or any(0.0 < t - when <= AFTER_LATE for when in late_times)
                 for t, was_late, off in zip(received, late_take, beyond)]
         invalid_late = [r for r, was_late in zip(reasons, late) if r and was_late]

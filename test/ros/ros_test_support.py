@@ -24,7 +24,7 @@ from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2, PointField
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
@@ -352,3 +352,18 @@ class Client:
         """Return a double parameter of the node."""
         response = self.call(self.get_client, GetParameters.Request(names=[name]))
         return response.values[0].double_value
+
+
+def cloud_msg(points, frame_id='camera_link', fields='xyz'):
+    """Return an unorganized float32 PointCloud2 (16-byte points) with the named fields."""
+    records = np.zeros((len(points), 4), np.float32)
+    records[:, :3] = points
+    msg = PointCloud2()
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = 1, len(points)
+    msg.fields = [PointField(name=name, offset=4 * i, datatype=PointField.FLOAT32, count=1)
+                  for i, name in enumerate(fields)]
+    msg.point_step, msg.row_step = 16, 16 * len(points)
+    msg.is_dense = True
+    msg.data = records.tobytes()
+    return msg

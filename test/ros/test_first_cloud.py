@@ -23,7 +23,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState, PointCloud2, PointField
+from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory
 
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
@@ -33,6 +33,8 @@ from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.ros import conversions as conv
+
+from ros_test_support import cloud_msg
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 URDF = REPO_ROOT / 'config' / 'two_link.urdf'
@@ -51,14 +53,7 @@ def ball_cloud():
     directions = rng.normal(size=(20000, 3))
     points = BALL.T_world_obstacle[:3, 3] + \
         BALL.radius * directions / np.linalg.norm(directions, axis=1)[:, None]
-    msg = PointCloud2()
-    msg.header.frame_id = 'base_link'
-    msg.height, msg.width = 1, len(points)
-    msg.fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1)
-                  for i, n in enumerate('xyz')]
-    msg.point_step, msg.row_step, msg.is_dense = 12, 12 * len(points), True
-    msg.data = points.astype(np.float32).tobytes()
-    return msg
+    return cloud_msg(points, frame_id='base_link')
 
 
 def package_without_cloud_kernels(root: Path) -> Path:

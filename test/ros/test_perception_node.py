@@ -22,7 +22,7 @@ from rcl_interfaces.msg import Log
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState, PointCloud2, PointField
+from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -35,6 +35,8 @@ from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.perception.frames import invert, pose_from_values
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.ros import conversions as conv
+
+from ros_test_support import cloud_msg
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 URDF = REPO_ROOT / 'config' / 'two_link.urdf'
@@ -209,21 +211,6 @@ def ball_in_camera(count=20000, seed=0):
     T_world_camera = pose_from_values([float(w) for w in words[2:]], 'camera')
     T_camera_planning = invert(T_world_camera) @ T_world_planning
     return p_planning @ T_camera_planning[:3, :3].T + T_camera_planning[:3, 3]
-
-
-def cloud_msg(points, frame_id='camera_link', fields='xyz'):
-    """Return an unorganized float32 PointCloud2 (16-byte points) with the named fields."""
-    records = np.zeros((len(points), 4), np.float32)
-    records[:, :3] = points
-    msg = PointCloud2()
-    msg.header.frame_id = frame_id
-    msg.height, msg.width = 1, len(points)
-    msg.fields = [PointField(name=name, offset=4 * i, datatype=PointField.FLOAT32, count=1)
-                  for i, name in enumerate(fields)]
-    msg.point_step, msg.row_step = 16, 16 * len(points)
-    msg.is_dense = True
-    msg.data = records.tobytes()
-    return msg
 
 
 def send_cloud(client, msg, counter, expected):

@@ -328,8 +328,13 @@ def _reach(planner, robot, goal):
     seq = _send_goal(planner, robot, goal)
     state, values, message = planner.final(seq)
     assert state == 'reached', message
-    assert planner.trajectory.wait_for(lambda m: len(m) > published, 5)
-    return seq, planner.trajectory.messages[-1], published + 1
+    # A motion the node still counts as running is stopped first (the rest of its points):
+    # the goal's trajectory is then the second message, the one that ends at the goal.
+    assert planner.trajectory.wait_for(
+        lambda m: len(m) > published and
+        np.allclose(m[-1].points[-1].positions, goal, atol=0.01), 5)
+    messages = planner.trajectory.messages
+    return seq, messages[-1], len(messages)
 
 
 def _slow_motion(planner, scaling):

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 
 from conftest import PANDA_READY
+from workspace_pf_planner import kernels
 from workspace_pf_planner.exceptions import ParameterError
 from workspace_pf_planner.execution.limits import JointLimits
 from workspace_pf_planner.execution.timing import (
-    _taper, _TimeLaw, BlendedPath, count_stops, smooth_trajectory, time_optimal_duration,
-    TrajectoryVerificationError)
+    _blend_radii, _gridpoints, _taper, _TimeLaw, _toppra_law, BlendedPath, count_stops,
+    smooth_trajectory, time_optimal_duration, TrajectoryVerificationError)
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
@@ -116,6 +117,32 @@ def test_straight_motion_close_to_time_optimal(panda_model):
     assert np.all(np.abs(j) <= limits.jerk * (1 + 1e-6))
     optimal = time_optimal_duration(path, result.blend_radii, limits)
     assert optimal < result.duration < 1.045 * optimal
+
+
+def test_compiled_time_optimal_law_is_toppras():
+    """Show the compiled TOPP-RA gives toppra's path speeds, within the limits, on blended paths.
+
+    Random Panda-sized polylines with blends; both at the full limits, on the same grid.
+    """
+    rng = np.random.default_rng(3)
+    limits = JointLimits.from_parameters(np.array([2.175] * 4 + [2.61] * 3), 0.5, 2.0, 50.0)
+    for _ in range(12):
+        path = np.cumsum(rng.normal(size=(int(rng.integers(2, 7)), 7))
+                         * rng.uniform(0.05, 1.0), axis=0)
+        geometry = BlendedPath(path, _blend_radii(path, 0.1))
+        grid = _gridpoints(geometry, 0.02)
+        first, second = geometry(grid, 1), geometry(grid, 2)
+        speed = np.min(limits.velocity / np.abs(first), axis=1)
+        x = kernels.time_optimal_squared_speeds(kernels.PathConstraints(
+            first, second, np.diff(grid), limits.acceleration, np.minimum(speed, 1e9) ** 2))
+        reference = _toppra_law(geometry, limits, grid)
+        np.testing.assert_allclose(np.sqrt(x), reference.sd, rtol=1e-5, atol=1e-6)
+        u = np.diff(x) / (2.0 * np.diff(grid))
+        for end in (slice(None, -1), slice(1, None)):  # both ends of every interval
+            acceleration = first[end] * u[:, None] + second[end] * x[end, None]
+            assert np.all(np.abs(acceleration) <= limits.acceleration * (1.0 + 1e-9))
+        assert np.all(np.abs(first) * np.sqrt(x)[:, None] <= limits.velocity * (1.0 + 1e-9))
+        assert x[0] == x[-1] == 0.0
 
 
 def test_tapered_window_derivatives_are_exact():

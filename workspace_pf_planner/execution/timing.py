@@ -6,9 +6,10 @@ Geometry: every interior corner is rounded by a quintic blend that leaves the tw
 segments at a distance ``r`` before and after the corner, with matching tangent and zero
 curvature, so the path is C2 and straight (on the verified segments) away from the corners.
 
-Timing: toppra gives the time-optimal path velocity within the joint velocity and
-acceleration limits (a piecewise-constant path acceleration). toppra has no jerk limit and
-ruckig cannot follow a given path, so the path position is averaged over a sliding window
+Timing: TOPP-RA (toppra's method, compiled: ``kernels.time_optimal_squared_speeds``) gives
+the time-optimal path velocity within the joint velocity and acceleration limits (a
+piecewise-constant path acceleration). It has no jerk limit and ruckig cannot follow a
+given path, so the path position is averaged over a sliding window
 of width ``tau`` (``jerk_window``, a few a_max / j_max): the path acceleration becomes
 continuous and its rate is bounded by the largest step of acceleration over ``tau``, at a
 cost of ``tau`` in duration (once per rest-to-rest piece, not per corner). A narrow window
@@ -35,17 +36,18 @@ import toppra.algorithm
 import toppra.constraint
 from toppra.interpolator import AbstractGeometricPath
 
+from .. import kernels
 from ..exceptions import PlannerError
 from .interpolation import (
     KinematicState, PointTrajectory, quintic_coefficients, segment_state)
 from .limits import JointLimits
 
-# toppra works at these fractions of the velocity and acceleration limits: between its grid
+# The timing works at these fractions of the velocity and acceleration limits: between grid
 # points and after the jerk window the motion may exceed them slightly, and the local
 # stretch then has little to do. Both below _ACCEPT (the acceleration's square root), so
-# that the cruise and the acceleration at toppra's limits are not stretched.
-_TOPPRA_MARGIN = 0.99
-_TOPPRA_ACCELERATION_MARGIN = 0.97
+# that the cruise and the acceleration at those limits are not stretched.
+_TIMING_MARGIN = 0.99
+_TIMING_ACCELERATION_MARGIN = 0.97
 # Stretch to this fraction of the limit, and accept up to _ACCEPT: the peaks of a segment
 # may fall between its measured instants.
 _STRETCH_TARGET = 0.98
@@ -71,6 +73,8 @@ _TAPER_TIME = 0.4
 # Share of the jerk limit the path velocity cap at the blends leaves to the curvature term
 # (the rest is for the path acceleration's own terms and the window).
 _CURVATURE_JERK = 0.5
+# Share of the first and the last segment their one blend may take.
+_END_SHARE = 0.5
 
 
 class TrajectoryVerificationError(PlannerError):
@@ -99,7 +103,7 @@ class SmoothTrajectory:
 
 
 class BlendedPath(AbstractGeometricPath):
-    """A polyline with quintic blends at its corners, as a toppra geometric path.
+    """A polyline with quintic blends at its corners (a toppra geometric path, for the reference).
 
     The path parameter is the joint-space arc length along the straight parts; a blend
     of radius ``r`` takes ``2 r`` of it.
@@ -271,16 +275,20 @@ def _blend_radii(path: np.ndarray, max_deviation: float) -> np.ndarray:
     radii = np.zeros(len(path))
     directions = np.diff(path, axis=0)
     lengths = np.linalg.norm(directions, axis=1)
+    # A segment between two blends gives each half of its length; the first and the last
+    # segment have one blend only, which may take all but a sliver of it.
+    share = np.full(len(lengths), 0.5)
+    share[[0, -1]] = _END_SHARE
     for i in range(1, len(path) - 1):
         u_in, u_out = directions[i - 1] / lengths[i - 1], directions[i] / lengths[i]
         deviation = _unit_blend_deviation(u_in, u_out)
-        bound = 0.5 * min(lengths[i - 1], lengths[i])
+        bound = min(share[i - 1] * lengths[i - 1], share[i] * lengths[i])
         radii[i] = bound if deviation <= 1e-12 else min(bound, max_deviation / deviation)
     return radii
 
 
 def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
-    """Return toppra's grid: uniform along the path, and dense across every blend."""
+    """Return the timing grid: uniform along the path, and dense across every blend."""
     count = int(min(1000, max(50, math.ceil(path.length / grid_step))))
     grid = [np.linspace(0.0, path.length, count + 1)]
     for _, begin, end in path.blend_intervals:
@@ -292,34 +300,55 @@ def _gridpoints(path: BlendedPath, grid_step: float) -> np.ndarray:
     return grid
 
 
-def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
-                  margin: float = _TOPPRA_MARGIN, jerk_aware: bool = True,
-                  acceleration_margin: float = _TOPPRA_ACCELERATION_MARGIN) -> _TimeLaw:
-    """Return toppra's time-optimal rest-to-rest law along ``path`` on ``grid``.
+def _jerk_aware_velocity(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
+                         velocity: np.ndarray) -> np.ndarray:
+    """Return joint velocity bounds (G, n) that also cap the path speed through the blends.
 
-    ``jerk_aware``: also bound the path velocity where the path's curvature changes (the
-    blends), so that the dominant jerk term there, the third path derivative times s-dot
-    cubed, stays within ``_CURVATURE_JERK`` of the jerk limit: toppra then slows down before
-    the blend within the acceleration limits, instead of the stretch doing it afterwards.
+    The dominant jerk term there, the third path derivative times s-dot cubed, stays within
+    ``_CURVATURE_JERK`` of the jerk limit: the timing then slows down before the blend
+    within the acceleration limits, instead of the stretch doing it afterwards.
     """
-    velocity = margin * limits.velocity
-    constraints = [toppra.constraint.JointAccelerationConstraint(
-        np.column_stack((-acceleration_margin * limits.acceleration,
-                         acceleration_margin * limits.acceleration)))]
-    third = np.abs(np.gradient(path(grid, 2), grid, axis=0)) if jerk_aware and \
-        path.blend_intervals else None
-    if third is None or not np.any(third > 1e-9):
-        constraints.append(toppra.constraint.JointVelocityConstraint(velocity))
-    else:
-        with np.errstate(divide='ignore'):
-            cap = np.min(np.cbrt(_CURVATURE_JERK * limits.jerk / third), axis=1)
-        cap = np.minimum(cap, 1e9)  # finite where the path is straight: 0 x inf is no bound
-        bound = np.minimum(velocity, np.maximum(np.abs(path(grid, 1)) * cap[:, None], 1e-9))
+    bound = np.broadcast_to(velocity, (len(grid), len(velocity)))
+    if not path.blend_intervals:
+        return bound
+    third = np.abs(np.gradient(path(grid, 2), grid, axis=0))
+    if not np.any(third > 1e-9):
+        return bound
+    with np.errstate(divide='ignore'):
+        cap = np.min(np.cbrt(_CURVATURE_JERK * limits.jerk / third), axis=1)
+    cap = np.minimum(cap, 1e9)  # finite where the path is straight: 0 x inf is no bound
+    return np.minimum(velocity, np.maximum(np.abs(path(grid, 1)) * cap[:, None], 1e-9))
 
-        def limit(s):
-            row = bound[min(int(np.searchsorted(grid, s)), len(grid) - 1)]
-            return np.column_stack((-row, row))
-        constraints.append(toppra.constraint.JointVelocityConstraintVarying(limit))
+
+def _time_optimal(path: BlendedPath, limits: JointLimits, grid: np.ndarray,
+                  margin: float = _TIMING_MARGIN,
+                  acceleration_margin: float = _TIMING_ACCELERATION_MARGIN) -> _TimeLaw:
+    """Return the time-optimal rest-to-rest law along ``path`` on ``grid`` (TOPP-RA).
+
+    Within ``margin`` of the velocity limits (jerk-aware through the blends,
+    ``_jerk_aware_velocity``) and ``acceleration_margin`` of the acceleration limits, by the
+    compiled ``kernels.time_optimal_squared_speeds``.
+    """
+    first, second = path(grid, 1), path(grid, 2)
+    bound = _jerk_aware_velocity(path, limits, grid, margin * limits.velocity)
+    with np.errstate(divide='ignore'):
+        speed = np.min(bound / np.abs(first), axis=1)
+    constraints = kernels.PathConstraints(
+        np.ascontiguousarray(first), np.ascontiguousarray(second), np.diff(grid),
+        acceleration_margin * limits.acceleration, np.minimum(speed, 1e9) ** 2)
+    x = kernels.time_optimal_squared_speeds(constraints)
+    if len(x) == 0:
+        raise PlannerError('the path could not be timed (badly conditioned geometry)')
+    return _TimeLaw(grid, np.sqrt(np.maximum(x, 0.0)))
+
+
+def _toppra_law(path: BlendedPath, limits: JointLimits, grid: np.ndarray) -> _TimeLaw:
+    """Return toppra's time-optimal law at the full limits (the independent reference)."""
+    constraints = [
+        toppra.constraint.JointAccelerationConstraint(
+            np.column_stack((-limits.acceleration, limits.acceleration))),
+        toppra.constraint.JointVelocityConstraint(
+            np.column_stack((-limits.velocity, limits.velocity)))]
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid,
                                        solver_wrapper='seidel')
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
@@ -581,7 +610,7 @@ def smooth_trajectory(path: np.ndarray, limits: JointLimits,
         max_deviation: largest joint-space distance of a blend from its corner's segments
             [rad]; a blend also takes at most half of each segment beside it.
         point_spacing: time between published points [s] (the last piece's may be shorter).
-        grid_step: path resolution of toppra's grid [rad].
+        grid_step: path resolution of the timing grid [rad].
         max_attempts: verifications before giving up on blends (default: enough to shrink
             every corner to a rest; the failing blends shrink together).
         on_path_tolerance: samples closer than this to the path [rad] lie on its verified
@@ -664,7 +693,5 @@ def time_optimal_duration(path: np.ndarray, radii: np.ndarray, limits: JointLimi
         piece_radii = radii[first:last + 1].copy()
         piece_radii[[0, -1]] = 0.0
         geometry = BlendedPath(path[first:last + 1], piece_radii)
-        law = _time_optimal(geometry, limits, _gridpoints(geometry, grid_step), margin=1.0,
-                            acceleration_margin=1.0, jerk_aware=False)
-        total += law.duration
+        total += _toppra_law(geometry, limits, _gridpoints(geometry, grid_step)).duration
     return total

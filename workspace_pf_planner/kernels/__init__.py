@@ -16,6 +16,8 @@ would set the time. Data crosses into them as the named bundles of ``arrays``, b
 - ``bounds``: lower bounds of element-obstacle distances (bounding spheres, exact shapes,
   cover spheres) and the travel that can close them, for the verification.
 - ``pose_ik``: a pose goal's goal-configuration descents (the tool's attraction alone).
+- ``path_timing``: the time-optimal path speed within joint velocity and acceleration
+  limits (TOPP-RA), for the trajectory's timing.
 
 numba checks a cached kernel against its own source file only: after editing a module that
 others call (``kinematics``, ``sphere_distances``, ``field``), delete this package's
@@ -23,13 +25,14 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 """
 
 from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, Obstacles,
-                     RepulsiveRows, Settings, Spheres)
+                     PathConstraints, RepulsiveRows, Settings, Spheres)
 from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
                      entry_fractions, entry_reaches, obstacle_bounds)
 from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
 from .kinematics import forward_kinematics, point_jacobians
+from .path_timing import time_optimal_squared_speeds
 from .pose_ik import pose_seed_descents
 from .sphere_distances import (first_sphere_contact, sphere_obstacle_proximities,
                                sphere_self_proximities)
@@ -47,7 +50,9 @@ __all__ = [
     'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
     'forward_kinematics', 'FROM_Q', 'Jacobians', 'JOINT_FIXED', 'JOINT_PRISMATIC',
     'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT',
-    'obstacle_bounds', 'Obstacles', 'ObstacleKind', 'point_jacobians', 'pose_seed_descents',
+    'obstacle_bounds', 'Obstacles', 'ObstacleKind', 'PathConstraints', 'point_jacobians',
+    'pose_seed_descents',
     'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
     'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
+    'time_optimal_squared_speeds',
 ]

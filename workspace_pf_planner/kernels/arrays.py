@@ -164,3 +164,18 @@ class DescentState(NamedTuple):
     candidate_tau: np.ndarray  # (n,): τ at the candidate
     candidate_metric: np.ndarray  # (n, n): M at the candidate
     step: np.ndarray  # (n,): the current step
+
+
+class PathConstraints(NamedTuple):
+    """A geometric path sampled on a grid, and its limits (``execution.timing``).
+
+    The path q(s) is known at N + 1 grid points s_0 < ... < s_N by its first two
+    derivatives; the motion along it has x = ṡ² (squared path speed) and u = s̈ (path
+    acceleration), so that q̇ = q' ṡ and q̈ = q' u + q'' x.
+    """
+
+    first: np.ndarray  # (N + 1, n): q'(s_i)
+    second: np.ndarray  # (N + 1, n): q''(s_i)
+    steps: np.ndarray  # (N,): s_{i+1} - s_i, positive
+    acceleration: np.ndarray  # (n,): joint acceleration limits, |q̈| <= them, positive
+    max_square_speed: np.ndarray  # (N + 1,): the bound of x at each grid point (velocity)

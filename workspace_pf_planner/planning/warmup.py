@@ -7,6 +7,8 @@ import numpy as np
 from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import Obstacle
 from ..collision.world import CollisionWorld
+from ..execution.limits import JointLimits
+from ..execution.timing import smooth_trajectory
 from ..model.transforms import pose_matrix
 from ..params import PlannerParameters
 from ..perception.warmup import load_cloud_kernels
@@ -59,4 +61,7 @@ def load_compiled_kernels() -> None:
     points = pose_control_points(model, 'l2', 1.0, goal.position_only)
     seed_descents(model, points, pose_targets(points, goal), pose_test(model, goal, 'l2'),
                   params.switch_distance, q[None])
+    # The trajectory's timing (kernels.time_optimal_squared_speeds), on a path with a corner.
+    smooth_trajectory(np.array([[0.0, 0.0], [0.3, 0.1], [0.3, 0.2]]),
+                      JointLimits.from_parameters(np.ones(2), 1.0, 1.0, 10.0), lambda Q: -1)
     load_cloud_kernels()

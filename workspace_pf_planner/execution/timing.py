@@ -74,7 +74,7 @@ _TAPER_TIME = 0.4
 # (the rest is for the path acceleration's own terms and the window).
 _CURVATURE_JERK = 0.5
 # Share of the first and the last segment their one blend may take.
-_END_SHARE = 0.5
+_END_SHARE = 0.95
 
 
 class TrajectoryVerificationError(PlannerError):

@@ -207,6 +207,85 @@ def entry_fractions(distances, speed, growth, elements, obstacles, scale):
 
 
 @numba.njit(cache=True, nogil=True)
+def open_entries(distances, speed, growth, elements, obstacles, scale, span):
+    """The entries that two neighbouring rows' fractions do not clear, and their fractions.
+
+    ``entry_fractions`` without its (K, M) output: entry m is open when, at some k, its
+    fractions at rows k and k + 1 sum to less than ``span`` (the share of the motion
+    between neighbours). Returns the open entries (C,) in order and their fractions (K, C).
+    """
+    K, M = distances.shape
+    row = np.empty(K)
+    found = np.empty(M, dtype=np.int64)
+    count = 0
+    for m in range(M):
+        column = entry_column(m, elements, obstacles)
+        previous = np.inf
+        for k in range(K):
+            ks = k if speed.shape[0] > 1 else 0
+            kg = k if growth.shape[0] > 1 else 0
+            f = scale * _travel_fraction(distances[k, m], speed[ks, column], growth[kg, column])
+            if k > 0 and previous + f < span:
+                found[count] = m
+                count += 1
+                break
+            previous = f
+    out = np.empty((K, count))
+    for c in range(count):
+        m = found[c]
+        column = entry_column(m, elements, obstacles)
+        for k in range(K):
+            ks = k if speed.shape[0] > 1 else 0
+            kg = k if growth.shape[0] > 1 else 0
+            out[k, c] = scale * _travel_fraction(distances[k, m], speed[ks, column],
+                                                 growth[kg, column])
+    return found[:count].copy(), out
+
+
+@numba.njit(cache=True, nogil=True)
+def open_chords(distances, ahead_speed, ahead_growth, behind_speed, behind_growth, elements,
+                obstacles, scale):
+    """The (chord, entry) pairs of a polyline that its ends' bounds leave open.
+
+    Chord k runs from row k to row k + 1 of ``distances`` (K, M); row k's fraction along the
+    chord (``ahead_*``, row k) and row k + 1's back along it (``behind_*``, row k) must sum
+    to 1 at least, as ``entry_fractions`` of both with ``scale``. Returns chords and
+    entries (C,), in chord order, then entry order.
+    """
+    K, M = distances.shape
+    capacity = 1024
+    chords = np.empty(capacity, dtype=np.int64)
+    entries = np.empty(capacity, dtype=np.int64)
+    count = 0
+    for k in range(K - 1):
+        ka = k if ahead_speed.shape[0] > 1 else 0
+        kga = k if ahead_growth.shape[0] > 1 else 0
+        kb = k if behind_speed.shape[0] > 1 else 0
+        kgb = k if behind_growth.shape[0] > 1 else 0
+        for m in range(M):
+            column = entry_column(m, elements, obstacles)
+            forward = scale * _travel_fraction(distances[k, m], ahead_speed[ka, column],
+                                               ahead_growth[kga, column])
+            if forward >= 1.0:
+                continue
+            backward = scale * _travel_fraction(distances[k + 1, m], behind_speed[kb, column],
+                                                behind_growth[kgb, column])
+            if forward + backward >= 1.0:
+                continue
+            if count == capacity:
+                capacity *= 2
+                grown = np.empty(capacity, dtype=np.int64)
+                grown[:count] = chords[:count]
+                chords = grown
+                grown = np.empty(capacity, dtype=np.int64)
+                grown[:count] = entries[:count]
+                entries = grown
+            chords[count], entries[count] = k, m
+            count += 1
+    return chords[:count].copy(), entries[:count].copy()
+
+
+@numba.njit(cache=True, nogil=True)
 def entry_reaches(distances, travel, elements, obstacles, scale):
     """Per entry (M,), how many rows of ``travel`` (J, E + P) stay within scale·distance.
 

@@ -183,15 +183,13 @@ class MotionVerifier:
         poses, levers = self.frames(Q)
         distances, speeds, growths = self.closing_bounds(Q, poses, levers, delta)
         obstacles = len(self.world.active_obstacles)
-        fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
-                                            obstacles, 0.8)
         # Only the pairs that two neighbours' bounds do not clear need the sweep.
-        columns = np.nonzero((fractions[:-1] + fractions[1:] < 1.0 / intervals).any(axis=0))[0]
+        columns, fractions = kernels.open_entries(distances, speeds, growths, self.elements,
+                                                  obstacles, 0.8, 1.0 / intervals)
         if not len(columns):
             return []
         robot = self.world.robot
         elements = robot.element_poses(poses)
-        fractions = fractions[:, columns]
         measured = np.zeros(fractions.shape, dtype=bool)
 
         def measure(k, which):
@@ -282,15 +280,11 @@ class MotionVerifier:
         magnitudes = np.abs(np.diff(Q, axis=0))  # (K - 1, n)
         ahead = self.closing_terms(levers[:-1], magnitudes)
         behind = self.closing_terms(levers[1:], magnitudes)
-
-        def shares(d, terms):
-            return kernels.entry_fractions(np.ascontiguousarray(d), *terms, self.elements,
-                                           obstacles, 0.8)
-        forward, backward = shares(distances[:-1], ahead), shares(distances[1:], behind)
-        open_ = forward + backward < 1.0  # (K - 1, M)
-        chords, entries = np.nonzero(open_)
+        chords, entries = kernels.open_chords(np.ascontiguousarray(distances), *ahead, *behind,
+                                              self.elements, obstacles, 0.8)
+        still = np.ones(len(chords), dtype=bool)  # the pairs left open so far
         if not len(chords):
-            return ~open_.any(axis=1)
+            return np.ones(K - 1, dtype=bool)
         # Element frames only at the rows whose distances FCL may measure.
         rows = np.unique(np.concatenate((chords, chords + 1)))
         elements = robot.element_poses(poses[rows])
@@ -304,12 +298,16 @@ class MotionVerifier:
                 robot.pose(Q[row], poses[row], (elements[0][slot[row]], elements[1][slot[row]]))
                 exact[row, entry] = self.measure(entry)
             return exact[row, entry]
-        for entry in np.unique(entries).tolist():
+        by_entry = np.argsort(entries, kind='stable')  # each entry's chords, in order
+        starts = np.flatnonzero(np.r_[True, np.diff(entries[by_entry]) != 0])
+        for first, last in zip(starts.tolist(), np.r_[starts[1:], len(by_entry)].tolist()):
+            entry = int(entries[by_entry[first]])
             column = self.column(entry, obstacles)
             covered = 0  # chords before this one are proven for the entry
-            for chord in chords[entries == entry].tolist():
+            for pair in by_entry[first:last].tolist():
+                chord = int(chords[pair])
                 if chord < covered:
-                    open_[chord, entry] = False
+                    still[pair] = False
                     continue
                 d_a = distance(chord, entry)
                 if d_a < MIN_VERIFIED_CLEARANCE:
@@ -321,7 +319,7 @@ class MotionVerifier:
                     np.any(speed + growth > 0.8 * d_a) else len(window)
                 if reach:
                     covered = chord + reach
-                    open_[chord, entry] = False
+                    still[pair] = False
                     continue
                 d_b = distance(chord + 1, entry)
                 if d_b < MIN_VERIFIED_CLEARANCE:
@@ -330,8 +328,10 @@ class MotionVerifier:
                                           float(ahead[1][chord, column]))
                 share_b = travel_fraction(d_b, float(behind[0][chord, column]),
                                           float(behind[1][chord, column]))
-                open_[chord, entry] = 0.8 * (share_a + share_b) < 1.0
-        return ~open_.any(axis=1)
+                still[pair] = 0.8 * (share_a + share_b) < 1.0
+        proven = np.ones(K - 1, dtype=bool)
+        proven[chords[still]] = False
+        return proven
 
     def stepwise_first_unproven(self, Q: np.ndarray, lever_arms: np.ndarray,
                                 resolution: float) -> int:
@@ -404,6 +404,7 @@ class MotionVerifier:
         """
         Q = q + np.linspace(0.0, 0.05, 4)[:, None]
         self.certified_chords(Q)
+        self.uncertified(q, Q[-1] - q, 1.0)
         self.stepwise_first_unproven(Q, np.ones(len(q)), 0.01)
         self.safe_fraction(q, Q[-1] - q, 1.0)
         _, levers = self.frames(Q)

@@ -215,7 +215,6 @@ def open_entries(distances, speed, growth, elements, obstacles, scale, span):
     between neighbours). Returns the open entries (C,) in order and their fractions (K, C).
     """
     K, M = distances.shape
-    row = np.empty(K)
     found = np.empty(M, dtype=np.int64)
     count = 0
     for m in range(M):

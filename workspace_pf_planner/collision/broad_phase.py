@@ -9,7 +9,7 @@ would measure. ``BroadPhase.obstacle_bounds`` gives element-obstacle bounds at K
 obstacles: those the robot can reach at all.
 """
 
-from typing import Sequence
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -85,6 +85,28 @@ class BroadPhase:
         return kernels.obstacle_bounds(np.ascontiguousarray(poses, dtype=float), self.covers,
                                        self.kernel_obstacles, self._fixed_bounds,
                                        float(refine_below), bool(covers))
+
+    def open_entries(self, poses: np.ndarray, refine_below: float, speed: np.ndarray,
+                     growth: np.ndarray, scale: float, span: float):
+        """Return the element-obstacle entries neighbouring poses leave open, and fractions.
+
+        ``kernels.open_obstacle_entries`` on ``obstacle_bounds(poses, refine_below)``'s bounds
+        without building them: entries e A + a (A active obstacles), fractions (K, C).
+        """
+        return kernels.open_obstacle_entries(
+            np.ascontiguousarray(poses, dtype=float), self.covers, self.kernel_obstacles,
+            self._fixed_bounds, float(refine_below), speed, growth, float(scale), float(span))
+
+    def open_chords(self, poses: np.ndarray, refine_below: float, ahead, behind,
+                    scale: float) -> Tuple[np.ndarray, np.ndarray]:
+        """Return the (chord, entry) pairs between consecutive poses that bounds leave open.
+
+        ``kernels.open_obstacle_chords`` on ``obstacle_bounds(poses, refine_below)``'s bounds
+        without building them; ``ahead`` and ``behind`` are (speed, growth) per chord.
+        """
+        return kernels.open_obstacle_chords(
+            np.ascontiguousarray(poses, dtype=float), self.covers, self.kernel_obstacles,
+            self._fixed_bounds, float(refine_below), *ahead, *behind, float(scale))
 
     def posed_obstacle_bounds(self, refine_below: float, covers: bool = True) -> np.ndarray:
         """Return ``obstacle_bounds`` (E, A) at the robot's current pose, cached for it.

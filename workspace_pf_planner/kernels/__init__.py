@@ -28,7 +28,7 @@ from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematic
                      PathConstraints, RepulsiveRows, Settings, Spheres)
 from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
                      entry_fractions, entry_reaches, obstacle_bounds, open_chords,
-                     open_entries)
+                     open_entries, open_obstacle_chords, open_obstacle_entries)
 from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
@@ -52,9 +52,8 @@ __all__ = [
     'forward_kinematics', 'FROM_Q', 'Jacobians', 'JOINT_FIXED', 'JOINT_PRISMATIC',
     'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT',
     'obstacle_bounds', 'Obstacles', 'ObstacleKind', 'open_chords', 'open_entries',
-    'PathConstraints', 'point_jacobians',
-    'pose_seed_descents',
-    'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
+    'open_obstacle_chords', 'open_obstacle_entries', 'PathConstraints', 'point_jacobians',
+    'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
     'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
     'time_optimal_squared_speeds',
 ]

@@ -62,6 +62,68 @@ def _bound_distance(kind, R, t, size, centre, radius, x, y, z):
 
 
 @numba.njit(cache=True, nogil=True)
+def _places(T, covers):
+    """World centres of the elements' bounding spheres (K, E, 3) and cover spheres (K, C, 3)."""
+    K = T.shape[0]
+    E = covers.element_links.shape[0]
+    C = covers.cover_links.shape[0]
+    elements = np.empty((K, E, 3))
+    spheres = np.empty((K, C, 3))
+    for k in range(K):
+        for e in range(E):
+            M = T[k, covers.element_links[e]]
+            c = covers.element_centres[e]
+            for r in range(3):
+                elements[k, e, r] = M[r, 0] * c[0] + M[r, 1] * c[1] + M[r, 2] * c[2] + M[r, 3]
+        for s in range(C):
+            M = T[k, covers.cover_links[s]]
+            c = covers.cover_centres[s]
+            for r in range(3):
+                spheres[k, s, r] = M[r, 0] * c[0] + M[r, 1] * c[1] + M[r, 2] * c[2] + M[r, 3]
+    return elements, spheres
+
+
+@numba.njit(cache=True)
+def _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, use_covers):
+    """Refine a pair's sphere bound ``b`` (under ``refine_below``) as ``obstacle_bounds`` does.
+
+    Called for near pairs only: a call passes the bundles' arrays (reference counts), which
+    for every far pair would cost more than its bound.
+    """
+    kind, R, t, size = obstacles.kinds[o], obstacles.rotations[o], \
+        obstacles.translations[o], obstacles.sizes[o]
+    centre, o_radius = obstacles.bound_centres[o], obstacles.bound_radii[o]
+    radius = covers.element_radii[e]
+    b = max(b, _bound_distance(kind, R, t, size, centre, o_radius, elements[k, e, 0],
+                               elements[k, e, 1], elements[k, e, 2]) - radius)
+    count = covers.cover_counts[e]
+    if b >= refine_below or not use_covers or count == 0:
+        return b
+    start = covers.cover_starts[e]
+    fine = np.inf
+    for s in range(start, start + count):
+        fine = min(fine, _bound_distance(kind, R, t, size, centre, o_radius, spheres[k, s, 0],
+                                         spheres[k, s, 1], spheres[k, s, 2])
+                   - covers.cover_radii[s])
+    return max(b, fine)
+
+
+@numba.njit(cache=True)
+def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refine_below):
+    """``obstacle_bounds``' bound of element e and obstacle o at pose k (cover spheres on)."""
+    if not covers.moves[e]:
+        return fixed_bounds[e, o]
+    centres = obstacles.bound_centres
+    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                  + (elements[k, e, 1] - centres[o, 1]) ** 2
+                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
+        - covers.element_radii[e] - obstacles.bound_radii[o]
+    if b < refine_below:
+        b = _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, True)
+    return b
+
+
+@numba.njit(cache=True, nogil=True)
 def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers):
     """Lower bounds (K, E, O) of element-obstacle distances at link poses T (K, L, 4, 4).
 
@@ -82,49 +144,127 @@ def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers
     E = covers.element_links.shape[0]
     columns = obstacles.kinds.shape[0]
     out = np.empty((K, E, columns))
-    kinds, R, t, size = obstacles.kinds, obstacles.rotations, obstacles.translations, \
-        obstacles.sizes
-    o_centres, o_radii = obstacles.bound_centres, obstacles.bound_radii
-    world = np.empty((max(covers.cover_counts.max() if E else 0, 1), 3))
+    elements, spheres = _places(T, covers)
+    centres, radii = obstacles.bound_centres, obstacles.bound_radii
     for k in range(K):
         for e in range(E):
             if not covers.moves[e]:
-                for o in range(columns):
-                    out[k, e, o] = fixed_bounds[e, o]
+                out[k, e, :] = fixed_bounds[e]
                 continue
-            M = T[k, covers.element_links[e]]
-            c = covers.element_centres[e]
-            x = M[0, 0] * c[0] + M[0, 1] * c[1] + M[0, 2] * c[2] + M[0, 3]
-            y = M[1, 0] * c[0] + M[1, 1] * c[1] + M[1, 2] * c[2] + M[1, 3]
-            z = M[2, 0] * c[0] + M[2, 1] * c[1] + M[2, 2] * c[2] + M[2, 3]
+            x, y, z = elements[k, e, 0], elements[k, e, 1], elements[k, e, 2]
             radius = covers.element_radii[e]
-            start, spheres = covers.cover_starts[e], covers.cover_counts[e]
-            placed = False  # the cover spheres' world centres, computed when first needed
             for o in range(columns):
-                b = math.sqrt((x - o_centres[o, 0]) ** 2 + (y - o_centres[o, 1]) ** 2
-                              + (z - o_centres[o, 2]) ** 2) - radius - o_radii[o]
+                b = math.sqrt((x - centres[o, 0]) ** 2 + (y - centres[o, 1]) ** 2
+                              + (z - centres[o, 2]) ** 2) - radius - radii[o]
                 if b < refine_below:
-                    exact = _bound_distance(kinds[o], R[o], t[o], size[o], o_centres[o],
-                                            o_radii[o], x, y, z) - radius
-                    b = max(b, exact)
-                    if b < refine_below and use_covers and spheres > 0:
-                        if not placed:
-                            for s in range(spheres):
-                                S = T[k, covers.cover_links[start + s]]
-                                p = covers.cover_centres[start + s]
-                                for r in range(3):
-                                    world[s, r] = S[r, 0] * p[0] + S[r, 1] * p[1] + \
-                                        S[r, 2] * p[2] + S[r, 3]
-                            placed = True
-                        fine = np.inf
-                        for s in range(spheres):
-                            d = _bound_distance(kinds[o], R[o], t[o], size[o], o_centres[o],
-                                                o_radii[o], world[s, 0], world[s, 1],
-                                                world[s, 2]) - covers.cover_radii[start + s]
-                            fine = min(fine, d)
-                        b = max(b, fine)
+                    b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                 refine_below, use_covers)
                 out[k, e, o] = b
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def open_obstacle_entries(T, covers, obstacles, fixed_bounds, refine_below, speed, growth,
+                          scale, span):
+    """``open_entries`` of the element-obstacle bounds at poses T, without their (K, E, A).
+
+    The bounds are those of ``obstacle_bounds`` (with the cover spheres), measured pair by
+    pair where they are looked at. Returns the open entries (element-major, e A + o) and
+    their fractions (K, C).
+    """
+    K = T.shape[0]
+    E = covers.element_links.shape[0]
+    A = obstacles.kinds.shape[0]
+    elements, spheres = _places(T, covers)
+    found = np.empty(E * A, dtype=np.int64)
+    count = 0
+    centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
+    for e in range(E):
+        radius = covers.element_radii[e]
+        for o in range(A):
+            previous = np.inf
+            for k in range(K):
+                if moves[e]:  # the sphere bound inline: a call per far pair costs more
+                    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                                  + (elements[k, e, 1] - centres[o, 1]) ** 2
+                                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
+                        - radius - radii[o]
+                    if b < refine_below:
+                        b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                     refine_below, True)
+                else:
+                    b = fixed_bounds[e, o]
+                f = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
+                                             growth[k if growth.shape[0] > 1 else 0, e])
+                if k > 0 and previous + f < span:
+                    found[count] = e * A + o
+                    count += 1
+                    break
+                previous = f
+    out = np.empty((K, count))
+    for c in range(count):
+        e, o = found[c] // A, found[c] % A
+        for k in range(K):
+            b = _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds,
+                          refine_below)
+            out[k, c] = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
+                                                 growth[k if growth.shape[0] > 1 else 0, e])
+    return found[:count].copy(), out
+
+
+@numba.njit(cache=True, nogil=True)
+def open_obstacle_chords(T, covers, obstacles, fixed_bounds, refine_below, ahead_speed,
+                         ahead_growth, behind_speed, behind_growth, scale):
+    """``open_chords`` of the element-obstacle bounds at poses T, without their (K, E, A).
+
+    Returns chords and entries (element-major, e A + o), in chord order, then entry order.
+    """
+    K = T.shape[0]
+    E = covers.element_links.shape[0]
+    A = obstacles.kinds.shape[0]
+    elements, spheres = _places(T, covers)
+    centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
+    capacity = 1024
+    chords = np.empty(capacity, dtype=np.int64)
+    entries = np.empty(capacity, dtype=np.int64)
+    count = 0
+    for k in range(K - 1):
+        for e in range(E):
+            a_speed = ahead_speed[k if ahead_speed.shape[0] > 1 else 0, e]
+            a_growth = ahead_growth[k if ahead_growth.shape[0] > 1 else 0, e]
+            b_speed = behind_speed[k if behind_speed.shape[0] > 1 else 0, e]
+            b_growth = behind_growth[k if behind_growth.shape[0] > 1 else 0, e]
+            radius = covers.element_radii[e]
+            for o in range(A):
+                if moves[e]:  # the sphere bound inline: a call per far pair costs more
+                    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                                  + (elements[k, e, 1] - centres[o, 1]) ** 2
+                                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
+                        - radius - radii[o]
+                    if b < refine_below:
+                        b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                     refine_below, True)
+                else:
+                    b = fixed_bounds[e, o]
+                forward = scale * _travel_fraction(b, a_speed, a_growth)
+                if forward >= 1.0:
+                    continue
+                backward = scale * _travel_fraction(
+                    _bound_at(k + 1, e, o, elements, spheres, covers, obstacles,
+                              fixed_bounds, refine_below), b_speed, b_growth)
+                if forward + backward >= 1.0:
+                    continue
+                if count == capacity:
+                    capacity *= 2
+                    grown = np.empty(capacity, dtype=np.int64)
+                    grown[:count] = chords[:count]
+                    chords = grown
+                    grown = np.empty(capacity, dtype=np.int64)
+                    grown[:count] = entries[:count]
+                    entries = grown
+                chords[count], entries[count] = k, e * A + o
+                count += 1
+    return chords[:count].copy(), entries[:count].copy()
 
 
 @numba.njit(cache=True, nogil=True)

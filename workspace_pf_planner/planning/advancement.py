@@ -181,11 +181,19 @@ class MotionVerifier:
         s = np.linspace(0.0, 1.0, intervals + 1)
         Q = q_a + s[:, None] * delta
         poses, levers = self.frames(Q)
-        distances, speeds, growths = self.closing_bounds(Q, poses, levers, delta)
+        speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
+        growths = growths[:1]
         obstacles = len(self.world.active_obstacles)
-        # Only the pairs that two neighbours' bounds do not clear need the sweep.
-        columns, fractions = kernels.open_entries(distances, speeds, growths, self.elements,
-                                                  obstacles, 0.8, 1.0 / intervals)
+        # Only the pairs that two neighbours' bounds do not clear need the sweep. Bounds
+        # refined up to CERTIFY_SPACING, as closing_bounds' of configurations this far apart.
+        columns, fractions = self.world.broad_phase.open_entries(
+            poses, CERTIFY_SPACING, speeds, growths, 0.8, 1.0 / intervals)
+        pair_gaps = np.ascontiguousarray(self.world.robot.pair_bounds(poses)) \
+            if self.world.robot.self_collision else np.zeros((len(Q), 0))
+        pairs, pair_fractions = kernels.open_entries(pair_gaps, speeds, growths,
+                                                     self.elements, 0, 0.8, 1.0 / intervals)
+        columns = np.concatenate((columns, self.elements * obstacles + pairs))
+        fractions = np.hstack((fractions, pair_fractions))
         if not len(columns):
             return []
         robot = self.world.robot
@@ -274,14 +282,18 @@ class MotionVerifier:
         """
         world, robot = self.world, self.world.robot
         poses, levers = self.frames(Q)  # (K, L, 4, 4), (K, E, n)
-        gaps, pair_gaps = world.batch_contact_bounds(poses, CERTIFY_SPACING)
-        K, obstacles = len(Q), gaps.shape[2]
-        distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)  # (K, M)
+        K, obstacles = len(Q), len(world.active_obstacles)
         magnitudes = np.abs(np.diff(Q, axis=0))  # (K - 1, n)
         ahead = self.closing_terms(levers[:-1], magnitudes)
         behind = self.closing_terms(levers[1:], magnitudes)
-        chords, entries = kernels.open_chords(np.ascontiguousarray(distances), *ahead, *behind,
-                                              self.elements, obstacles, 0.8)
+        chords, entries = world.broad_phase.open_chords(poses, CERTIFY_SPACING, ahead, behind,
+                                                        0.8)
+        pair_gaps = np.ascontiguousarray(robot.pair_bounds(poses)) if robot.self_collision \
+            else np.zeros((K, 0))
+        pair_chords, pairs = kernels.open_chords(pair_gaps, *ahead, *behind, self.elements, 0,
+                                                 0.8)
+        chords = np.concatenate((chords, pair_chords))
+        entries = np.concatenate((entries, self.elements * obstacles + pairs))
         still = np.ones(len(chords), dtype=bool)  # the pairs left open so far
         if not len(chords):
             return np.ones(K - 1, dtype=bool)

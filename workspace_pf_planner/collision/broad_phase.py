@@ -21,6 +21,10 @@ from .sphere_sets import norms
 # Obstacles farther than this beyond the robot's reach are never queried [m] (more than any
 # influence distance, padding or refinement distance in use).
 _CULL_MARGIN = 1.0
+# The obstacle grid's cell edge [m], and the bounding radius past which an obstacle is listed
+# apart (always a candidate) rather than in every cell it overlaps [m].
+_GRID_CELL = 0.1
+_GRID_LARGE = 0.25
 
 
 class BroadPhase:
@@ -56,6 +60,11 @@ class BroadPhase:
         self.kernel_obstacles = kernels.Obstacles(
             *kernel_obstacle_arrays(self._obstacles, self.active), self.active_centres,
             self.active_radii)
+        # Which obstacles are near a point (a cloud's thousands of boxes, mostly far).
+        origin, shape, starts, members, large = kernels.build_obstacle_grid(
+            np.ascontiguousarray(self.active_centres, dtype=float).reshape(-1, 3),
+            np.ascontiguousarray(self.active_radii, dtype=float), _GRID_CELL, _GRID_LARGE)
+        self.grid = kernels.ObstacleGrid(origin, _GRID_CELL, shape, starts, members, large)
         self._posed_stamp = -1
         self._posed_refined = -np.inf
         self._posed_covered = False
@@ -95,7 +104,8 @@ class BroadPhase:
         """
         return kernels.open_obstacle_entries(
             np.ascontiguousarray(poses, dtype=float), self.covers, self.kernel_obstacles,
-            self._fixed_bounds, float(refine_below), speed, growth, float(scale), float(span))
+            self.grid, self._fixed_bounds, float(refine_below), speed, growth, float(scale),
+            float(span))
 
     def open_chords(self, poses: np.ndarray, refine_below: float, ahead, behind,
                     scale: float) -> Tuple[np.ndarray, np.ndarray]:
@@ -106,7 +116,7 @@ class BroadPhase:
         """
         return kernels.open_obstacle_chords(
             np.ascontiguousarray(poses, dtype=float), self.covers, self.kernel_obstacles,
-            self._fixed_bounds, float(refine_below), *ahead, *behind, float(scale))
+            self.grid, self._fixed_bounds, float(refine_below), *ahead, *behind, float(scale))
 
     def posed_obstacle_bounds(self, refine_below: float, covers: bool = True) -> np.ndarray:
         """Return ``obstacle_bounds`` (E, A) at the robot's current pose, cached for it.

@@ -16,6 +16,7 @@ would set the time. Data crosses into them as the named bundles of ``arrays``, b
 - ``bounds``: lower bounds of element-obstacle distances (bounding spheres, exact shapes,
   cover spheres) and the travel that can close them, for the verification.
 - ``pose_ik``: a pose goal's goal-configuration descents (the tool's attraction alone).
+- ``obstacle_grid``: the obstacles near a point (a uniform grid of their bounding spheres).
 - ``path_timing``: the time-optimal path speed within joint velocity and acceleration
   limits (TOPP-RA), for the trajectory's timing.
 
@@ -24,8 +25,8 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 ``__pycache__`` so that the callers compile again.
 """
 
-from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, Obstacles,
-                     PathConstraints, RepulsiveRows, Settings, Spheres)
+from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, ObstacleGrid,
+                     Obstacles, PathConstraints, RepulsiveRows, Settings, Spheres)
 from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
                      entry_fractions, entry_reaches, obstacle_bounds, open_chords,
                      open_entries, open_obstacle_chords, open_obstacle_entries)
@@ -33,6 +34,7 @@ from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
 from .field import descent_field, sphere_descent_field
 from .kinematics import forward_kinematics, point_jacobians
+from .obstacle_grid import build_obstacle_grid, grid_candidates
 from .path_timing import time_optimal_squared_speeds
 from .pose_ik import pose_seed_descents
 from .sphere_distances import (first_sphere_contact, sphere_obstacle_proximities,
@@ -45,15 +47,15 @@ STEPPED, AT_GOAL, NEAR_GOAL, STALLED, NEEDS_VERDICT, NEEDS_ROWS = Event
 FROM_Q, CANDIDATE_CLEAR, CANDIDATE_TOUCHING, CANDIDATE_ROWS = Resume
 
 __all__ = [
-    'AT_GOAL', 'AttractivePoints', 'BOX', 'CANDIDATE_CLEAR', 'CANDIDATE_ROWS',
-    'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_terms', 'Counter', 'CYLINDER',
-    'DescentState', 'descend', 'descent_field', 'element_lever_arms', 'ElementCovers',
-    'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
-    'forward_kinematics', 'FROM_Q', 'Jacobians', 'JOINT_FIXED', 'JOINT_PRISMATIC',
-    'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS', 'NEEDS_VERDICT',
-    'obstacle_bounds', 'Obstacles', 'ObstacleKind', 'open_chords', 'open_entries',
-    'open_obstacle_chords', 'open_obstacle_entries', 'PathConstraints', 'point_jacobians',
-    'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE', 'sphere_descent_field',
-    'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres', 'STALLED', 'STEPPED',
-    'time_optimal_squared_speeds',
+    'AT_GOAL', 'AttractivePoints', 'BOX', 'build_obstacle_grid', 'CANDIDATE_CLEAR',
+    'CANDIDATE_ROWS', 'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_terms',
+    'Counter', 'CYLINDER', 'descend', 'descent_field', 'DescentState', 'element_lever_arms',
+    'ElementCovers', 'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
+    'forward_kinematics', 'FROM_Q', 'grid_candidates', 'Jacobians', 'JOINT_FIXED',
+    'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS',
+    'NEEDS_VERDICT', 'obstacle_bounds', 'ObstacleGrid', 'ObstacleKind', 'Obstacles', 'open_chords',
+    'open_entries', 'open_obstacle_chords', 'open_obstacle_entries', 'PathConstraints',
+    'point_jacobians', 'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE',
+    'sphere_descent_field', 'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres',
+    'STALLED', 'STEPPED', 'time_optimal_squared_speeds',
 ]

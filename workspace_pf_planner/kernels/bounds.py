@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from .obstacle_grid import grid_candidates
 from .sphere_distances import _obstacle_distance
 
 
@@ -164,43 +165,62 @@ def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers
 
 
 @numba.njit(cache=True, nogil=True)
-def open_obstacle_entries(T, covers, obstacles, fixed_bounds, refine_below, speed, growth,
+def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below, speed, growth,
                           scale, span):
-    """``open_entries`` of the element-obstacle bounds at poses T, without their (K, E, A).
+    """``open_entries`` of the element-obstacle bounds at poses T, without their (K, E, O).
 
     The bounds are those of ``obstacle_bounds`` (with the cover spheres), measured pair by
-    pair where they are looked at. Returns the open entries (element-major, e A + o) and
-    their fractions (K, C).
+    pair where they are looked at, and only for the pairs ``grid`` (an ``ObstacleGrid``)
+    finds near enough to be open at some pose: a fraction under ``span`` needs a bound
+    under span / scale of the travel. Returns the open entries (element-major, e A + a)
+    and their fractions (K, C).
     """
     K = T.shape[0]
     E = covers.element_links.shape[0]
     A = obstacles.kinds.shape[0]
     elements, spheres = _places(T, covers)
+    centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
+    near = np.zeros(E * A, dtype=np.bool_)
+    stamp = np.full(A, -1, dtype=np.int64)
+    listed = np.empty(A, dtype=np.int64)
+    sigma = span / scale
+    for e in range(E):
+        if not moves[e]:
+            near[e * A:(e + 1) * A] = True
+            continue
+        for k in range(K):
+            travel = sigma * speed[k if speed.shape[0] > 1 else 0, e] + \
+                0.5 * sigma * sigma * growth[k if growth.shape[0] > 1 else 0, e]
+            count = grid_candidates(grid, elements[k, e, 0], elements[k, e, 1],
+                                    elements[k, e, 2], covers.element_radii[e] + travel,
+                                    stamp, k * E + e, listed)
+            for c in range(count):
+                near[e * A + listed[c]] = True
     found = np.empty(E * A, dtype=np.int64)
     count = 0
-    centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
-    for e in range(E):
+    for m in range(E * A):
+        if not near[m]:
+            continue
+        e, o = m // A, m % A
         radius = covers.element_radii[e]
-        for o in range(A):
-            previous = np.inf
-            for k in range(K):
-                if moves[e]:  # the sphere bound inline: a call per far pair costs more
-                    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
-                                  + (elements[k, e, 1] - centres[o, 1]) ** 2
-                                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
-                        - radius - radii[o]
-                    if b < refine_below:
-                        b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
-                                     refine_below, True)
-                else:
-                    b = fixed_bounds[e, o]
-                f = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
-                                             growth[k if growth.shape[0] > 1 else 0, e])
-                if k > 0 and previous + f < span:
-                    found[count] = e * A + o
-                    count += 1
-                    break
-                previous = f
+        previous = np.inf
+        for k in range(K):
+            if moves[e]:  # the sphere bound inline: a call per far pair costs more
+                b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                              + (elements[k, e, 1] - centres[o, 1]) ** 2
+                              + (elements[k, e, 2] - centres[o, 2]) ** 2) - radius - radii[o]
+                if b < refine_below:
+                    b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                 refine_below, True)
+            else:
+                b = fixed_bounds[e, o]
+            f = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
+                                         growth[k if growth.shape[0] > 1 else 0, e])
+            if k > 0 and previous + f < span:
+                found[count] = m
+                count += 1
+                break
+            previous = f
     out = np.empty((K, count))
     for c in range(count):
         e, o = found[c] // A, found[c] % A
@@ -213,17 +233,23 @@ def open_obstacle_entries(T, covers, obstacles, fixed_bounds, refine_below, spee
 
 
 @numba.njit(cache=True, nogil=True)
-def open_obstacle_chords(T, covers, obstacles, fixed_bounds, refine_below, ahead_speed,
+def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below, ahead_speed,
                          ahead_growth, behind_speed, behind_growth, scale):
-    """``open_chords`` of the element-obstacle bounds at poses T, without their (K, E, A).
+    """``open_chords`` of the element-obstacle bounds at poses T, without their (K, E, O).
 
-    Returns chords and entries (element-major, e A + o), in chord order, then entry order.
+    Only the pairs ``grid`` finds near enough at a chord's first pose are measured (a
+    forward fraction under 1 needs a bound under 1 / scale of the travel). Returns chords
+    and entries (element-major, e A + a), in chord order.
     """
     K = T.shape[0]
     E = covers.element_links.shape[0]
     A = obstacles.kinds.shape[0]
     elements, spheres = _places(T, covers)
     centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
+    stamp = np.full(A, -1, dtype=np.int64)
+    listed = np.empty(A, dtype=np.int64)
+    every = np.arange(A)
+    sigma = 1.0 / scale
     capacity = 1024
     chords = np.empty(capacity, dtype=np.int64)
     entries = np.empty(capacity, dtype=np.int64)
@@ -235,7 +261,16 @@ def open_obstacle_chords(T, covers, obstacles, fixed_bounds, refine_below, ahead
             b_speed = behind_speed[k if behind_speed.shape[0] > 1 else 0, e]
             b_growth = behind_growth[k if behind_growth.shape[0] > 1 else 0, e]
             radius = covers.element_radii[e]
-            for o in range(A):
+            if moves[e]:
+                near = grid_candidates(
+                    grid, elements[k, e, 0], elements[k, e, 1], elements[k, e, 2],
+                    radius + sigma * a_speed + 0.5 * sigma * sigma * a_growth, stamp,
+                    k * E + e, listed)
+            else:
+                listed[:] = every
+                near = A
+            for c in range(near):
+                o = listed[c]
                 if moves[e]:  # the sphere bound inline: a call per far pair costs more
                     b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
                                   + (elements[k, e, 1] - centres[o, 1]) ** 2

@@ -18,6 +18,7 @@ import numpy as np
 
 from .codes import ObstacleKind
 from .kinematics import forward_kinematics, world_points
+from .obstacle_grid import grid_candidates
 
 
 @numba.njit(cache=True)
@@ -355,7 +356,8 @@ def point_obstacle_proximities(T, links, local, obstacles, cutoff):
 
 
 @numba.njit(cache=True)
-def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
+def _sphere_contacts(T, spheres, obstacles, grid, padding, self_collision, stamp, listed,
+                     mark):
     """The pairs at poses ``T`` that the fitted spheres cannot keep ``padding`` apart.
 
     Element-obstacle pairs (every element, the fixed ones too; bounding spheres within
@@ -364,6 +366,8 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
     pairs whose nearest spheres less both deviations touch (self contact has no padding).
     The others are clear: a hull is not farther than its spheres less the deviation (as
     measured on samples of the hull; the exact check does not rely on it).
+    Only the obstacles ``grid`` lists near an element's bounding sphere are looked at
+    (``stamp``, ``listed``: its scratch arrays (O,); ``mark``: this call's first query).
     Returns (elements, obstacles) and the indices of the checked pairs.
     """
     kinds, element_links, deviation = obstacles.kinds, spheres.element_links, spheres.deviation
@@ -377,7 +381,10 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
     columns = np.empty(element_links.shape[0] * count_obstacles, dtype=np.int64)
     found = 0
     for e in range(element_links.shape[0]):
-        for ob in range(count_obstacles):
+        near = grid_candidates(grid, centres[e, 0], centres[e, 1], centres[e, 2],
+                               element_radii[e] + padding, stamp, mark + e, listed)
+        for c in range(near):
+            ob = listed[c]
             gap = _gap(centres[e], element_radii[e], obstacles.bound_centres[ob],
                        obstacles.bound_radii[ob])
             if gap > padding:
@@ -411,17 +418,22 @@ def _sphere_contacts(T, spheres, obstacles, padding, self_collision):
 
 
 @numba.njit(cache=True, nogil=True)
-def first_sphere_contact(Q, start, kinematics, spheres, obstacles, padding, self_collision):
+def first_sphere_contact(Q, start, kinematics, spheres, obstacles, grid, padding,
+                         self_collision):
     """The first of configurations Q[start:] with pairs its spheres cannot clear, or -1.
 
-    ``kinematics``, ``spheres``, ``obstacles``: ``Kinematics``, ``Spheres`` and
-    ``Obstacles`` bundles. Returns its index and the pairs (``_sphere_contacts``) for FCL to
-    decide.
+    ``kinematics``, ``spheres``, ``obstacles``, ``grid``: ``Kinematics``, ``Spheres``,
+    ``Obstacles`` and their ``ObstacleGrid``. Returns its index and the pairs
+    (``_sphere_contacts``) for FCL to decide.
     """
+    stamp = np.full(obstacles.kinds.shape[0], -1, dtype=np.int64)
+    listed = np.empty(obstacles.kinds.shape[0], dtype=np.int64)
+    queries = spheres.element_links.shape[0]
     for k in range(start, Q.shape[0]):
         T, _, _ = forward_kinematics(Q[k:k + 1], kinematics)
-        elements, columns, pairs = _sphere_contacts(T[0], spheres, obstacles, padding,
-                                                    self_collision)
+        elements, columns, pairs = _sphere_contacts(T[0], spheres, obstacles, grid, padding,
+                                                    self_collision, stamp, listed,
+                                                    (k - start) * queries)
         if elements.shape[0] or pairs.shape[0]:
             return k, elements, columns, pairs
     none = np.zeros(0, dtype=np.int64)

@@ -3,12 +3,15 @@
 """Tests of kernels.obstacle_grid and of the checks that look obstacles up in it."""
 
 import numpy as np
+import pytest
 
 from conftest import PANDA_READY
 from workspace_pf_planner import kernels
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.model.transforms import pose_matrix
+from workspace_pf_planner.params import PlannerParameters
+from workspace_pf_planner.planning.field import PotentialField
 from workspace_pf_planner.planning.advancement import CERTIFY_SPACING, MotionVerifier
 
 
@@ -54,7 +57,7 @@ def _cloud_world(panda_geometry, large):
 
 
 def test_checks_through_the_grid_give_what_every_obstacle_gives(panda_geometry):
-    """Show the batched proofs and the search's check are the same with and without the grid.
+    """Show the proofs, the search's check and the field are the same with and without the grid.
 
     One world looks obstacles up in its grid, the other at all of them (every obstacle
     listed apart), on the same motions among 600 small boxes.
@@ -85,6 +88,12 @@ def test_checks_through_the_grid_give_what_every_obstacle_gives(panda_geometry):
         np.testing.assert_array_equal(e1, e2)
         np.testing.assert_array_equal(f1, f2)
         assert c1 == c2 and (p1 == p2).all() and k1 == k2
+        # The field: the repulsion of every sphere within its influence distance.
+        fields = [PotentialField(world, PlannerParameters(), q_b).evaluate(q_a)
+                  for world in (gridded, every)]
+        np.testing.assert_allclose(fields[0].torque, fields[1].torque, rtol=1e-12, atol=1e-12)
+        assert fields[0].potential == pytest.approx(fields[1].potential, rel=1e-12)
+        assert fields[0].touching == fields[1].touching
         opened += len(e1) + len(c1)
         touching += k1 >= 0
     # The motions come near enough to boxes for some pairs to stay open and some to touch.

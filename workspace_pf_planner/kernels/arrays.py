@@ -86,6 +86,22 @@ class Obstacles(NamedTuple):
     bound_radii: np.ndarray  # (O,) [m]: bounding-sphere radius
 
 
+class ObstacleGrid(NamedTuple):
+    """The active obstacles' bounding spheres binned in a uniform grid (``BroadPhase.grid``).
+
+    Each obstacle is listed in every cell its bounding sphere's box overlaps; obstacles
+    larger than the grid's ``large_radius`` are listed apart and always taken. Cells are
+    numbered ``(i * ny + j) * nz + k``.
+    """
+
+    origin: np.ndarray  # (3,) [m]: the lower corner of cell (0, 0, 0)
+    cell: float  # [m]: the cells' edge
+    shape: np.ndarray  # (3,) int64: cells along x, y, z
+    starts: np.ndarray  # (C + 1,) int64: members[starts[c]:starts[c + 1]] lie in cell c
+    members: np.ndarray  # (M,) int64: obstacle columns
+    large: np.ndarray  # (B,) int64: the columns listed apart
+
+
 class AttractivePoints(NamedTuple):
     """The attractive control points and their goals (``PotentialField.kernel_field``)."""
 
@@ -106,6 +122,7 @@ class Field(NamedTuple):
     switch_distance: float  # [m]: where the attractive potential turns from quadratic to conic
     spheres: Spheres
     obstacles: Obstacles
+    grid: ObstacleGrid  # the obstacles near a point
     cutoff: np.ndarray  # (O,) [m]: influence distance ρ0 of each active obstacle
     obstacle_gain: np.ndarray  # (O,): repulsive gain η of each active obstacle
     floating: bool  # whether the sphere distances repel (else they only find contacts)
@@ -179,19 +196,3 @@ class PathConstraints(NamedTuple):
     steps: np.ndarray  # (N,): s_{i+1} - s_i, positive
     acceleration: np.ndarray  # (n,): joint acceleration limits, |q̈| <= them, positive
     max_square_speed: np.ndarray  # (N + 1,): the bound of x at each grid point (velocity)
-
-
-class ObstacleGrid(NamedTuple):
-    """The active obstacles' bounding spheres binned in a uniform grid (``BroadPhase.grid``).
-
-    Each obstacle is listed in every cell its bounding sphere's box overlaps; obstacles
-    larger than the grid's ``large_radius`` are listed apart and always taken. Cells are
-    numbered ``(i * ny + j) * nz + k``.
-    """
-
-    origin: np.ndarray  # (3,) [m]: the lower corner of cell (0, 0, 0)
-    cell: float  # [m]: the cells' edge
-    shape: np.ndarray  # (3,) int64: cells along x, y, z
-    starts: np.ndarray  # (C + 1,) int64: members[starts[c]:starts[c + 1]] lie in cell c
-    members: np.ndarray  # (M,) int64: obstacle columns
-    large: np.ndarray  # (B,) int64: the columns listed apart

@@ -144,11 +144,13 @@ def _proximity_rows(kept):
 
 
 @numba.njit(cache=True, nogil=True)
-def sphere_obstacle_proximities(T, spheres, obstacles, cutoff, link_count):
+def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff, link_count):
     """Nearest points of links and analytic obstacles, measured on the fitted spheres.
 
     ``T`` (L, 4, 4): link poses; ``spheres``, ``obstacles``: ``Spheres`` and ``Obstacles``
-    bundles; ``cutoff`` (O,) [m]: each obstacle's reach. Obstacles of kind < 0 (meshes) are
+    bundles, ``grid`` their ``ObstacleGrid`` (only the obstacles it lists within the largest
+    cutoff of an element are looked at); ``cutoff`` (O,) [m]: each obstacle's reach.
+    Obstacles of kind < 0 (meshes) are
     skipped. Per (moving element, obstacle) pair whose bounding spheres are within the
     obstacle's ``cutoff``: the smallest signed distance of the element's spheres to the
     obstacle. Per (link, obstacle) the nearest of its elements is kept when closer than the
@@ -171,10 +173,18 @@ def sphere_obstacle_proximities(T, spheres, obstacles, cutoff, link_count):
     contacts = 0
     world = world_points(T, spheres.sphere_links, spheres.sphere_local)
     centres = world_points(T, element_links, spheres.element_centres)
+    widest = 0.0
+    for ob in range(count_obstacles):
+        widest = max(widest, cutoff[ob])
+    stamp = np.full(count_obstacles, -1, dtype=np.int64)
+    listed = np.empty(count_obstacles, dtype=np.int64)
     for e in moving:
         link = element_links[e]
         first = spheres.sphere_starts[e]
-        for ob in range(count_obstacles):
+        near = grid_candidates(grid, centres[e, 0], centres[e, 1], centres[e, 2],
+                               spheres.element_radii[e] + widest, stamp, e, listed)
+        for c in range(near):
+            ob = listed[c]
             gap = _gap(centres[e], spheres.element_radii[e], obstacles.bound_centres[ob],
                        obstacles.bound_radii[ob])
             if kinds[ob] < 0 or gap >= cutoff[ob]:

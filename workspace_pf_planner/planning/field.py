@@ -136,7 +136,7 @@ class PotentialField:
             np.ascontiguousarray(self.goal_positions))
         self.kernel_field = kernels.Field(
             self.q_goal, *model.kernel_jacobians, attractive, float(params.switch_distance),
-            world.kernel_spheres, world.kernel_obstacles,
+            world.kernel_spheres, world.kernel_obstacles, world.broad_phase.grid,
             np.ascontiguousarray(influence[world.active_obstacles]),
             np.ascontiguousarray(gain[world.active_obstacles]), bool(params.floating_repulsive),
             bool(world.robot.self_collision), float(self.self_influence),

@@ -80,8 +80,10 @@ class BroadPhase:
         self._fixed_bounds = np.zeros((len(moves), len(self.active)))
         if len(self.fixed_elements):
             rest = robot.model.link_pose_batch(np.zeros((1, robot.model.dof)))
+            # Measured for the fixed elements only (marked as the moving ones here); the
+            # others keep the zeros they are passed, which no query reads.
             self._fixed_bounds = kernels.obstacle_bounds(
-                rest, self.covers._replace(moves=np.ones_like(moves)), self.kernel_obstacles,
+                rest, self.covers._replace(moves=~moves), self.kernel_obstacles,
                 self._fixed_bounds, np.inf, True)[0]
 
     def obstacle_bounds(self, poses: np.ndarray, refine_below: float, covers: bool = True

@@ -42,8 +42,11 @@ def test_grid_lists_every_obstacle_within_reach_once():
 
 
 def _cloud_world(panda_geometry, large):
-    """Return a world of 600 small boxes around the ready Panda, with its obstacle grid's
-    ``large`` radius (negative: every obstacle listed apart, as a look at all of them)."""
+    """Return a world of 600 small boxes around the ready Panda.
+
+    Its obstacle grid lists obstacles over ``large`` apart (negative: every obstacle listed
+    apart, which is a look at all of them).
+    """
     rng = np.random.default_rng(1)
     boxes = [Obstacle(f'b{i}', 'box', pose_matrix(rng.uniform([-0.6, -0.6, 0.0],
                                                               [0.8, 0.6, 1.1])),

@@ -74,11 +74,12 @@ def _cell_range(lower, upper, origin, cell, cells):
 
 @numba.njit(cache=True)
 def grid_candidates(grid, x, y, z, reach, stamp, mark, out):
-    """Write to ``out`` every obstacle whose bounding sphere may come within ``reach`` of
-    (x, y, z), once each; return their count.
+    """Write to ``out`` the obstacles that may come within ``reach``; return their count.
 
-    ``stamp`` (O,) int64 remembers the last query that listed each obstacle: ``mark`` must
-    differ from every earlier query's of the same ``stamp``.
+    Every obstacle whose bounding sphere comes within ``reach`` of (x, y, z) is listed,
+    once, with perhaps a few farther ones. ``stamp`` (O,) int64 remembers the last query
+    that listed each obstacle: ``mark`` must differ from every earlier query's of the same
+    ``stamp``.
     """
     count = 0
     for b in range(grid.large.shape[0]):

@@ -7,6 +7,7 @@ import pytest
 
 from conftest import PANDA_READY
 from workspace_pf_planner import kernels
+from workspace_pf_planner.collision.broad_phase import obstacle_grid
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.model.transforms import pose_matrix
@@ -15,19 +16,13 @@ from workspace_pf_planner.planning.field import PotentialField
 from workspace_pf_planner.planning.advancement import CERTIFY_SPACING, MotionVerifier
 
 
-def _grid(centres, radii, large):
-    origin, shape, starts, members, large_ones = kernels.build_obstacle_grid(
-        centres, radii, 0.1, large)
-    return kernels.ObstacleGrid(origin, 0.1, shape, starts, members, large_ones)
-
-
 def test_grid_lists_every_obstacle_within_reach_once():
     """Show a query lists each obstacle whose bounding sphere comes within the reach, once."""
     rng = np.random.default_rng(0)
     centres = rng.uniform(-1.0, 1.0, (2000, 3))
     radii = np.where(rng.random(2000) < 0.01, rng.uniform(0.3, 1.0, 2000),
                      rng.uniform(0.005, 0.08, 2000))
-    grid = _grid(centres, radii, 0.25)
+    grid = obstacle_grid(centres, radii, 0.25)
     stamp = np.full(len(radii), -1, dtype=np.int64)
     listed = np.empty(len(radii), dtype=np.int64)
     for mark in range(300):
@@ -53,9 +48,7 @@ def _cloud_world(panda_geometry, large):
                       size=tuple(rng.uniform(0.01, 0.06, 3))) for i in range(600)]
     world = CollisionWorld(panda_geometry, boxes)
     phase = world.broad_phase
-    origin, shape, starts, members, listed = kernels.build_obstacle_grid(
-        phase.active_centres, phase.active_radii, 0.1, large)
-    phase.grid = kernels.ObstacleGrid(origin, 0.1, shape, starts, members, listed)
+    phase.grid = obstacle_grid(phase.active_centres, phase.active_radii, large)
     return world
 
 

@@ -61,10 +61,7 @@ class BroadPhase:
             *kernel_obstacle_arrays(self._obstacles, self.active), self.active_centres,
             self.active_radii)
         # Which obstacles are near a point (a cloud's thousands of boxes, mostly far).
-        origin, shape, starts, members, large = kernels.build_obstacle_grid(
-            np.ascontiguousarray(self.active_centres, dtype=float).reshape(-1, 3),
-            np.ascontiguousarray(self.active_radii, dtype=float), _GRID_CELL, _GRID_LARGE)
-        self.grid = kernels.ObstacleGrid(origin, _GRID_CELL, shape, starts, members, large)
+        self.grid = obstacle_grid(self.active_centres, self.active_radii)
         self._posed_stamp = -1
         self._posed_refined = -np.inf
         self._posed_covered = False
@@ -133,6 +130,19 @@ class BroadPhase:
         self._posed_cache, self._posed_stamp = bounds, robot.pose_stamp
         self._posed_refined, self._posed_covered = refine_below, covers
         return bounds.copy()
+
+
+def obstacle_grid(centres: np.ndarray, radii: np.ndarray,
+                  large: float = _GRID_LARGE) -> kernels.ObstacleGrid:
+    """Return the ``kernels.ObstacleGrid`` of bounding spheres (O, 3), (O,) [m].
+
+    Spheres over ``large`` [m] are listed apart (negative: all of them, so that a lookup
+    lists every obstacle).
+    """
+    origin, shape, starts, members, listed = kernels.build_obstacle_grid(
+        np.ascontiguousarray(centres, dtype=float).reshape(-1, 3),
+        np.ascontiguousarray(radii, dtype=float), _GRID_CELL, float(large))
+    return kernels.ObstacleGrid(origin, _GRID_CELL, shape, starts, members, listed)
 
 
 def kernel_obstacle_arrays(obstacles: Sequence[Obstacle], active: np.ndarray):

@@ -124,6 +124,19 @@ def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refin
     return b
 
 
+@numba.njit(cache=True)
+def _append_pair(chords, entries, count, chord, entry):
+    """Write (chord, entry) at ``count``, doubling both arrays when full; return them."""
+    if count == chords.shape[0]:
+        grown_chords = np.empty(2 * count, dtype=np.int64)
+        grown_entries = np.empty(2 * count, dtype=np.int64)
+        grown_chords[:count] = chords
+        grown_entries[:count] = entries
+        chords, entries = grown_chords, grown_entries
+    chords[count], entries[count] = chord, entry
+    return chords, entries
+
+
 @numba.njit(cache=True, nogil=True)
 def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers):
     """Lower bounds (K, E, O) of element-obstacle distances at link poses T (K, L, 4, 4).
@@ -250,9 +263,8 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
     listed = np.empty(A, dtype=np.int64)
     every = np.arange(A)
     sigma = 1.0 / scale
-    capacity = 1024
-    chords = np.empty(capacity, dtype=np.int64)
-    entries = np.empty(capacity, dtype=np.int64)
+    chords = np.empty(1024, dtype=np.int64)
+    entries = np.empty(1024, dtype=np.int64)
     count = 0
     for k in range(K - 1):
         for e in range(E):
@@ -289,15 +301,7 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
                               fixed_bounds, refine_below), b_speed, b_growth)
                 if forward + backward >= 1.0:
                     continue
-                if count == capacity:
-                    capacity *= 2
-                    grown = np.empty(capacity, dtype=np.int64)
-                    grown[:count] = chords[:count]
-                    chords = grown
-                    grown = np.empty(capacity, dtype=np.int64)
-                    grown[:count] = entries[:count]
-                    entries = grown
-                chords[count], entries[count] = k, e * A + o
+                chords, entries = _append_pair(chords, entries, count, k, e * A + o)
                 count += 1
     return chords[:count].copy(), entries[:count].copy()
 
@@ -427,9 +431,8 @@ def open_chords(distances, ahead_speed, ahead_growth, behind_speed, behind_growt
     entries (C,), in chord order, then entry order.
     """
     K, M = distances.shape
-    capacity = 1024
-    chords = np.empty(capacity, dtype=np.int64)
-    entries = np.empty(capacity, dtype=np.int64)
+    chords = np.empty(1024, dtype=np.int64)
+    entries = np.empty(1024, dtype=np.int64)
     count = 0
     for k in range(K - 1):
         ka = k if ahead_speed.shape[0] > 1 else 0
@@ -446,15 +449,7 @@ def open_chords(distances, ahead_speed, ahead_growth, behind_speed, behind_growt
                                                 behind_growth[kgb, column])
             if forward + backward >= 1.0:
                 continue
-            if count == capacity:
-                capacity *= 2
-                grown = np.empty(capacity, dtype=np.int64)
-                grown[:count] = chords[:count]
-                chords = grown
-                grown = np.empty(capacity, dtype=np.int64)
-                grown[:count] = entries[:count]
-                entries = grown
-            chords[count], entries[count] = k, m
+            chords, entries = _append_pair(chords, entries, count, k, m)
             count += 1
     return chords[:count].copy(), entries[:count].copy()
 

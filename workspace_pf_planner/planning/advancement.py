@@ -77,7 +77,7 @@ class MotionVerifier:
         _, z, o = self.model.joint_frames(q)  # cached with T_links
         levers = kernels.element_lever_arms(T_links[None], z[None], o[None], self._jacobians,
                                             self.world.broad_phase.covers)
-        distances, speeds, growths = self.closing_bounds(q[None], T_links[None], levers, delta)
+        distances, speeds, growths = self.closing_bounds(q, levers, delta)
         obstacles = len(self.world.active_obstacles)
         fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
                                             obstacles, 1.0)[0]
@@ -99,31 +99,26 @@ class MotionVerifier:
                                            float(growths[column]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
-    def closing_bounds(self, Q: np.ndarray, T_links: np.ndarray, levers: np.ndarray,
-                       delta: np.ndarray):
-        """Return distance bounds and travel bounds along ±delta at configurations Q (K, n).
+    def closing_bounds(self, q: np.ndarray, levers: np.ndarray, delta: np.ndarray):
+        """Return distance bounds and travel bounds along ±delta at the posed configuration q.
 
-        One flat list per configuration, element-obstacle pairs (columns
-        ``active_obstacles``) then checked element pairs: lower bounds of the distances
-        without FCL (``CollisionWorld.contact_bounds``) (K, M), and the travel
+        One flat list (1, M), element-obstacle pairs (columns ``active_obstacles``) then
+        checked element pairs: lower bounds of the distances without FCL
+        (``CollisionWorld.contact_bounds``, cached for the pose), and the travel
         s·speed + s²·growth/2 that can close each, per ``closing_terms`` column (``column``
-        maps an entry to it): speed (K, E + P), growth (1, E + P) [m].
-        ``measure`` replaces a bound by its FCL distance. ``T_links`` (K, L, 4, 4) and
-        ``levers`` (K, E, n) are the configurations' link poses and element levers
-        (``frames``).
+        maps an entry to it): speed (1, E + P), growth (1, E + P) [m]. ``measure`` replaces a
+        bound by its FCL distance. ``levers`` (1, E, n) are q's element levers (``frames``).
         """
-        world = self.world
-        K = len(Q)
-        if K == 1:  # the posed configuration, whose bounds are cached
-            gaps, pair_gaps = (bounds[None] for bounds in world.contact_bounds(Q[0]))
-        else:
-            # Configurations CERTIFY_SPACING apart: a bound beyond the spacing already
-            # clears its pair to the neighbours, so refining farther pairs buys no fewer
-            # FCL calls.
-            gaps, pair_gaps = world.batch_contact_bounds(T_links, CERTIFY_SPACING)
-        distances = np.concatenate([gaps.reshape(K, -1), pair_gaps], axis=1)
+        gaps, pair_gaps = self.world.contact_bounds(q)
+        distances = np.concatenate([gaps.reshape(1, -1), pair_gaps[None]], axis=1)
         speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
         return distances, speeds, growths[:1]
+
+    def pair_gaps(self, poses: np.ndarray) -> np.ndarray:
+        """Return the checked element pairs' bounding-sphere gaps (K, P) at link poses (K, ...)."""
+        robot = self.world.robot
+        return np.ascontiguousarray(robot.pair_bounds(poses)) if robot.self_collision else \
+            np.zeros((len(poses), 0))
 
     def frames(self, Q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return link poses (K, L, 4, 4) and element levers (K, E, n) at Q (K, n).
@@ -184,13 +179,12 @@ class MotionVerifier:
         speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
         growths = growths[:1]
         obstacles = len(self.world.active_obstacles)
-        # Only the pairs that two neighbours' bounds do not clear need the sweep. Bounds
-        # refined up to CERTIFY_SPACING, as closing_bounds' of configurations this far apart.
+        # Only the pairs that two neighbours' bounds do not clear need the sweep. Bounds are
+        # refined up to CERTIFY_SPACING, the configurations' spacing: a bound beyond it
+        # already clears its pair to the neighbours, so refining farther buys no FCL calls.
         columns, fractions = self.world.broad_phase.open_entries(
             poses, CERTIFY_SPACING, speeds, growths, 0.8, 1.0 / intervals)
-        pair_gaps = np.ascontiguousarray(self.world.robot.pair_bounds(poses)) \
-            if self.world.robot.self_collision else np.zeros((len(Q), 0))
-        pairs, pair_fractions = kernels.open_entries(pair_gaps, speeds, growths,
+        pairs, pair_fractions = kernels.open_entries(self.pair_gaps(poses), speeds, growths,
                                                      self.elements, 0, 0.8, 1.0 / intervals)
         columns = np.concatenate((columns, self.elements * obstacles + pairs))
         fractions = np.hstack((fractions, pair_fractions))
@@ -288,10 +282,8 @@ class MotionVerifier:
         behind = self.closing_terms(levers[1:], magnitudes)
         chords, entries = world.broad_phase.open_chords(poses, CERTIFY_SPACING, ahead, behind,
                                                         0.8)
-        pair_gaps = np.ascontiguousarray(robot.pair_bounds(poses)) if robot.self_collision \
-            else np.zeros((K, 0))
-        pair_chords, pairs = kernels.open_chords(pair_gaps, *ahead, *behind, self.elements, 0,
-                                                 0.8)
+        pair_chords, pairs = kernels.open_chords(self.pair_gaps(poses), *ahead, *behind,
+                                                 self.elements, 0, 0.8)
         chords = np.concatenate((chords, pair_chords))
         entries = np.concatenate((entries, self.elements * obstacles + pairs))
         still = np.ones(len(chords), dtype=bool)  # the pairs left open so far

@@ -234,6 +234,22 @@ class Client:
             stop_process(self.robot)
             self.robot = None
 
+    def fresh_state(self, timeout=WAIT):
+        """Return the first joint state stamped after now (the controller's clock is ours).
+
+        A status can overtake the joint states queued behind it in this process's executor,
+        so the newest state received may be older than what the status speaks of.
+        """
+        since = time.time()
+
+        def stamp(state):
+            return state.header.stamp.sec + state.header.stamp.nanosec * 1e-9
+
+        self.wait(lambda: self.robot_states and stamp(self.robot_states[-1]) >= since,
+                  'a joint state newer than the last status', timeout)
+        with self.cond:
+            return self.robot_states[-1]
+
     def _on_robot_state(self, msg):
         with self.cond:
             self.robot_states.append(msg)

@@ -225,9 +225,9 @@ def test_goal_is_planned_and_reached(client, node_process, scene):
         values['goal_id']
     done = _wait_state(client, mark, 'succeeded', timeout=WAIT + duration)
     assert 'at rest within the goal tolerance' in done.message
+    final = client.fresh_state()
     with client.cond:
         assert client.refusals == []
-        final = client.robot_states[-1]
     np.testing.assert_allclose(final.position, [GOAL[n] for n in final.name],
                                atol=params.goal_tolerance)
     _alive(node_process)

@@ -123,9 +123,8 @@ def _alive(node_process):
 
 
 def _arm(client, model):
-    """Return the arm's newest joint positions (n,), in the model's joint order."""
-    with client.cond:
-        state = client.robot_states[-1]
+    """Return the arm's joint positions (n,) as of now, in the model's joint order."""
+    state = client.fresh_state()
     positions = dict(zip(state.name, state.position))
     return np.array([positions[n] for n in model.joint_names])
 
@@ -153,9 +152,9 @@ def _execute(client, mark, timeout=PLAN_WAIT):
 
 def _check_pose_reached(client, model, mark, T_target, world=None):
     """Run the pose goal sent after ``mark`` to success; check the arm's pose by FK."""
+    start = _arm(client, model)
     with client.cond:
         before = len(client.trajectories)
-        start = _arm(client, model)
     _, reached = _execute(client, mark)
     values = conv.status_values(reached)
     assert float(values['goal_position_error']) <= POSITION_TOLERANCE
@@ -289,8 +288,7 @@ def test_pose_goal_while_the_arm_moves_brakes_it_first(client, node_process, pro
         first = client.goal_id(mark)
         client.wait_state(mark, 'executing', first, PLAN_WAIT)
         client.wait_ticks(10)
-        with client.cond:
-            moving = client.robot_states[-1]
+        moving = client.fresh_state()
         assert np.abs(moving.velocity).max() > 1e-3, 'the arm moves when the new goal comes'
         second_mark = client.send(client.pose_goal, target.message(''))
         second = client.goal_id(second_mark)
@@ -315,7 +313,10 @@ def test_pose_goal_while_the_arm_moves_brakes_it_first(client, node_process, pro
     t = np.array([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states])
     q = np.array([[dict(zip(s.name, s.position))[n] for n in model.joint_names]
                   for s in states])
+    # A state holds the command sampled a cycle after the state before it: a late cycle
+    # shows its motion in the next interval, so a step may span this interval and the last.
     dt = np.diff(t)[:, None]
-    assert np.all(np.abs(np.diff(q, axis=0)) <= model.velocity_limits * (dt + 0.011) + 1e-9), \
+    span = dt + np.vstack([dt[:1], dt[:-1]])
+    assert np.all(np.abs(np.diff(q, axis=0)) <= model.velocity_limits * (span + 0.011) + 1e-9), \
         'the arm jumps'
     _alive(node_process)

@@ -4,7 +4,7 @@
 
 Vocabulary: a *bound* is a lower bound of a distance [m], never more than the distance FCL
 would measure. ``BroadPhase.obstacle_bounds`` gives element-obstacle bounds at K link poses,
-``BroadPhase.posed_obstacle_bounds`` the same at the robot's current pose (cached), and
+``BroadPhase.posed_near_bounds`` those within reach at the robot's current pose, and
 ``RobotGeometry.pair_bounds`` the checked element pairs'. Columns are the *active*
 obstacles: those the robot can reach at all.
 """
@@ -62,9 +62,6 @@ class BroadPhase:
             self.active_radii)
         # Which obstacles are near a point (a cloud's thousands of boxes, mostly far).
         self.grid = obstacle_grid(self.active_centres, self.active_radii)
-        self._posed_stamp = -1
-        self._posed_refined = -np.inf
-        self._posed_covered = False
         # Elements on links no planned joint moves (the base) are bounded once, as far as
         # the cover spheres go.
         moves = (robot.element_levers > 0.0).any(axis=0)
@@ -117,19 +114,17 @@ class BroadPhase:
             np.ascontiguousarray(poses, dtype=float), self.covers, self.kernel_obstacles,
             self.grid, self._fixed_bounds, float(refine_below), *ahead, *behind, float(scale))
 
-    def posed_obstacle_bounds(self, refine_below: float, covers: bool = True) -> np.ndarray:
-        """Return ``obstacle_bounds`` (E, A) at the robot's current pose, cached for it.
+    def posed_near_bounds(self, reach: np.ndarray, refine_below: float, covers: bool = True
+                          ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the pairs of ``obstacle_bounds`` at the robot's current pose within reach.
 
-        A later query at that pose asking for no more refinement reuses them.
+        ``reach`` (E,) [m] per element; the pairs whose bound is at most it, as elements,
+        columns and bounds (``kernels.near_obstacle_bounds``: no (E, A) array).
         """
-        robot = self.robot
-        if self._posed_stamp == robot.pose_stamp and self._posed_refined >= refine_below and \
-                (self._posed_covered or not covers):
-            return self._posed_cache.copy()
-        bounds = self.obstacle_bounds(robot.link_poses[None], refine_below, covers)[0]
-        self._posed_cache, self._posed_stamp = bounds, robot.pose_stamp
-        self._posed_refined, self._posed_covered = refine_below, covers
-        return bounds.copy()
+        return kernels.near_obstacle_bounds(
+            self.robot.link_poses[None], self.covers, self.kernel_obstacles, self.grid,
+            self._fixed_bounds, float(refine_below), bool(covers),
+            np.ascontiguousarray(reach, dtype=float))
 
 
 def obstacle_grid(centres: np.ndarray, radii: np.ndarray,

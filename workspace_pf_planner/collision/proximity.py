@@ -74,11 +74,12 @@ class ProximityQueries:
         cutoff = np.asarray(cutoff, float)
         # Without the cover spheres: at one configuration FCL on the few pairs the exact
         # obstacle shapes leave within ρ0 costs less than the cover stage.
-        within = self.broad_phase.posed_obstacle_bounds(float(cutoff.max()), covers=False) < \
-            cutoff[active][None, :]
+        widest = float(cutoff[active].max())
+        elements, columns, bounds = self.broad_phase.posed_near_bounds(
+            np.full(len(self.robot.element_links), widest), widest, covers=False)
         # No joint moves the fixed elements: their force would add no torque.
-        within[self.broad_phase.fixed_elements] = False
-        elements, columns = np.nonzero(within)
+        within = (bounds < cutoff[active][columns]) & self.broad_phase.covers.moves[elements]
+        elements, columns = elements[within], columns[within]
         entries = elements * len(active) + columns
         near = ~self._memo.beyond(q, entries, cutoff[active][columns])
         best: Dict[Tuple[int, int], Proximity] = {}

@@ -116,18 +116,20 @@ class CollisionWorld:
         """Return obstacles within ``cutoff`` of a point (see ProximityQueries)."""
         return self.proximities.point_proximities(p_world, cutoff, meshes_only)
 
-    def contact_bounds(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    def contact_bounds(self, q: np.ndarray, reach: np.ndarray):
         """Return bounds, without FCL, of the distances a motion from ``q`` may close [m].
 
-        The element-obstacle bounds (E, A) (cover spheres against the exact shapes where
-        near; columns are ``active_obstacles``) and the checked element pairs' (P,).
-        ``obstacle_distance`` and ``RobotGeometry.pair_distance`` measure any of them.
+        The element-obstacle pairs whose bound is at most ``reach`` (E,) [m] of their
+        element (cover spheres against the exact shapes where near; the others cannot
+        close), as elements, columns of ``active_obstacles`` and bounds; and the checked
+        element pairs' bounds (P,). ``obstacle_distance`` and ``RobotGeometry.pair_distance``
+        measure any of them.
         """
         robot = self.robot
         T_links = robot.pose(q)
-        bounds = self.broad_phase.posed_obstacle_bounds(_REFINE_WITHIN)
+        elements, columns, bounds = self.broad_phase.posed_near_bounds(reach, _REFINE_WITHIN)
         pair_bounds = robot.pair_bounds(T_links) if robot.self_collision else np.zeros(0)
-        return bounds, pair_bounds
+        return elements, columns, bounds, pair_bounds
 
     def batch_contact_bounds(self, poses: np.ndarray, refine_below: float
                              ) -> Tuple[np.ndarray, np.ndarray]:
@@ -203,7 +205,8 @@ class CollisionWorld:
         if not exact:
             return self.first_collision(np.asarray(q, float)[None], False) == 0
         self.robot.pose(q)
-        elements, columns = np.nonzero(self.broad_phase.posed_obstacle_bounds(0.0) <= 0.0)
+        elements, columns, _ = self.broad_phase.posed_near_bounds(
+            np.zeros(len(self.robot.element_links)), 0.0)
         return self._touching(q, (elements, self._active[columns]), self.robot.self_collision,
                               True, None)
 

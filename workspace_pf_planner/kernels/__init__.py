@@ -28,7 +28,8 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, ObstacleGrid,
                      Obstacles, PathConstraints, RepulsiveRows, Settings, Spheres)
 from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
-                     entry_fractions, entry_reaches, obstacle_bounds, open_chords,
+                     entry_fractions, entry_reaches, near_obstacle_bounds, obstacle_bounds,
+                     open_chords,
                      open_entries, open_obstacle_chords, open_obstacle_entries)
 from .codes import Counter, Event, JointKind, ObstacleKind, Resume
 from .descent import descend
@@ -52,9 +53,10 @@ __all__ = [
     'Counter', 'CYLINDER', 'descend', 'descent_field', 'DescentState', 'element_lever_arms',
     'ElementCovers', 'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
     'forward_kinematics', 'FROM_Q', 'grid_candidates', 'Jacobians', 'JOINT_FIXED',
-    'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL', 'NEEDS_ROWS',
-    'NEEDS_VERDICT', 'obstacle_bounds', 'ObstacleGrid', 'ObstacleKind', 'Obstacles', 'open_chords',
-    'open_entries', 'open_obstacle_chords', 'open_obstacle_entries', 'PathConstraints',
+    'JOINT_PRISMATIC', 'JOINT_REVOLUTE', 'JointKind', 'Kinematics', 'NEAR_GOAL',
+    'near_obstacle_bounds', 'NEEDS_ROWS', 'NEEDS_VERDICT', 'obstacle_bounds', 'ObstacleGrid',
+    'ObstacleKind', 'Obstacles', 'open_chords', 'open_entries', 'open_obstacle_chords',
+    'open_obstacle_entries', 'PathConstraints',
     'point_jacobians', 'pose_seed_descents', 'RepulsiveRows', 'Resume', 'Settings', 'SPHERE',
     'sphere_descent_field', 'sphere_obstacle_proximities', 'sphere_self_proximities', 'Spheres',
     'STALLED', 'STEPPED', 'time_optimal_squared_speeds',

@@ -177,6 +177,67 @@ def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers
     return out
 
 
+@numba.njit(cache=True)
+def _doubled(values):
+    """Return ``values`` copied into an array twice as long."""
+    out = np.empty(2 * values.shape[0], dtype=values.dtype)
+    out[:values.shape[0]] = values
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below, use_covers,
+                         reach):
+    """The pairs of ``obstacle_bounds`` at one pose whose bound is at most ``reach``.
+
+    ``T`` (1, L, 4, 4): the link poses; ``reach`` (E,) [m] per element. Only the obstacles
+    ``grid`` lists within an element's reach are measured (a bound is never below the
+    bounding spheres' gap), so that no (E, O) array is built. Returns elements, obstacle
+    columns and bounds of the pairs, element-major, columns ascending within an element.
+    """
+    E = covers.element_links.shape[0]
+    A = obstacles.kinds.shape[0]
+    elements, spheres = _places(T, covers)
+    centres, radii = obstacles.bound_centres, obstacles.bound_radii
+    stamp = np.full(A, -1, dtype=np.int64)
+    listed = np.empty(A, dtype=np.int64)
+    found_elements = np.empty(16, dtype=np.int64)
+    found_columns = np.empty(16, dtype=np.int64)
+    found_bounds = np.empty(16)
+    count = 0
+    for e in range(E):
+        near = grid_candidates(grid, elements[0, e, 0], elements[0, e, 1], elements[0, e, 2],
+                               covers.element_radii[e] + reach[e], stamp, e, listed)
+        first = count
+        for c in range(near):
+            o = listed[c]
+            if covers.moves[e]:
+                b = math.sqrt((elements[0, e, 0] - centres[o, 0]) ** 2
+                              + (elements[0, e, 1] - centres[o, 1]) ** 2
+                              + (elements[0, e, 2] - centres[o, 2]) ** 2) \
+                    - covers.element_radii[e] - radii[o]
+                if b < refine_below and b <= reach[e]:
+                    b = _refined(0, e, o, b, elements, spheres, covers, obstacles,
+                                 refine_below, use_covers)
+            else:
+                b = fixed_bounds[e, o]
+            if b > reach[e]:
+                continue
+            if count == found_bounds.shape[0]:
+                found_elements, found_columns = _doubled(found_elements), _doubled(found_columns)
+                found_bounds = _doubled(found_bounds)
+            # Kept by column within the element (insertion: a few pairs per element).
+            k = count - 1
+            while k >= first and found_columns[k] > o:
+                found_columns[k + 1], found_bounds[k + 1] = found_columns[k], found_bounds[k]
+                k -= 1
+            found_elements[count] = e
+            found_columns[k + 1], found_bounds[k + 1] = o, b
+            count += 1
+    return (found_elements[:count].copy(), found_columns[:count].copy(),
+            found_bounds[:count].copy())
+
+
 @numba.njit(cache=True, nogil=True)
 def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below, speed, growth,
                           scale, span):
@@ -366,12 +427,12 @@ def entry_column(entry, elements, obstacles):
 
 
 @numba.njit(cache=True, nogil=True)
-def entry_fractions(distances, speed, growth, elements, obstacles, scale):
+def entry_fractions(distances, speed, growth, columns, scale):
     """``scale`` times the share of a motion each distance stays open for: (K, M).
 
-    ``distances`` (K, M): element-obstacle entries (element-major, ``obstacles`` per
-    element, ``elements`` of them) then checked pairs; ``speed`` and ``growth`` (K, E + P)
-    as from ``closing_terms`` (one row: broadcast along K). An entry nothing closes gets inf.
+    ``distances`` (K, M): distance bounds of M entries, ``columns`` (M,) int64 the
+    ``closing_terms`` column of each; ``speed`` and ``growth`` (K, E + P) as from
+    ``closing_terms`` (one row: broadcast along K). An entry nothing closes gets inf.
     """
     K, M = distances.shape
     out = np.empty((K, M))
@@ -379,7 +440,7 @@ def entry_fractions(distances, speed, growth, elements, obstacles, scale):
         ks = k if speed.shape[0] > 1 else 0
         kg = k if growth.shape[0] > 1 else 0
         for m in range(M):
-            column = entry_column(m, elements, obstacles)
+            column = columns[m]
             out[k, m] = scale * _travel_fraction(distances[k, m], speed[ks, column],
                                                  growth[kg, column])
     return out
@@ -455,15 +516,16 @@ def open_chords(distances, ahead_speed, ahead_growth, behind_speed, behind_growt
 
 
 @numba.njit(cache=True, nogil=True)
-def entry_reaches(distances, travel, elements, obstacles, scale):
+def entry_reaches(distances, travel, columns, scale):
     """Per entry (M,), how many rows of ``travel`` (J, E + P) stay within scale·distance.
 
-    ``travel`` [m] bounds how far each entry can close by each of J following rows.
+    ``travel`` [m] bounds how far each entry can close by each of J following rows;
+    ``columns`` (M,) int64 is each entry's column in it.
     """
     M = distances.shape[0]
     out = np.zeros(M, dtype=np.int64)
     for m in range(M):
-        column = entry_column(m, elements, obstacles)
+        column = columns[m]
         limit = scale * distances[m]
         count = 0
         for j in range(travel.shape[0]):

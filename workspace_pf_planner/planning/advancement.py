@@ -77,42 +77,45 @@ class MotionVerifier:
         _, z, o = self.model.joint_frames(q)  # cached with T_links
         levers = kernels.element_lever_arms(T_links[None], z[None], o[None], self._jacobians,
                                             self.world.broad_phase.covers)
-        distances, speeds, growths = self.closing_bounds(q, levers, delta)
-        obstacles = len(self.world.active_obstacles)
-        fractions = kernels.entry_fractions(distances, speeds, growths, self.elements,
-                                            obstacles, 1.0)[0]
-        distances, speeds, growths = distances[0], speeds[0], growths[0]
-        measured = np.zeros(len(distances), dtype=bool)
+        speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
+        speeds, growths = speeds[0], growths[0]
         enough = remaining / 0.8
+        # A pair farther than the travel to ``enough`` cannot limit the step.
+        reach = enough * speeds[:self.elements] + 0.5 * enough * enough * growths[:self.elements]
+        entries, distances = self.closing_bounds(q, reach)
+        columns = self.columns(entries)
+        fractions = kernels.entry_fractions(distances[None], speeds[None], growths[None],
+                                            columns, 1.0)[0]
+        measured = np.zeros(len(distances), dtype=bool)
         while len(fractions):
             k = int(np.argmin(fractions))
             if measured[k] or fractions[k] >= enough:
                 break
-            distance = self.measure(k)
+            distance = self.measure(int(entries[k]))
             if distance <= 0.0:
                 return 0.0
             if distance < MIN_VERIFIED_CLEARANCE:
                 return -1.0
             measured[k] = True
-            column = self.column(k, obstacles)
+            column = int(columns[k])
             fractions[k] = travel_fraction(distance, float(speeds[column]),
                                            float(growths[column]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
-    def closing_bounds(self, q: np.ndarray, levers: np.ndarray, delta: np.ndarray):
-        """Return distance bounds and travel bounds along ±delta at the posed configuration q.
+    def closing_bounds(self, q: np.ndarray, reach: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Return the entries a motion from the posed configuration q may close, and bounds.
 
-        One flat list (1, M), element-obstacle pairs (columns ``active_obstacles``) then
-        checked element pairs: lower bounds of the distances without FCL
-        (``CollisionWorld.contact_bounds``, cached for the pose), and the travel
-        s·speed + s²·growth/2 that can close each, per ``closing_terms`` column (``column``
-        maps an entry to it): speed (1, E + P), growth (1, E + P) [m]. ``measure`` replaces a
-        bound by its FCL distance. ``levers`` (1, E, n) are q's element levers (``frames``).
+        Entries: element-obstacle pairs e A + a (a a column of ``active_obstacles``) whose
+        bound is at most ``reach`` (E,) [m] of their element, then every checked element pair
+        (E A + p); their lower bounds of the distances without FCL
+        (``CollisionWorld.contact_bounds``). ``columns`` maps entries to ``closing_terms``
+        columns; ``measure`` replaces a bound by its FCL distance.
         """
-        gaps, pair_gaps = self.world.contact_bounds(q)
-        distances = np.concatenate([gaps.reshape(1, -1), pair_gaps[None]], axis=1)
-        speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
-        return distances, speeds, growths[:1]
+        elements, obstacle_columns, gaps, pair_gaps = self.world.contact_bounds(q, reach)
+        pairs = self.elements * len(self.world.active_obstacles)
+        entries = np.concatenate([elements * len(self.world.active_obstacles) + obstacle_columns,
+                                  pairs + np.arange(len(pair_gaps))])
+        return entries, np.concatenate([gaps, pair_gaps])
 
     def pair_gaps(self, poses: np.ndarray) -> np.ndarray:
         """Return the checked element pairs' bounding-sphere gaps (K, P) at link poses (K, ...)."""
@@ -148,6 +151,13 @@ class MotionVerifier:
         """Return the ``closing_terms`` column of a ``closing_bounds`` entry."""
         pairs = self.elements * obstacles
         return entry // obstacles if entry < pairs else self.elements + entry - pairs
+
+    def columns(self, entries: np.ndarray) -> np.ndarray:
+        """Return the ``closing_terms`` column of each of ``closing_bounds``' entries (M,)."""
+        obstacles = max(len(self.world.active_obstacles), 1)
+        pairs = self.elements * len(self.world.active_obstacles)
+        return np.where(entries < pairs, entries // obstacles,
+                        self.elements + entries - pairs).astype(np.int64)
 
     def measure(self, entry: int) -> float:
         """Return the FCL distance at the posed configuration of a ``closing_bounds`` entry."""
@@ -363,29 +373,30 @@ class MotionVerifier:
         while i < last:
             q = Q[i]
             T_links = robot.pose(q)
-            gaps, pair_gaps = world.contact_bounds(q)
-            distances = np.concatenate([gaps.ravel(), pair_gaps])
             _, z, o = self.model.joint_frames(q)  # cached with T_links
             levers = kernels.element_lever_arms(T_links[None], z[None], o[None],
                                                 self._jacobians, world.broad_phase.covers)
             window = motion[i + 1:i + 1 + span] - motion[i]  # (J, n)
             speeds, growths = self.closing_terms(levers, window)
             travel = speeds + growths  # (J, E + P), growing along the rows
-            obstacles = gaps.shape[1]
-            reach = kernels.entry_reaches(distances, travel, self.elements, obstacles, 0.8)
+            # A pair farther than the window's last travel stays open over all of it.
+            entries, distances = self.closing_bounds(
+                q, travel[:, :self.elements].max(axis=0) / 0.8)
+            columns = self.columns(entries)
+            reach = kernels.entry_reaches(distances, travel, columns, 0.8)
             measured = np.zeros(len(distances), dtype=bool)
             while len(reach):
                 k = int(np.argmin(reach))
                 if measured[k] or reach[k] == len(window):
                     break
-                distance = self.measure(k)
+                distance = self.measure(int(entries[k]))
                 if distance < MIN_VERIFIED_CLEARANCE:
                     if distance > 0.0:
                         return max(i, 1)  # too close at row i to tell from contact
                     reach[k] = 0  # the hulls touch: advance asks the exact meshes
                     break
                 measured[k] = True
-                reach[k] = int(np.sum(travel[:, self.column(k, obstacles)] <= 0.8 * distance))
+                reach[k] = int(np.sum(travel[:, columns[k]] <= 0.8 * distance))
             step = int(reach.min(initial=len(window)))
             if step == 0:
                 # This row's bounds do not reach the next: batching them again would not

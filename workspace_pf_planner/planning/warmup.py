@@ -56,6 +56,7 @@ def load_compiled_kernels() -> None:
             MotionChecker(world, params))
     MotionChecker(world, params).verifier.load_kernels(q)  # the verification's bounds
     world.in_collision(q, exact=False)  # the search's check (kernels.first_sphere_contact)
+    world.clearance(np.array([q, q + 0.05]))  # the reported clearance (kernels.obstacle_bounds)
     model.points_jacobians(q, np.array([1]), tool[None])
     goal = PoseGoal(tuple(tool), link='l2')
     points = pose_control_points(model, 'l2', 1.0, goal.position_only)

@@ -129,6 +129,15 @@ def _nearest_to_obstacle(world, radii, start, count, kind, R, t, size, enough):
 
 
 @numba.njit(cache=True)
+def _element_gap(centre, radius, kind, R, t, size):
+    """A lower bound of an element's spheres' distance to an analytic obstacle.
+
+    Its bounding sphere's (which holds them): one distance where the spheres cost dozens.
+    """
+    return _obstacle_distance(kind, R, t, size, centre[0], centre[1], centre[2]) - radius
+
+
+@numba.njit(cache=True)
 def _proximity_rows(kept):
     """Result rows, uninitialized, for the pairs whose entry in ``kept`` is >= 0.
 
@@ -187,7 +196,9 @@ def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff, link_count)
             ob = listed[c]
             gap = _gap(centres[e], spheres.element_radii[e], obstacles.bound_centres[ob],
                        obstacles.bound_radii[ob])
-            if kinds[ob] < 0 or gap >= cutoff[ob]:
+            if kinds[ob] < 0 or gap >= cutoff[ob] or _element_gap(
+                    centres[e], spheres.element_radii[e], kinds[ob], rotations[ob],
+                    translations[ob], sizes[ob]) >= cutoff[ob]:
                 continue  # a mesh obstacle (FCL measures it) or out of reach
             nearest, which = _nearest_to_obstacle(
                 world, sphere_radii, first, spheres.sphere_counts[e], kinds[ob], rotations[ob],
@@ -400,6 +411,9 @@ def _sphere_contacts(T, spheres, obstacles, grid, padding, self_collision, stamp
             if gap > padding:
                 continue
             if kinds[ob] >= 0:
+                if _element_gap(centres[e], element_radii[e], kinds[ob], obstacles.rotations[ob],
+                                obstacles.translations[ob], obstacles.sizes[ob]) > padding:
+                    continue
                 nearest, _ = _nearest_to_obstacle(
                     world, sphere_radii, sphere_starts[e], sphere_counts[e], kinds[ob],
                     obstacles.rotations[ob], obstacles.translations[ob], obstacles.sizes[ob],

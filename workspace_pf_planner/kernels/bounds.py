@@ -84,7 +84,7 @@ def _places(T, covers):
     return elements, spheres
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline='always')
 def _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, use_covers):
     """Refine a pair's sphere bound ``b`` (under ``refine_below``) as ``obstacle_bounds`` does.
 
@@ -109,7 +109,7 @@ def _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, use
     return max(b, fine)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline='always')
 def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refine_below):
     """``obstacle_bounds``' bound of element e and obstacle o at pose k (cover spheres on)."""
     if not covers.moves[e]:

@@ -21,7 +21,7 @@ from .kinematics import forward_kinematics, world_points
 from .obstacle_grid import grid_candidates
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline='always')
 def _gap(a, radius_a, b, radius_b):
     """Distance between spheres centred at a and b (3,): negative where they overlap."""
     return math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2) - \
@@ -111,7 +111,7 @@ def _obstacle_surface(kind, R, t, size, point, surface, normal):
         normal[i] = R[i, 0] * ox + R[i, 1] * oy + R[i, 2] * oz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline='always')
 def _nearest_to_obstacle(world, radii, start, count, kind, R, t, size, enough):
     """The smallest signed distance of spheres start..start+count to an obstacle, and which.
 
@@ -128,7 +128,7 @@ def _nearest_to_obstacle(world, radii, start, count, kind, R, t, size, enough):
     return nearest, which
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline='always')
 def _element_gap(centre, radius, kind, R, t, size):
     """A lower bound of an element's spheres' distance to an analytic obstacle.
 

@@ -180,6 +180,16 @@ def model():
     return RobotModel.from_urdf_file(str(TWO_LINK_URDF))
 
 
+@pytest.fixture(scope='module')
+def geometry(model):
+    """The two-link robot's collision geometry, built once, not while the arm moves.
+
+    The node runs in this process: building it during a motion held the interpreter from
+    the node's and the robot's threads long enough to make the joint states look stale.
+    """
+    return RobotGeometry(model)
+
+
 def _send_goal(planner, robot, q):
     with planner.node._lock:
         seq = planner.node._goal_seq + 1
@@ -268,7 +278,7 @@ def test_joint_states_keep_flowing_during_a_long_plan(system):
         f'({received / elapsed:.0f} Hz); goal failed: timeout'
 
 
-def test_new_goal_preempts_the_running_plan(system, model):
+def test_new_goal_preempts_the_running_plan(system, model, geometry):
     """Show a second goal pre-empts a running plan (status says so) and is itself reached."""
     planner, robot = system
     _slow(planner)
@@ -283,7 +293,7 @@ def test_new_goal_preempts_the_running_plan(system, model):
     state2, values2, message2 = planner.final(second)
     assert state2 == 'reached', message2
     assert planner.trajectory.wait_for(lambda m: len(m) > published, 5)
-    world = CollisionWorld(RobotGeometry(model), ())
+    world = CollisionWorld(geometry, ())
     msg = planner.trajectory.messages[-1]
     start = robot.start_of(msg)
     np.testing.assert_allclose(start.positions, START, atol=1e-9)  # the arm was at rest
@@ -379,7 +389,7 @@ def _behind_brake(stop, start):
     assert np.abs(start.velocities).max() < 0.1, start.velocities
 
 
-def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
+def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model, geometry):
     """Show a box dropped on the goal brakes the moving arm to rest and says 'stopped'."""
     planner, robot = system
     robot.markers = MarkerArray()
@@ -399,7 +409,7 @@ def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
     assert state == 'stopped' and values['status'] == 'goal_in_collision', message
     assert 'the arm stays where the brake brings it to rest' in message
     obstacle = Obstacle('box', 'box', conv.pose_to_matrix(box.pose), size=(0.3, 0.3, 1.0))
-    world = CollisionWorld(RobotGeometry(model), [obstacle])
+    world = CollisionWorld(geometry, [obstacle])
     stop = _check_brake(planner, robot, model, count, world, since)
     np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
     check_executed(robot.controller.steps, model, since)
@@ -412,7 +422,7 @@ def test_obstacle_on_the_goal_after_publication_stops_the_robot(system, model):
     time.sleep(0.3)
 
 
-def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, model):
+def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, model, geometry):
     """Show a blocked trajectory is not replanned from a stale state: braked, 'stopped'."""
     planner, robot = system
     robot.markers = MarkerArray()
@@ -433,7 +443,7 @@ def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, m
         assert 'cannot be replanned' in message and 's old' in message
         assert 'braking to rest along its motion' in message
         stop = _check_brake(planner, robot, model, count,
-                            CollisionWorld(RobotGeometry(model), ()), since)
+                            CollisionWorld(geometry, ()), since)
         np.testing.assert_allclose(robot.wait_at_rest(), stop.points[-1].positions, atol=1e-9)
         check_executed(robot.controller.steps, model, since)
         assert not any(s[0] == 'replanning' for s in planner.statuses(seq))
@@ -448,7 +458,7 @@ def test_obstacle_change_without_a_fresh_state_brakes_without_a_replan(system, m
         'the arm comes to rest there'
 
 
-def test_obstacle_across_the_path_after_publication_replans(system, model):
+def test_obstacle_across_the_path_after_publication_replans(system, model, geometry):
     """Show a ball dropped mid-path brakes the arm, then a verified replan once it rests."""
     planner, robot = system
     robot.wait_at_rest()
@@ -470,7 +480,7 @@ def test_obstacle_across_the_path_after_publication_replans(system, model):
     finally:
         _slow_motion(planner, 1.0)
     obstacle = Obstacle('ball', 'sphere', conv.pose_to_matrix(ball.pose), radius=0.1)
-    world = CollisionWorld(RobotGeometry(model), [obstacle])
+    world = CollisionWorld(geometry, [obstacle])
     stop = _check_brake(planner, robot, model, count, world, since)
     if state == 'reached':
         assert values.get('replanned') == 'true' and 'replanned' in message
@@ -510,7 +520,7 @@ def test_unchanged_obstacles_do_not_trigger_a_replan(system):
     assert len(planner.trajectory.messages) == count
 
 
-def test_new_goal_while_the_arm_moves_brakes_it_first(system, model):
+def test_new_goal_while_the_arm_moves_brakes_it_first(system, model, geometry):
     """Show a goal during an execution stops the arm along its motion, then goes on from there.
 
     The running execution is pre-empted; the new trajectory starts at the stop point behind
@@ -531,7 +541,7 @@ def test_new_goal_while_the_arm_moves_brakes_it_first(system, model):
     finally:
         _slow_motion(planner, 1.0)
     assert state == 'reached', message
-    world = CollisionWorld(RobotGeometry(model), ())
+    world = CollisionWorld(geometry, ())
     stop = _check_brake(planner, robot, model, count, world, since)
     preempted = _wait_state(planner, first, 'preempted')
     assert f'execution stopped along its motion for goal {second}' in preempted[2]

@@ -82,8 +82,7 @@ class MotionVerifier:
         enough = remaining / 0.8
         # A pair farther than the travel to ``enough`` cannot limit the step.
         reach = enough * speeds[:self.elements] + 0.5 * enough * enough * growths[:self.elements]
-        entries, distances = self.closing_bounds(q, reach)
-        columns = self.columns(entries)
+        entries, distances, columns = self.closing_bounds(q, reach)
         fractions = kernels.entry_fractions(distances[None], speeds[None], growths[None],
                                             columns, 1.0)[0]
         measured = np.zeros(len(distances), dtype=bool)
@@ -102,20 +101,23 @@ class MotionVerifier:
                                            float(growths[column]))
         return 0.8 * float(fractions.min(initial=np.inf))
 
-    def closing_bounds(self, q: np.ndarray, reach: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    def closing_bounds(self, q: np.ndarray, reach: np.ndarray
+                       ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return the entries a motion from the posed configuration q may close, and bounds.
 
         Entries: element-obstacle pairs e A + a (a a column of ``active_obstacles``) whose
         bound is at most ``reach`` (E,) [m] of their element, then every checked element pair
         (E A + p); their lower bounds of the distances without FCL
-        (``CollisionWorld.contact_bounds``). ``columns`` maps entries to ``closing_terms``
-        columns; ``measure`` replaces a bound by its FCL distance.
+        (``CollisionWorld.contact_bounds``); and each entry's ``closing_terms`` column (its
+        element, or E + p). ``measure`` replaces a bound by its FCL distance.
         """
         elements, obstacle_columns, gaps, pair_gaps = self.world.contact_bounds(q, reach)
-        pairs = self.elements * len(self.world.active_obstacles)
-        entries = np.concatenate([elements * len(self.world.active_obstacles) + obstacle_columns,
-                                  pairs + np.arange(len(pair_gaps))])
-        return entries, np.concatenate([gaps, pair_gaps])
+        obstacles = len(self.world.active_obstacles)
+        pairs = np.arange(len(pair_gaps))
+        entries = np.concatenate([elements * obstacles + obstacle_columns,
+                                  self.elements * obstacles + pairs])
+        columns = np.concatenate([elements, self.elements + pairs]).astype(np.int64)
+        return entries, np.concatenate([gaps, pair_gaps]), columns
 
     def pair_gaps(self, poses: np.ndarray) -> np.ndarray:
         """Return the checked element pairs' bounding-sphere gaps (K, P) at link poses (K, ...)."""
@@ -151,13 +153,6 @@ class MotionVerifier:
         """Return the ``closing_terms`` column of a ``closing_bounds`` entry."""
         pairs = self.elements * obstacles
         return entry // obstacles if entry < pairs else self.elements + entry - pairs
-
-    def columns(self, entries: np.ndarray) -> np.ndarray:
-        """Return the ``closing_terms`` column of each of ``closing_bounds``' entries (M,)."""
-        obstacles = max(len(self.world.active_obstacles), 1)
-        pairs = self.elements * len(self.world.active_obstacles)
-        return np.where(entries < pairs, entries // obstacles,
-                        self.elements + entries - pairs).astype(np.int64)
 
     def measure(self, entry: int) -> float:
         """Return the FCL distance at the posed configuration of a ``closing_bounds`` entry."""
@@ -380,9 +375,8 @@ class MotionVerifier:
             speeds, growths = self.closing_terms(levers, window)
             travel = speeds + growths  # (J, E + P), growing along the rows
             # A pair farther than the window's last travel stays open over all of it.
-            entries, distances = self.closing_bounds(
+            entries, distances, columns = self.closing_bounds(
                 q, travel[:, :self.elements].max(axis=0) / 0.8)
-            columns = self.columns(entries)
             reach = kernels.entry_reaches(distances, travel, columns, 0.8)
             measured = np.zeros(len(distances), dtype=bool)
             while len(reach):

@@ -30,6 +30,7 @@ import os
 from pathlib import Path
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -284,7 +285,9 @@ def run(duration=60.0, obstacles=500, log_path=None):
     """Run the load for ``duration`` seconds; returns the figures as a dict."""
     env = dict(os.environ)
     env['PYTHONPATH'] = str(REPO_ROOT) + os.pathsep + env.get('PYTHONPATH', '')
-    log = open(log_path or os.devnull, 'w')
+    # The node's output is read for its kernels' readiness, then kept if asked for.
+    log = open(log_path, 'w') if log_path else \
+        tempfile.NamedTemporaryFile('w', prefix='load_test_node_', suffix='.log', delete=False)
     node = subprocess.Popen(
         [sys.executable, '-m', 'workspace_pf_planner.ros.node', '--ros-args',
          '--params-file', str(PARAMS), '-p', f'urdf_path:={URDF}', '-p',
@@ -311,7 +314,13 @@ def run(duration=60.0, obstacles=500, log_path=None):
             if time.monotonic() > deadline or node.poll() is not None:
                 raise RuntimeError('the planner node did not come up')
             time.sleep(0.1)
-        time.sleep(1.0)  # The node has parsed the robot.
+        # The node's start-up (its kernels loaded from numba's cache, the robot parsed) is
+        # over before the load and the memory baseline begin.
+        while 'compiled kernels ready' not in Path(log.name).read_text():
+            if time.monotonic() > deadline + 120 or node.poll() is not None:
+                raise RuntimeError('the planner node did not load its compiled kernels')
+            time.sleep(0.1)
+        time.sleep(1.0)
         cpu0, rss0 = proc_stats(node.pid)
         rss_samples = [(0.0, rss0)]
         start = time.monotonic()
@@ -414,7 +423,8 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'node_cpu_percent': round(100 * (cpu1 - cpu0) / elapsed, 1),
             'rss_mb': {'start': round(rss0 / 2**20, 1), 'peak': round(max(rss) / 2**20, 1),
                        'second_half_growth': round((half[-1] - half[0]) / 2**20, 1)
-                       if half else 0.0},
+                       if half else 0.0,
+                       'samples': [(round(t, 1), round(r / 2**20, 1)) for t, r in rss_samples]},
             'node_alive': node.poll() is None,
         }
     finally:
@@ -423,6 +433,8 @@ def run(duration=60.0, obstacles=500, log_path=None):
         rclpy.try_shutdown(context=context)
         stop_process(node)
         log.close()
+        if not log_path:
+            os.unlink(log.name)
     return figures
 
 

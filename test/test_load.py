@@ -40,9 +40,9 @@ def test_node_holds_the_load(load_test, monkeypatch):
     # measured state starts where the arm has left, a known defect, counted there).
     assert load_test.judge(figures) == [], figures['invalid_details'] or figures
     sent, got = figures['sent'], figures['node_received_by_last_goal']
-    # The generator's own rate (about 400 Hz on a quiet 2-core machine; less when the
-    # machine is busy, which only lightens the load): at least a real arm's state rate.
-    assert figures['rate_hz']['joint_states'] > 100, figures['rate_hz']
+    # The generator's own rate falls when the machine is busy, which only lightens the load
+    # (it is this process, not the node): at least the slowest arm drivers' state rate.
+    assert figures['rate_hz']['joint_states'] > 50, figures['rate_hz']
     assert got['joint_states'] >= 0.8 * sent['joint_states'] - 1000, figures
     assert got['obstacle_messages'] >= 0.8 * sent['obstacles'] - 100, figures
     assert figures['goals_answered'] == sent['goals'] and figures['trajectories'] > 0

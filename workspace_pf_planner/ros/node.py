@@ -69,6 +69,8 @@ SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
 # so a cloud that waits behind a newer one is worth nothing.
 CLOUD = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                    history=HistoryPolicy.KEEP_LAST)
+# How often a goal that came with a stale joint state looks for a new one [s].
+STATE_WAIT_POLL = 0.01
 
 
 class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
@@ -451,6 +453,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
 
         ``positions``: the joint goal by name (empty for a pose goal); ``pose``: a pose goal.
         """
+        self._await_fresh_state()
         with self._lock:
             refusal = self._refusal()
             if refusal is None:
@@ -492,6 +495,23 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         model, geometry = super()._planning_world(goal)
         return self._held_geometry.get(geometry, goal.attached, goal.disabled_pairs,
                                        goal.params)
+
+    def _await_fresh_state(self) -> None:
+        """Wait up to ``joint_state_timeout`` for a joint state when the newest is older.
+
+        A goal may be taken while this process's own threads hold the joint states back (a
+        busy GIL, the taking thread's pause): a state that then arrives shows the arm is
+        still reporting, and the goal starts from it instead of being refused.
+        """
+        arrived = time.monotonic()
+        timeout = self._settings.state_timeout
+        while True:
+            with self._lock:
+                stale = self._positions and timeout > 0 and \
+                    time.monotonic() - self._state_time > timeout
+            if not stale or time.monotonic() - arrived >= timeout or self._closing:
+                return
+            time.sleep(STATE_WAIT_POLL)
 
     def _refusal(self) -> Optional[Refusal]:
         """Return why a goal cannot be planned now (call under the lock), or None."""

@@ -38,8 +38,8 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
         '(after the ament index); applies to the next robot description and marker',
         element=str),
     'joint_state_timeout': ParameterSpec(
-        float, 1.0, 'a goal is refused when the newest joint state is older than this; '
-        '0 disables the check [s]', 0.0, 3600.0),
+        float, 1.0, 'a goal is refused when the newest joint state is older than this and '
+        'none arrives within this; 0 disables the check [s]', 0.0, 3600.0),
     'publish_markers': ParameterSpec(bool, True, 'publish ~/markers after every plan'),
     'mesh_max_file_size': ParameterSpec(
         int, MAX_MESH_FILE_SIZE, 'largest MESH_RESOURCE file a marker may name [bytes]',

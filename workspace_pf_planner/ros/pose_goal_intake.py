@@ -43,6 +43,7 @@ class PoseGoalIntake:
         joints at the current state, the others held (a gripper no one reports does not
         make a link frame unknown).
         """
+        self._await_fresh_state()
         with self._lock:
             self._goal_seq += 1
             seq = self._goal_seq

@@ -115,6 +115,8 @@ def measure(name, planner, problem, args, quiet=False):
     planning_rest = result.planning_time - smoothing + rest_timing
     figures = dict(rest=rest, smooth=smooth.duration, toppra=reference,
                    jerk=float((jerk / limits.jerk).max()), stops=count_stops(v),
+                   velocity=float((np.abs(v).max(axis=0) / limits.velocity).max()),
+                   acceleration=float((np.abs(a).max(axis=0) / limits.acceleration).max()),
                    rests=len(smooth.rests), free=independent < 0,
                    planning=result.planning_time, smoothing=smoothing, timing=timing_only,
                    planning_rest=planning_rest,
@@ -146,6 +148,9 @@ def _summary(rows):
     print(f'  smooth / toppra: {stat([r["smooth"] / r["toppra"] for r in rows])}')
     print(f'  peak jerk / limit (worst joint): {stat([r["jerk"] for r in rows])}, max '
           f'{max(r["jerk"] for r in rows):.3f}')
+    print(f'  peak velocity / limit (worst joint, every 1 ms): max '
+          f'{max(r["velocity"] for r in rows):.4f}; peak acceleration / limit: max '
+          f'{max(r["acceleration"] for r in rows):.4f}')
     print(f'  interior stops {sum(r["stops"] for r in rows)}, rests at waypoints '
           f'{sum(r["rests"] for r in rows)}, executed motions in contact '
           f'{sum(not r["free"] for r in rows)}')
@@ -162,7 +167,8 @@ def main():
     """Plan each scene and print the timing comparison."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--jerk', type=float, default=40.0, help='jerk limit [rad/s^3]')
-    parser.add_argument('--max-deviation', type=float, default=0.1, help='blend bound [rad]')
+    parser.add_argument('--max-deviation', type=float,
+                        default=PlannerParameters().blend_deviation, help='blend bound [rad]')
     parser.add_argument('--check', choices=('samples', 'motions'), default='samples')
     parser.add_argument('--mbm', help='directory of benchmarks/mbm_to_scenes.py output: '
                         'time its problems (with config/panda.yaml) and print a summary')

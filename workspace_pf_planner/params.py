@@ -125,6 +125,10 @@ PARAMETERS: Dict[str, ParameterSpec] = {
     'jerk_limits': ParameterSpec(
         _L, (), 'per-joint jerk limits, one per planned joint; empty: jerk_limit for all '
         '[rad/s³ or m/s³]', element=float),
+    'blend_deviation': ParameterSpec(
+        _F, 0.1, 'largest joint-space distance of the blend at a path corner from the planned '
+        'path; every blend is verified as executed and shrinks where it fails; 0: the arm '
+        'stops at every corner [rad or m]', 0.0, 10.0),
     'trajectory_sample_time': ParameterSpec(
         _F, 0.05, 'time between published trajectory points [s]', 1e-3, 10.0),
     'random_seed': ParameterSpec(
@@ -175,6 +179,7 @@ class PlannerParameters:
     acceleration_limits: Tuple[float, ...] = ()
     jerk_limit: float = PARAMETERS['jerk_limit'].default
     jerk_limits: Tuple[float, ...] = ()
+    blend_deviation: float = PARAMETERS['blend_deviation'].default
     trajectory_sample_time: float = PARAMETERS['trajectory_sample_time'].default
     random_seed: int = PARAMETERS['random_seed'].default
     urdf_path: str = ''

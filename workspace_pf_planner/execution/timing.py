@@ -46,19 +46,20 @@ from .limits import JointLimits
 # points and after the jerk window the motion may exceed them slightly, and the local
 # stretch then has little to do. Both below _ACCEPT (the acceleration's square root), so
 # that the cruise and the acceleration at those limits are not stretched.
-_TIMING_MARGIN = 0.99
-_TIMING_ACCELERATION_MARGIN = 0.97
+_TIMING_MARGIN = 0.997
+_TIMING_ACCELERATION_MARGIN = 0.988
 # Stretch to this fraction of the limit, and accept up to _ACCEPT: the peaks of a segment
-# may fall between its measured instants.
-_STRETCH_TARGET = 0.98
-_ACCEPT = 0.995
+# may fall between its measured instants. A stretch to far below the limit costs time.
+_STRETCH_TARGET = 0.997
+_ACCEPT = 0.999
 # Sub-samples per published segment where the limits are measured.
 _MEASURE_SAMPLES = 24
 # A blend that fails verification shrinks by this factor; after this many shrinks, the arm
 # rests at its waypoint instead. A small blend stays close to its verified corner, so it
-# shrinks far (to a few thousandths of its radius) before the arm has to stop there.
-_SHRINK = 0.4
-_MAX_SHRINKS = 7
+# shrinks far (to a few thousandths of its radius) before the arm has to stop there; in small
+# steps, so that a blend that failed by a little stays nearly as wide.
+_SHRINK = 0.7
+_MAX_SHRINKS = 18
 # The averaging window is this many times a_max / j_max: twice bounds the jerk of a step
 # from +a_max to -a_max (enough on a straight piece); more, through blends, also softens the
 # jerk of the path's changing curvature, which the local stretch otherwise pays for.

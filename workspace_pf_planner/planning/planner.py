@@ -66,6 +66,7 @@ class Planner:
         params, model = self.params, self.model
         trajectory = smooth_trajectory(path, joint_limits(model, params),
                                        self.motion.executed_check(path), max_step=EXECUTED_STEP,
+                                       max_deviation=params.blend_deviation,
                                        point_spacing=params.trajectory_sample_time).trajectory
         # A point timed where the path touches a joint limit can land an ulp past it.
         return replace(trajectory, positions=np.clip(trajectory.positions, model.lower_limits,

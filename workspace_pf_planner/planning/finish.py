@@ -15,6 +15,8 @@ from .timing import segment_duration
 # Random shortcutting stops after this many failed attempts in a row: by then the path is
 # close to what more attempts would give, and each costs a motion check.
 SHORTCUT_PATIENCE = 10
+# Share of the time limit the shortcuts of a re-planned path may take, even past the budget.
+REPLAN_SHORTCUT_SHARE = 0.05
 
 
 def finish_path(search: Search, path: np.ndarray) -> Tuple[np.ndarray, Status]:
@@ -81,7 +83,15 @@ def verify_and_repair(search: Search, path: np.ndarray, detour_time: float,
         tail = bidirectional_tree(search, prefix)
         if tail is None:
             return path, False
-        path = drop_duplicates(np.array(tail))
+        # The tree's path turns at every node: shortcut it as a found path is (each corner
+        # would be a blend for the timing to verify, and a slower motion).
+        params = search.params
+        velocity = search.model.velocity_limits * params.velocity_scaling
+        path = shortcut_path(
+            drop_duplicates(np.array(tail)), motion.shortcut_motion_valid,
+            params.shortcut_iterations, search.rng,
+            time.perf_counter() + REPLAN_SHORTCUT_SHARE * params.time_limit,
+            lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
         first = 0
     return path, False
 

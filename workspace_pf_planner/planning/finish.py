@@ -28,15 +28,10 @@ def finish_path(search: Search, path: np.ndarray) -> Tuple[np.ndarray, Status]:
     and repaired by detours where a segment fails; failing that, the unshortened path is
     verified instead and repaired where needed.
     """
-    params, motion, stats = search.params, search.motion, search.stats
+    params, stats = search.params, search.stats
     raw = drop_duplicates(path)
     stats['descent_points'] = len(raw)
-    deadline = time.perf_counter() + 0.15 * params.time_limit
-    # The search uses hull checks at a coarse resolution; the rigorous check follows.
-    velocity = search.model.velocity_limits * params.velocity_scaling
-    short = shortcut_path(
-        raw, motion.shortcut_motion_valid, params.shortcut_iterations, search.rng, deadline,
-        lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
+    short = _shortcut(search, raw, 0.15 * params.time_limit)
     # A failed verification gets its own time for detours: 10 % of the limit for the
     # shortcut path, 5 % more for the unshortened one.
     short, ok = verify_and_repair(search, short, 0.1 * params.time_limit, replan=False)
@@ -85,15 +80,23 @@ def verify_and_repair(search: Search, path: np.ndarray, detour_time: float,
             return path, False
         # The tree's path turns at every node: shortcut it as a found path is (each corner
         # would be a blend for the timing to verify, and a slower motion).
-        params = search.params
-        velocity = search.model.velocity_limits * params.velocity_scaling
-        path = shortcut_path(
-            drop_duplicates(np.array(tail)), motion.shortcut_motion_valid,
-            params.shortcut_iterations, search.rng,
-            time.perf_counter() + REPLAN_SHORTCUT_SHARE * params.time_limit,
-            lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
+        path = _shortcut(search, drop_duplicates(np.array(tail)),
+                         REPLAN_SHORTCUT_SHARE * search.params.time_limit)
         first = 0
     return path, False
+
+
+def _shortcut(search: Search, path: np.ndarray, seconds: float) -> np.ndarray:
+    """Return ``shortcut_path`` of a search's path, within ``seconds`` even past the budget.
+
+    With the search's hull checks at a coarse resolution; the rigorous check follows.
+    """
+    params = search.params
+    velocity = search.model.velocity_limits * params.velocity_scaling
+    return shortcut_path(
+        path, search.motion.shortcut_motion_valid, params.shortcut_iterations, search.rng,
+        time.perf_counter() + seconds,
+        lambda a, b: segment_duration(a, b, velocity, params.acceleration_limit))
 
 
 def detour_waypoint(search: Search, q_a: np.ndarray, q_b: np.ndarray, deadline: float

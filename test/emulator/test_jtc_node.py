@@ -217,3 +217,50 @@ def test_in_process_node_records_its_history(domain):
         emulator.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_a_late_taken_trajectory_runs_from_its_sending(domain):
+    """Starve the node's executor after a message is sent: the arm follows it from its sending.
+
+    A real-time controller takes a message within a cycle; this process may take it late. Its
+    states then say where the arm was at their stamps on the trajectory started when sent.
+    """
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        # In a namespace of its own: the module's emulator process shares the domain.
+        emulator = ControllerEmulator(['j'], [0.0], context=context, node_name='jtc_starved',
+                                      namespace='starved', parameter_overrides=[])
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(emulator)
+        states = []
+        emulator.create_subscription(JointState, 'joint_states', states.append, 1000)
+        publisher = emulator.create_publisher(JointTrajectory, 'joint_trajectory', 10)
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline and len(states) < 5:
+            executor.spin_once(timeout_sec=0.05)
+        goal, duration, stall = 0.5, 1.0, 0.3
+        msg = JointTrajectory(joint_names=['j'], points=[JointTrajectoryPoint(
+            positions=[goal], velocities=[0.0], time_from_start=conv.seconds_to_duration(
+                duration))])
+        sent = emulator.now_seconds()
+        publisher.publish(msg)
+        time.sleep(stall)  # the executor does not run: the message waits, the cycles too
+        end = time.monotonic() + duration + 0.5
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        [(arrival, _)] = emulator.controller.accepted
+        assert sent <= arrival < sent + 0.05
+        stamps = np.array([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in states])
+        assert np.all(np.diff(stamps) > 0.0)
+        after = stamps > sent + stall + 0.05  # past the stall's first cycles
+        moving = after & (stamps < arrival + duration)
+        assert moving.sum() > 20
+        elapsed = stamps[moving] - arrival
+        expected, _, _ = segment_state(0.0, 0.0, 0.0, goal, 0.0, 0.0, duration, elapsed, 3)
+        measured = np.array([s.position[0] for s in states])[moving]
+        np.testing.assert_allclose(measured, expected, atol=2e-3)
+        executor.shutdown()
+        emulator.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

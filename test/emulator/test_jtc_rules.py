@@ -257,6 +257,30 @@ def test_replacement_mid_motion_starts_from_the_commanded_state():
     assert len(controller.steps) == 600
 
 
+def test_a_message_taken_after_later_updates_starts_at_its_arrival():
+    """Start a message that arrived before updates that missed it at its arrival.
+
+    The replacement runs from the first trajectory's command at the arrival: the same motion
+    as when the controller takes it at the update right after.
+    """
+    first = Trajectory(('a',), (TrajectoryPoint(2.0, (1.0,), (0.0,)),))
+    second = Trajectory(('a',), (TrajectoryPoint(1.0, (0.0,), (0.0,)),))
+    arrival, late = 250 * PERIOD, 300
+
+    def run(taken):
+        controller = EmulatedController(('a',), [0.0], PERIOD)
+        assert controller.receive(first, 0.0) is None
+        for k in range(taken):
+            controller.update(k * PERIOD)
+        assert controller.receive(second, arrival) is None
+        return [controller.update(k * PERIOD) for k in range(taken, 500)]
+
+    on_time, taken_late = run(250), run(late)
+    for prompt, delayed in zip(on_time[late - 250:], taken_late):
+        np.testing.assert_allclose(delayed.positions, prompt.positions, atol=1e-12)
+        np.testing.assert_allclose(delayed.velocities, prompt.velocities, atol=1e-12)
+
+
 # --- the planner's stop messages today -------------------------------------------------
 
 def test_the_old_stop_messages_are_refused():

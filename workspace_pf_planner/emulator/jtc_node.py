@@ -7,9 +7,11 @@ controller logs it and published on ``~/refusals``), executes what it accepts as
 controller interpolates it (each acceptance published on ``~/accepted`` as JSON: the
 controller's time of arrival ``time`` [s] and the number of ``points``), and publishes the
 arm's ``joint_states`` (positions and velocities) at ``state_rate``: each cycle, the state
-the arm reached (the previous command, as a perfectly tracking arm reports it), then the
-controller computes the next command. Every refusal and every command step is kept in
-``node.controller`` for a test or the demo that runs the node in its own process.
+the arm reached (the previous command, as a perfectly tracking arm reports it, stamped with the
+time it was commanded for), then the controller computes the next command. A message counts
+from when it was sent, as a real-time controller takes it, however late this process does.
+Every refusal and every command step is kept in ``node.controller`` for a test or the demo
+that runs the node in its own process.
 """
 
 import json
@@ -21,6 +23,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
@@ -99,29 +102,35 @@ class ControllerEmulator(Node):
         """Return the node's clock in seconds."""
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_trajectory(self, msg: JointTrajectory) -> None:
+    def _on_trajectory(self, msg: JointTrajectory, info) -> None:
         trajectory = trajectory_from_msg(msg)
         now = self.now_seconds()
+        # A real-time controller takes a message at its first cycle after it was sent; this
+        # process may take it late (a starved executor): it counts from its sending.
+        sent = info.get('source_timestamp', 0) * 1e-9
+        arrival = min(now, sent) if sent > 0.0 else now
         with self.lock:
-            reason = self.controller.receive(trajectory, now)
+            reason = self.controller.receive(trajectory, arrival)
         if reason is not None:
             self.get_logger().error(reason)
             self._refusal_pub.publish(String(data=reason))
         else:
             self._accepted_pub.publish(String(data=json.dumps(
-                {'time': now, 'points': len(trajectory.points)})))
+                {'time': arrival, 'points': len(trajectory.points)})))
 
     def _on_cycle(self) -> None:
         # One ros2_control cycle: read the arm (it reached the previous command), publish that
         # as joint_state_broadcaster does, then the controller's update writes the next command.
-        now = self.get_clock().now()
+        now = self.now_seconds()
         with self.lock:
-            measured = self.controller.command
-            self.controller.update(now.nanoseconds * 1e-9)
+            measured, commanded_for = self.controller.command, self.controller.command_time
+            self.controller.update(now)
+        # Stamped with the time it was commanded for: a late cycle reports an old state.
+        when = now if commanded_for is None else min(now, commanded_for)
         msg = JointState(name=list(self.controller.joints),
                          position=measured.positions.tolist(),
                          velocity=measured.velocities.tolist())
-        msg.header.stamp = now.to_msg()
+        msg.header.stamp = Time(nanoseconds=int(round(when * 1e9))).to_msg()
         self._state_pub.publish(msg)
 
 

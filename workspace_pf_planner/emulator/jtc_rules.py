@@ -160,7 +160,7 @@ class EmulatedController:
         self.joints = tuple(self.joints)
         self._command = KinematicState.at_rest(np.asarray(self.initial_positions, float))
         self._command_time: Optional[float] = None
-        self._pending: Optional[Trajectory] = None
+        self._pending: Optional[Tuple[Trajectory, float]] = None  # and its arrival
         self._active: Optional[_Active] = None
         self._time: Optional[float] = None
 
@@ -169,8 +169,16 @@ class EmulatedController:
         """Return the last commanded state (positions, velocities, accelerations)."""
         return self._command
 
+    @property
+    def command_time(self) -> Optional[float]:
+        """Return the time the last command is for [s] (one period past the last update)."""
+        return None if self._time is None else self._time + self.update_period
+
     def receive(self, trajectory: Trajectory, now: float) -> Optional[str]:
         """Validate a message arriving at ``now``; accepted, it replaces the pending one.
+
+        An update run since ``now`` (its process took the message late) did not see it: the
+        next update starts it back at ``now``, as a controller taking it in time would have.
 
         Returns:
             None when accepted, else the reason it was refused (also recorded).
@@ -181,7 +189,7 @@ class EmulatedController:
         if reason is not None:
             self.refusals.append(Refusal(now, reason))
             return reason
-        self._pending = trajectory
+        self._pending = (trajectory, now)
         self.accepted.append((now, trajectory))
         return None
 
@@ -192,7 +200,11 @@ class EmulatedController:
             The commanded state (also recorded in ``steps``).
         """
         if self._pending is not None:
-            self._active = self._start(self._pending, now)
+            trajectory, arrival = self._pending
+            if self._time is not None and arrival < self._time:
+                self._active = self._start(trajectory, arrival, self._state_at(arrival))
+            else:
+                self._active = self._start(trajectory, now, self._command)
             self._pending = None
         if self._active is not None:
             # The controller writes the setpoint of the next cycle, one period ahead.
@@ -205,15 +217,21 @@ class EmulatedController:
                                       self._command.accelerations.copy()))
         return self._command
 
+    def _state_at(self, when: float) -> KinematicState:
+        """Return what the controller commanded for ``when``, a time since its last update."""
+        if self._active is None:
+            return self._command
+        q, v, a = sample_knots(self._active.knots, np.array([when]))
+        return KinematicState(q[0], v[0], a[0])
+
     def finished(self, now: float) -> bool:
         """Return True when nothing is pending and the active trajectory (if any) has ended."""
         return self._pending is None and (self._active is None
                                           or now + self.update_period >= self._active.end_time)
 
-    def _start(self, trajectory: Trajectory, now: float) -> _Active:
-        """Return the trajectory as knots from the state at this first sample."""
+    def _start(self, trajectory: Trajectory, now: float, held: KinematicState) -> _Active:
+        """Return the trajectory as knots from ``held``, the state at its first sample ``now``."""
         n = len(self.joints)
-        held = self._command
         m = len(trajectory.points)
         order = [trajectory.joint_names.index(j) if j in trajectory.joint_names else -1
                  for j in self.joints]
@@ -235,7 +253,7 @@ class EmulatedController:
         start = trajectory.stamp if trajectory.stamp != 0.0 else now
         times = start + np.array([p.time_from_start for p in trajectory.points])
         if self.interpolate_from_desired_state and self._command_time is not None:
-            knot0_time = self._command_time
+            knot0_time = min(self._command_time, now)
             positions[0], velocities[0] = held.positions, held.velocities
             accelerations[0] = held.accelerations
         else:

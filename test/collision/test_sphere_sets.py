@@ -62,6 +62,37 @@ def test_descent_sphere_distances_follow_the_hull_distances(panda_model, panda_g
     assert compared > 20 and self_compared > 20
 
 
+
+def test_descent_rows_are_one_per_link_and_obstacle_whatever_lies_far(panda_geometry):
+    """Show one repulsive row per (link, obstacle) in that order, unchanged by far boxes.
+
+    A cloud's surface is hundreds of small boxes, several elements of a link near each; a
+    thousand boxes out of reach add no row and change none.
+    """
+    rng = np.random.default_rng(3)
+    near_boxes = [Obstacle(f'n{i}', 'box', pose_matrix(rng.uniform((0.2, -0.4, 0.1),
+                                                                   (0.6, 0.4, 0.8))),
+                           size=(0.01, 0.01, 0.01)) for i in range(300)]
+    far_boxes = [Obstacle(f'f{i}', 'box', pose_matrix(rng.uniform((3.0, -1.0, 0.0),
+                                                                  (4.0, 1.0, 1.0))),
+                          size=(0.01, 0.01, 0.01)) for i in range(1000)]
+    near_world = CollisionWorld(panda_geometry, near_boxes)
+    mixed_world = CollisionWorld(panda_geometry, far_boxes[:500] + near_boxes + far_boxes[500:])
+    low, high = panda_geometry.model.lower_limits, panda_geometry.model.upper_limits
+    rows = 0
+    for _ in range(20):
+        q = rng.uniform(low, high)
+        near, _, _ = descent_proximities(near_world, q, np.full(300, 0.2), 0.1)
+        mixed, _, _ = descent_proximities(mixed_world, q, np.full(1300, 0.2), 0.1)
+        keys = list(zip(near.link.tolist(), near.other.tolist()))
+        assert keys == sorted(set(keys))
+        np.testing.assert_array_equal(mixed.link, near.link)
+        np.testing.assert_array_equal(mixed.other, near.other + 500)
+        np.testing.assert_array_equal(mixed.distance, near.distance)
+        rows += len(keys)
+    assert rows > 200
+
+
 def test_fitted_spheres_follow_a_box_within_the_tolerance():
     """Show the fitted spheres of a box lie inside it and reach within the tolerance of it.
 

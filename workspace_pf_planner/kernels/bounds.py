@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from .buffers import doubled
 from .obstacle_grid import grid_candidates
 from .sphere_distances import _obstacle_distance
 
@@ -128,11 +129,7 @@ def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refin
 def _append_pair(chords, entries, count, chord, entry):
     """Write (chord, entry) at ``count``, doubling both arrays when full; return them."""
     if count == chords.shape[0]:
-        grown_chords = np.empty(2 * count, dtype=np.int64)
-        grown_entries = np.empty(2 * count, dtype=np.int64)
-        grown_chords[:count] = chords
-        grown_entries[:count] = entries
-        chords, entries = grown_chords, grown_entries
+        chords, entries = doubled(chords), doubled(entries)
     chords[count], entries[count] = chord, entry
     return chords, entries
 
@@ -177,14 +174,6 @@ def obstacle_bounds(T, covers, obstacles, fixed_bounds, refine_below, use_covers
     return out
 
 
-@numba.njit(cache=True)
-def _doubled(values):
-    """Return ``values`` copied into an array twice as long."""
-    out = np.empty(2 * values.shape[0], dtype=values.dtype)
-    out[:values.shape[0]] = values
-    return out
-
-
 @numba.njit(cache=True, nogil=True)
 def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below, use_covers,
                          reach):
@@ -224,8 +213,8 @@ def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below,
             if b > reach[e]:
                 continue
             if count == found_bounds.shape[0]:
-                found_elements, found_columns = _doubled(found_elements), _doubled(found_columns)
-                found_bounds = _doubled(found_bounds)
+                found_elements, found_columns = doubled(found_elements), doubled(found_columns)
+                found_bounds = doubled(found_bounds)
             # Kept by column within the element (insertion: a few pairs per element).
             k = count - 1
             while k >= first and found_columns[k] > o:

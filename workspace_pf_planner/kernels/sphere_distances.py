@@ -16,6 +16,7 @@ import math
 import numba
 import numpy as np
 
+from .buffers import doubled
 from .codes import ObstacleKind
 from .kinematics import forward_kinematics, world_points
 from .obstacle_grid import grid_candidates
@@ -175,10 +176,17 @@ def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff, link_count)
     element_links, sphere_radii = spheres.element_links, spheres.sphere_radii
     moving, deviation = spheres.moving, spheres.deviation
     count_obstacles = kinds.shape[0]
-    best = np.full((link_count, count_obstacles), np.inf)
-    best_sphere = np.full((link_count, count_obstacles), -1)
-    contact_elements = np.empty(moving.shape[0] * count_obstacles, dtype=np.int64)
-    contact_obstacles = np.empty(moving.shape[0] * count_obstacles, dtype=np.int64)
+    # The kept (link, obstacle) pairs, a chain of them per obstacle (a few links each): a
+    # cloud's thousands of boxes must not cost an entry per link and box.
+    pair_links = np.empty(16, dtype=np.int64)
+    pair_obstacles = np.empty(16, dtype=np.int64)
+    pair_spheres = np.empty(16, dtype=np.int64)
+    pair_next = np.empty(16, dtype=np.int64)
+    pair_distances = np.empty(16)
+    chain = np.full(count_obstacles, -1, dtype=np.int64)
+    pairs = 0
+    contact_elements = np.empty(16, dtype=np.int64)
+    contact_obstacles = np.empty(16, dtype=np.int64)
     contacts = 0
     world = world_points(T, spheres.sphere_links, spheres.sphere_local)
     centres = world_points(T, element_links, spheres.element_centres)
@@ -204,25 +212,45 @@ def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff, link_count)
                 world, sphere_radii, first, spheres.sphere_counts[e], kinds[ob], rotations[ob],
                 translations[ob], sizes[ob], -np.inf)
             if nearest - deviation[e] <= 0.0:
+                if contacts == contact_elements.shape[0]:
+                    contact_elements = doubled(contact_elements)
+                    contact_obstacles = doubled(contact_obstacles)
                 contact_elements[contacts] = e
                 contact_obstacles[contacts] = ob
                 contacts += 1
-            if nearest < cutoff[ob] and nearest < best[link, ob]:
-                best[link, ob] = nearest
-                best_sphere[link, ob] = which
-    links, found, distances, p_link, p_other, directions = _proximity_rows(best_sphere)
-    k = 0
-    for link in range(link_count):
-        for ob in range(count_obstacles):
-            s = best_sphere[link, ob]
-            if s < 0:
+            if nearest >= cutoff[ob]:
                 continue
-            _obstacle_surface(kinds[ob], rotations[ob], translations[ob], sizes[ob], world[s],
-                              p_other[k], directions[k])
-            links[k], found[k], distances[k] = link, ob, best[link, ob]
-            for i in range(3):
-                p_link[k, i] = world[s, i] - sphere_radii[s] * directions[k, i]
-            k += 1
+            p = chain[ob]
+            while p >= 0 and pair_links[p] != link:
+                p = pair_next[p]
+            if p < 0:
+                if pairs == pair_links.shape[0]:
+                    pair_links, pair_obstacles = doubled(pair_links), doubled(pair_obstacles)
+                    pair_spheres, pair_next = doubled(pair_spheres), doubled(pair_next)
+                    pair_distances = doubled(pair_distances)
+                p = pairs
+                pairs += 1
+                pair_links[p], pair_obstacles[p], pair_next[p] = link, ob, chain[ob]
+                pair_distances[p] = np.inf
+                chain[ob] = p
+            if nearest < pair_distances[p]:
+                pair_distances[p], pair_spheres[p] = nearest, which
+    # In (link, obstacle) order, as the sums of the field have always taken them.
+    order = np.argsort(pair_links[:pairs] * count_obstacles + pair_obstacles[:pairs])
+    links = np.empty(pairs, dtype=np.int64)
+    found = np.empty(pairs, dtype=np.int64)
+    distances = np.empty(pairs)
+    p_link = np.empty((pairs, 3))
+    p_other = np.empty((pairs, 3))
+    directions = np.empty((pairs, 3))
+    for k in range(pairs):
+        p = order[k]
+        ob, s = pair_obstacles[p], pair_spheres[p]
+        _obstacle_surface(kinds[ob], rotations[ob], translations[ob], sizes[ob], world[s],
+                          p_other[k], directions[k])
+        links[k], found[k], distances[k] = pair_links[p], ob, pair_distances[p]
+        for i in range(3):
+            p_link[k, i] = world[s, i] - sphere_radii[s] * directions[k, i]
     return (links, found, distances, p_link, p_other, directions,
             contact_elements[:contacts].copy(), contact_obstacles[:contacts].copy())
 

@@ -62,7 +62,6 @@ def test_descent_sphere_distances_follow_the_hull_distances(panda_model, panda_g
     assert compared > 20 and self_compared > 20
 
 
-
 def test_descent_rows_are_one_per_link_and_obstacle_whatever_lies_far(panda_geometry):
     """Show one repulsive row per (link, obstacle) in that order, unchanged by far boxes.
 

@@ -4,7 +4,13 @@
 
 The boxes' and cylinders' surfaces are sampled on a grid of ``spacing``; from each viewpoint
 only the samples that face it and are nearest along their ray (a depth buffer of one pixel
-per ``pixel_angle``) are seen; Gaussian noise is added along every coordinate.
+per ``pixel_angle``), or within ``depth_tolerance`` behind the nearest (the rest of the same
+surface in that pixel), are seen; Gaussian noise is added along every coordinate.
+
+A pixel is one sample wide at the nearest surface; a farther surface's pixel holds several
+of its samples, which a camera of finer pixels would all see: without the tolerance its
+cloud thins with distance (a MotionBenchMaker scene gives 50k-85k points, a 1 cm tolerance
+120k-250k).
 """
 
 import math
@@ -72,8 +78,13 @@ def scene_surfaces(doc, spacing):
     return np.vstack(points), np.vstack(normals)
 
 
-def camera_view(points, normals, viewpoint, pixel_angle):
-    """Return the samples a camera at ``viewpoint`` sees: facing it, nearest per pixel."""
+def camera_view(points, normals, viewpoint, pixel_angle, depth_tolerance=0.0):
+    """Return the samples a camera at ``viewpoint`` sees: facing it, nearest per pixel.
+
+    With a ``depth_tolerance`` [m], every sample of a pixel at most that much behind its
+    nearest one is seen too: the same surface, which a pixel wider than the samples' spacing
+    (a far surface) would otherwise thin out; what lies farther behind stays hidden.
+    """
     ray = points - viewpoint
     distance = np.linalg.norm(ray, axis=1)
     facing = np.einsum('ij,ij->i', ray, normals) < 0.0
@@ -85,10 +96,15 @@ def camera_view(points, normals, viewpoint, pixel_angle):
              + np.floor((azimuth + math.pi) / pixel_angle).astype(np.int64))
     order = np.lexsort((distance, pixel))
     first = np.r_[True, pixel[order][1:] != pixel[order][:-1]]
+    if depth_tolerance > 0.0:
+        nearest = distance[order][np.maximum.accumulate(
+            np.where(first, np.arange(len(order)), 0))]
+        first |= distance[order] - nearest <= depth_tolerance
     return index[order[first]]
 
 
-def scene_cloud(doc, viewpoints, spacing=0.005, noise=0.002, pixel_angle=None, seed=0):
+def scene_cloud(doc, viewpoints, spacing=0.005, noise=0.002, pixel_angle=None, seed=0,
+                depth_tolerance=0.0):
     """Return the cloud (N, 3) float32 that cameras at ``viewpoints`` take of a scene."""
     points, normals = scene_surfaces(doc, spacing)
     rng = np.random.default_rng(seed)
@@ -98,7 +114,7 @@ def scene_cloud(doc, viewpoints, spacing=0.005, noise=0.002, pixel_angle=None, s
         # One pixel per sample at the nearest surfaces: the camera does not undersample them.
         angle = pixel_angle or spacing / max(0.3, float(
             np.min(np.linalg.norm(points - viewpoint, axis=1))))
-        seen.append(points[camera_view(points, normals, viewpoint, angle)])
+        seen.append(points[camera_view(points, normals, viewpoint, angle, depth_tolerance)])
     cloud = np.vstack(seen)
     cloud += rng.normal(0.0, noise, cloud.shape)
     return cloud.astype(np.float32)

@@ -63,6 +63,9 @@ def main(argv=None):
     parser.add_argument('--views', type=int, default=2, choices=(1, 2))
     parser.add_argument('--spacing', type=float, default=0.005)
     parser.add_argument('--noise', type=float, default=0.002)
+    parser.add_argument('--depth-tolerance', type=float, default=0.0,
+                        help='a pixel also sees the samples this far behind its nearest one '
+                             '[m]: denser clouds of far surfaces (0: only the nearest)')
     parser.add_argument('--voxel-size', type=float, default=0.02)
     parser.add_argument('--padding', type=float, default=0.02)
     parser.add_argument('--point-margin', type=float, default=POINT_MARGIN,
@@ -97,7 +100,8 @@ def main(argv=None):
                                                args.verify_step)
             T_links = problem.model.link_pose_array(problem.start)
             views = scene_viewpoints(doc)[:args.views]
-            cloud = np.vstack([scene_cloud(doc, views, args.spacing, args.noise),
+            cloud = np.vstack([scene_cloud(doc, views, args.spacing, args.noise,
+                                           depth_tolerance=args.depth_tolerance),
                                robot_surface(problem.model, T_links, args.spacing)])
             message = pointcloud2(cloud, problem.model.link_names[0])
             intake = CloudIntake(robot, args.voxel_size, args.padding,
@@ -134,7 +138,8 @@ def main(argv=None):
                       + (f' verify FAILED: {reason}' if reached and not verified else ''),
                       file=sys.stderr, flush=True)
     print(f'MotionBenchMaker as point clouds: {args.views} view(s), {args.spacing * 1e3:.0f} mm '
-          f'sampling, {args.noise * 1e3:.0f} mm noise, voxel {args.voxel_size} m, padding '
+          f'sampling, {args.noise * 1e3:.0f} mm noise, depth tolerance '
+          f'{args.depth_tolerance} m, voxel {args.voxel_size} m, padding '
           f'{args.padding} m, point margin {args.point_margin} m, merge tolerance '
           f'{args.merge_tolerance} m, {args.representation} obstacles, verify step '
           f'{args.verify_step}')

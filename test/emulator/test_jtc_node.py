@@ -264,3 +264,26 @@ def test_a_late_taken_trajectory_runs_from_its_sending(domain):
         emulator.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_the_kept_steps_are_bounded(domain):
+    """Keep about ``keep_seconds`` of command steps, however long the node runs."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        emulator = ControllerEmulator(['j'], [0.0], context=context, node_name='jtc_bounded',
+                                      namespace='bounded', keep_seconds=0.1,
+                                      parameter_overrides=[])
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(emulator)
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        kept = 25  # 0.1 s at the default 250 Hz
+        assert kept <= len(emulator.controller.steps) <= 2 * kept
+        times = [s.time for s in emulator.controller.steps]
+        assert times == sorted(times) and times[-1] - times[0] < 0.25
+        executor.shutdown()
+        emulator.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

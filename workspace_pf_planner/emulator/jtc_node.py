@@ -11,7 +11,8 @@ the arm reached (the previous command, as a perfectly tracking arm reports it, s
 time it was commanded for), then the controller computes the next command. A message counts
 from when it was sent, as a real-time controller takes it, however late this process does.
 Every refusal and every command step is kept in ``node.controller`` for a test or the demo
-that runs the node in its own process.
+that runs the node in its own process; the console script keeps the last ``KEEP_SECONDS``
+of steps.
 """
 
 import json
@@ -30,6 +31,9 @@ from trajectory_msgs.msg import JointTrajectory
 
 from ..exceptions import ParameterError
 from .jtc_rules import EmulatedController, Trajectory, TrajectoryPoint
+
+# How long the console script keeps the command steps it executed [s].
+KEEP_SECONDS = 60.0
 
 
 def _seconds(sec: int, nanosec: int) -> float:
@@ -52,7 +56,7 @@ class ControllerEmulator(Node):
     def __init__(self, joints: Optional[Sequence[str]] = None,
                  initial_positions: Optional[Sequence[float]] = None, *,
                  context: Optional[Context] = None, node_name: str = 'jtc_emulator',
-                 **kwargs):
+                 keep_seconds: Optional[float] = None, **kwargs):
         """Declare the parameters, create the subscription, publishers and state timer.
 
         Args:
@@ -60,6 +64,7 @@ class ControllerEmulator(Node):
             initial_positions: default of ``initial_positions`` (zeros when empty).
             context: the rclpy context to live in.
             node_name: the node's name.
+            keep_seconds: how long the command steps are kept [s] (None: all of them).
             kwargs: passed on to ``Node`` (e.g. ``parameter_overrides``).
 
         Raises:
@@ -92,6 +97,7 @@ class ControllerEmulator(Node):
             allow_partial_joints_goal=partial,
             allow_nonzero_velocity_at_trajectory_end=nonzero)
         self.lock = threading.Lock()
+        self._keep_steps = None if keep_seconds is None else max(1, int(keep_seconds * rate))
         self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._refusal_pub = self.create_publisher(String, '~/refusals', 10)
         self._accepted_pub = self.create_publisher(String, '~/accepted', 10)
@@ -125,6 +131,9 @@ class ControllerEmulator(Node):
         with self.lock:
             measured, commanded_for = self.controller.command, self.controller.command_time
             self.controller.update(now)
+            steps = self.controller.steps
+            if self._keep_steps is not None and len(steps) > 2 * self._keep_steps:
+                del steps[:len(steps) - self._keep_steps]
         # Stamped with the time it was commanded for: a late cycle reports an old state.
         when = now if commanded_for is None else min(now, commanded_for)
         msg = JointState(name=list(self.controller.joints),
@@ -139,7 +148,8 @@ def main(args=None) -> None:
     rclpy.init(args=args)
     node = None
     try:
-        node = ControllerEmulator()
+        # Run for hours, the steps would grow by the rate; a test or the demo keeps them all.
+        node = ControllerEmulator(keep_seconds=KEEP_SECONDS)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

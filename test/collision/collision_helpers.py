@@ -81,8 +81,7 @@ def descent_proximities(world, q, cutoff, self_cutoff):
     if len(active):
         cutoff = np.asarray(cutoff, float)
         *found, elements, columns = kernels.sphere_obstacle_proximities(
-            T_links, spheres, world.kernel_obstacles, world.broad_phase.grid, cutoff[active],
-            links)
+            T_links, spheres, world.kernel_obstacles, world.broad_phase.grid, cutoff[active])
         found[1] = active[found[1]]
         near = SphereProximities(*found)
         meshes, touching = world.mesh_obstacle_proximities(cutoff)

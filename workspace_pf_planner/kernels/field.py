@@ -97,8 +97,7 @@ def sphere_descent_field(q, T, z, o, field, extra):
     """
     obstacles, cutoff, obstacle_gain = field.obstacles, field.cutoff, field.obstacle_gain
     self_cutoff, self_gain = field.self_cutoff, field.self_gain
-    near = sphere_obstacle_proximities(T, field.spheres, obstacles, field.grid, cutoff,
-                                       field.link_count)
+    near = sphere_obstacle_proximities(T, field.spheres, obstacles, field.grid, cutoff)
     near_links, near_obstacles, near_distances, near_points, _, near_directions, \
         contact_elements, contact_obstacles = near
     own = sphere_self_proximities(T, field.spheres, field.self_collision, self_cutoff,

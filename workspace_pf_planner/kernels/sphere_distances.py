@@ -154,7 +154,7 @@ def _proximity_rows(kept):
 
 
 @numba.njit(cache=True, nogil=True)
-def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff, link_count):
+def sphere_obstacle_proximities(T, spheres, obstacles, grid, cutoff):
     """Nearest points of links and analytic obstacles, measured on the fitted spheres.
 
     ``T`` (L, 4, 4): link poses; ``spheres``, ``obstacles``: ``Spheres`` and ``Obstacles``

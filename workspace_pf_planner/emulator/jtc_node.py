@@ -95,9 +95,9 @@ class ControllerEmulator(Node):
         self.controller = EmulatedController(
             tuple(joints), [float(x) for x in initial], update_period=1.0 / rate,
             allow_partial_joints_goal=partial,
-            allow_nonzero_velocity_at_trajectory_end=nonzero)
+            allow_nonzero_velocity_at_trajectory_end=nonzero,
+            keep_steps=None if keep_seconds is None else max(1, int(keep_seconds * rate)))
         self.lock = threading.Lock()
-        self._keep_steps = None if keep_seconds is None else max(1, int(keep_seconds * rate))
         self._state_pub = self.create_publisher(JointState, 'joint_states', 10)
         self._refusal_pub = self.create_publisher(String, '~/refusals', 10)
         self._accepted_pub = self.create_publisher(String, '~/accepted', 10)
@@ -131,9 +131,6 @@ class ControllerEmulator(Node):
         with self.lock:
             measured, commanded_for = self.controller.command, self.controller.command_time
             self.controller.update(now)
-            steps = self.controller.steps
-            if self._keep_steps is not None and len(steps) > 2 * self._keep_steps:
-                del steps[:len(steps) - self._keep_steps]
         # Stamped with the time it was commanded for: a late cycle reports an old state.
         when = now if commanded_for is None else min(now, commanded_for)
         msg = JointState(name=list(self.controller.joints),

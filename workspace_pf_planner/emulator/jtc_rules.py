@@ -151,6 +151,8 @@ class EmulatedController:
     # False (the default): start a new trajectory from the measured state, which has no
     # accelerations; True: from the last command and its time.
     interpolate_from_desired_state: bool = False
+    # How many of the newest command steps ``steps`` keeps (None: all of them).
+    keep_steps: Optional[int] = None
     refusals: List[Refusal] = field(default_factory=list)
     accepted: List[Tuple[float, Trajectory]] = field(default_factory=list)
     steps: List[CommandStep] = field(default_factory=list)
@@ -159,7 +161,6 @@ class EmulatedController:
         """Hold the initial positions at rest, as the controller does on activation."""
         self.joints = tuple(self.joints)
         self._command = KinematicState.at_rest(np.asarray(self.initial_positions, float))
-        self._command_time: Optional[float] = None
         self._pending: Optional[Tuple[Trajectory, float]] = None  # and its arrival
         self._active: Optional[_Active] = None
         self._time: Optional[float] = None
@@ -210,11 +211,12 @@ class EmulatedController:
             # The controller writes the setpoint of the next cycle, one period ahead.
             q, v, a = sample_knots(self._active.knots, np.array([now + self.update_period]))
             self._command = KinematicState(q[0], v[0], a[0])
-        self._command_time = now
         self._time = now
         self.steps.append(CommandStep(now, self._command.positions.copy(),
                                       self._command.velocities.copy(),
                                       self._command.accelerations.copy()))
+        if self.keep_steps is not None and len(self.steps) > 2 * self.keep_steps:
+            del self.steps[:len(self.steps) - self.keep_steps]  # trimmed in batches
         return self._command
 
     def _state_at(self, when: float) -> KinematicState:
@@ -252,8 +254,8 @@ class EmulatedController:
                 has_a[k] = True
         start = trajectory.stamp if trajectory.stamp != 0.0 else now
         times = start + np.array([p.time_from_start for p in trajectory.points])
-        if self.interpolate_from_desired_state and self._command_time is not None:
-            knot0_time = min(self._command_time, now)
+        if self.interpolate_from_desired_state and self._time is not None:
+            knot0_time = min(self._time, now)
             positions[0], velocities[0] = held.positions, held.velocities
             accelerations[0] = held.accelerations
         else:

@@ -18,7 +18,7 @@ import numpy as np
 
 from .buffers import doubled
 from .obstacle_grid import grid_candidates
-from .sphere_distances import _obstacle_distance
+from .sphere_distances import placed_distance, placed_shape
 
 
 class ElementCovers(NamedTuple):
@@ -54,15 +54,6 @@ class ClosingTerms(NamedTuple):
     pair_joints: np.ndarray  # (P, n) float: 1 where joint j changes the pair's distance
 
 
-@numba.njit(cache=True)
-def _bound_distance(kind, R, t, size, centre, radius, x, y, z):
-    """Signed distance of point (x, y, z) to an obstacle: exact, or its bounding sphere."""
-    if kind < 0:  # a mesh: its bounding sphere bounds it from below
-        return math.sqrt((x - centre[0]) ** 2 + (y - centre[1]) ** 2
-                         + (z - centre[2]) ** 2) - radius
-    return _obstacle_distance(kind, R, t, size, x, y, z)
-
-
 @numba.njit(cache=True, nogil=True)
 def _places(T, covers):
     """World centres of the elements' bounding spheres (K, E, 3) and cover spheres (K, C, 3)."""
@@ -86,17 +77,26 @@ def _places(T, covers):
 
 
 @numba.njit(cache=True, inline='always')
+def _bound_distance(kind, shape, centre, radius, x, y, z):
+    """Signed distance of point (x, y, z) to an obstacle: exact, or its bounding sphere."""
+    if kind < 0:  # a mesh: its bounding sphere bounds it from below
+        return math.sqrt((x - centre[0]) ** 2 + (y - centre[1]) ** 2
+                         + (z - centre[2]) ** 2) - radius
+    return placed_distance(kind, shape, x, y, z)
+
+
+@numba.njit(cache=True, inline='always')
 def _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, use_covers):
     """Refine a pair's sphere bound ``b`` (under ``refine_below``) as ``obstacle_bounds`` does.
 
     Called for near pairs only: a call passes the bundles' arrays (reference counts), which
     for every far pair would cost more than its bound.
     """
-    kind, R, t, size = obstacles.kinds[o], obstacles.rotations[o], \
-        obstacles.translations[o], obstacles.sizes[o]
+    kind = obstacles.kinds[o]
+    shape = placed_shape(obstacles.rotations[o], obstacles.translations[o], obstacles.sizes[o])
     centre, o_radius = obstacles.bound_centres[o], obstacles.bound_radii[o]
     radius = covers.element_radii[e]
-    b = max(b, _bound_distance(kind, R, t, size, centre, o_radius, elements[k, e, 0],
+    b = max(b, _bound_distance(kind, shape, centre, o_radius, elements[k, e, 0],
                                elements[k, e, 1], elements[k, e, 2]) - radius)
     count = covers.cover_counts[e]
     if b >= refine_below or not use_covers or count == 0:
@@ -104,7 +104,7 @@ def _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, use
     start = covers.cover_starts[e]
     fine = np.inf
     for s in range(start, start + count):
-        fine = min(fine, _bound_distance(kind, R, t, size, centre, o_radius, spheres[k, s, 0],
+        fine = min(fine, _bound_distance(kind, shape, centre, o_radius, spheres[k, s, 0],
                                          spheres[k, s, 1], spheres[k, s, 2])
                    - covers.cover_radii[s])
     return max(b, fine)

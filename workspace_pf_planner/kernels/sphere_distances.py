@@ -29,27 +29,41 @@ def _gap(a, radius_a, b, radius_b):
         radius_a - radius_b
 
 
-@numba.njit(cache=True)
-def _obstacle_distance(kind, R, t, size, x, y, z):
-    """Signed distance of point (x, y, z) to an analytic obstacle (pose R, t).
+@numba.njit(cache=True, inline='always')
+def placed_shape(R, t, size):
+    """An obstacle's pose (R, t) and size as one tuple of scalars, for ``placed_distance``.
 
     ``size``: half extents (box), (radius, half length, 0) (cylinder about its z axis),
-    (radius, 0, 0) (sphere).
+    (radius, 0, 0) (sphere). Read once per obstacle: a loop of distances that reads them
+    from the arrays at every point is several times slower (the loads are not hoisted).
     """
-    dx, dy, dz = x - t[0], y - t[1], z - t[2]
+    return (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2],
+            t[0], t[1], t[2], size[0], size[1], size[2])
+
+
+@numba.njit(cache=True, inline='always')
+def placed_distance(kind, shape, x, y, z):
+    """Signed distance of point (x, y, z) to an analytic obstacle (``placed_shape``)."""
+    dx, dy, dz = x - shape[9], y - shape[10], z - shape[11]
     if kind == ObstacleKind.SPHERE:
-        return math.sqrt(dx * dx + dy * dy + dz * dz) - size[0]
-    lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
-    ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
-    lz = R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz
+        return math.sqrt(dx * dx + dy * dy + dz * dz) - shape[12]
+    lx = shape[0] * dx + shape[3] * dy + shape[6] * dz
+    ly = shape[1] * dx + shape[4] * dy + shape[7] * dz
+    lz = shape[2] * dx + shape[5] * dy + shape[8] * dz
     if kind == ObstacleKind.BOX:
-        qx, qy, qz = abs(lx) - size[0], abs(ly) - size[1], abs(lz) - size[2]
+        qx, qy, qz = abs(lx) - shape[12], abs(ly) - shape[13], abs(lz) - shape[14]
         outside = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
         return outside + min(max(qx, max(qy, qz)), 0.0)
-    radial = math.sqrt(lx * lx + ly * ly) - size[0]
-    axial = abs(lz) - size[1]
+    radial = math.sqrt(lx * lx + ly * ly) - shape[12]
+    axial = abs(lz) - shape[13]
     outside = math.sqrt(max(radial, 0.0) ** 2 + max(axial, 0.0) ** 2)
     return outside + min(max(radial, axial), 0.0)
+
+
+@numba.njit(cache=True)
+def _obstacle_distance(kind, R, t, size, x, y, z):
+    """Signed distance of point (x, y, z) to an analytic obstacle (``placed_shape``)."""
+    return placed_distance(kind, placed_shape(R, t, size), x, y, z)
 
 
 @numba.njit(cache=True)
@@ -119,9 +133,9 @@ def _nearest_to_obstacle(world, radii, start, count, kind, R, t, size, enough):
     Stops at the first sphere at most ``enough`` away (-inf: never).
     """
     nearest, which = np.inf, -1
+    shape = placed_shape(R, t, size)
     for s in range(start, start + count):
-        d = _obstacle_distance(kind, R, t, size, world[s, 0], world[s, 1], world[s, 2]) - \
-            radii[s]
+        d = placed_distance(kind, shape, world[s, 0], world[s, 1], world[s, 2]) - radii[s]
         if d < nearest:
             nearest, which = d, s
             if d <= enough:

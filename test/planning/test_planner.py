@@ -95,7 +95,8 @@ def test_plans_are_deterministic():
     """Show equal seeds give equal paths where the escapes draw random numbers.
 
     In the cage the descent stalls: the random walk and the tree sample configurations, so a
-    plan depends on the seed; another seed gives another path.
+    plan depends on the seed; another seed gives another search, though the shortcuts may
+    bring it to the same path (they do on some machines' floating point, not on others).
     """
     planner, start, goal = cage_planner(time_limit=60.0)
     first = planner.plan(start, goal)
@@ -106,7 +107,9 @@ def test_plans_are_deterministic():
     assert first.iterations == second.iterations and first.stats == second.stats
     other, _, _ = cage_planner(time_limit=60.0, random_seed=planner.params.random_seed + 1)
     reseeded = other.plan(start, goal)
-    assert reseeded.path.shape != first.path.shape or np.any(reseeded.path != first.path)
+    assert reseeded.reached, reseeded.message
+    assert (reseeded.iterations, reseeded.stats) != (first.iterations, first.stats) or \
+        reseeded.path.shape != first.path.shape or np.any(reseeded.path != first.path)
 
 
 def test_clearance_measured_later_is_the_plans_own():

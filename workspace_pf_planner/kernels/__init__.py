@@ -27,7 +27,7 @@ others call (``kinematics``, ``sphere_distances``, ``field``), delete this packa
 
 from .arrays import (AttractivePoints, DescentState, Field, Jacobians, Kinematics, ObstacleGrid,
                      Obstacles, PathConstraints, RepulsiveRows, Settings, Spheres)
-from .bounds import (closing_terms, ClosingTerms, column_terms, element_lever_arms, ElementCovers,
+from .bounds import (closing_terms, ClosingTerms, column_reach, element_lever_arms, ElementCovers,
                      entry_fractions, entry_reaches, near_obstacle_bounds, obstacle_bounds,
                      open_chords,
                      open_entries, open_obstacle_chords, open_obstacle_entries)
@@ -49,7 +49,7 @@ FROM_Q, CANDIDATE_CLEAR, CANDIDATE_TOUCHING, CANDIDATE_ROWS = Resume
 
 __all__ = [
     'AT_GOAL', 'AttractivePoints', 'BOX', 'build_obstacle_grid', 'CANDIDATE_CLEAR',
-    'CANDIDATE_ROWS', 'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_terms',
+    'CANDIDATE_ROWS', 'CANDIDATE_TOUCHING', 'closing_terms', 'ClosingTerms', 'column_reach',
     'Counter', 'CYLINDER', 'descend', 'descent_field', 'DescentState', 'element_lever_arms',
     'ElementCovers', 'entry_fractions', 'entry_reaches', 'Event', 'Field', 'first_sphere_contact',
     'forward_kinematics', 'FROM_Q', 'grid_candidates', 'Jacobians', 'JOINT_FIXED',

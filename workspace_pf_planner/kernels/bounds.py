@@ -525,36 +525,38 @@ def entry_reaches(distances, travel, columns, scale):
 
 
 @numba.njit(cache=True, nogil=True)
-def column_terms(levers, magnitudes, terms, column):
-    """``closing_terms``' speed and growth (J,) of one column at one row.
+def column_reach(levers, motion, row, count, terms, column, limit):
+    """How many rows after ``row`` one distance covers: ``closing_terms``' travel of a column.
 
-    ``levers`` (E, n) are the row's element levers, ``magnitudes`` (J, n) joint motions.
+    ``levers`` (E, n) are the row's element levers, ``motion`` (S, n) the polyline's
+    accumulated joint motions; the travel to row ``row + j`` (j = 1 ... ``count``, the rows
+    that exist) is speed + growth of ``closing_terms`` over ``motion[row + j] - motion[row]``.
+    Returns the number of leading rows whose travel is at most ``limit`` [m] (it stops at the
+    first beyond).
     """
     element_levers, element_joints = terms.element_levers, terms.element_joints
     n, E = element_levers.shape
-    J = magnitudes.shape[0]
-    speed = np.empty(J)
-    growth = np.empty(J)
-    for k in range(J):
-        m = magnitudes[k]
-        if column < E:
-            chain, v, moving = 0.0, 0.0, 0.0
-            for j in range(n):
-                chain += m[j] * element_levers[j, column]
-                v += levers[column, j] * m[j]
-                moving += m[j] * element_joints[column, j]
-            speed[k], growth[k] = v, moving * chain
-            continue
-        p = column - E
-        a, b = terms.pair_a[p], terms.pair_b[p]
+    last = min(row + count, motion.shape[0] - 1)
+    for k in range(row + 1, last + 1):
         chain, v, moving = 0.0, 0.0, 0.0
-        for j in range(n):
-            w = terms.pair_joints[p, j] * m[j]
-            v += w * (levers[a, j] + levers[b, j])
-            moving += w
-            chain += m[j] * (element_levers[j, a] + element_levers[j, b])
-        speed[k], growth[k] = v, moving * chain
-    return speed, growth
+        if column < E:
+            for j in range(n):
+                m = motion[k, j] - motion[row, j]
+                chain += m * element_levers[j, column]
+                v += levers[column, j] * m
+                moving += m * element_joints[column, j]
+        else:
+            p = column - E
+            a, b = terms.pair_a[p], terms.pair_b[p]
+            for j in range(n):
+                m = motion[k, j] - motion[row, j]
+                w = terms.pair_joints[p, j] * m
+                v += w * (levers[a, j] + levers[b, j])
+                moving += w
+                chain += m * (element_levers[j, a] + element_levers[j, b])
+        if v + moving * chain > limit:
+            return k - row - 1
+    return last - row
 
 
 @numba.njit(cache=True, nogil=True)

@@ -322,10 +322,8 @@ class MotionVerifier:
                 if d_a < MIN_VERIFIED_CLEARANCE:
                     continue
                 # One measured distance covers the following chords its travel bound allows.
-                window = motion[chord + 1:chord + 1 + POLYLINE_WINDOW] - motion[chord]
-                speed, growth = kernels.column_terms(levers[chord], window, self.terms, column)
-                reach = int(np.argmin(speed + growth <= 0.8 * d_a)) if \
-                    np.any(speed + growth > 0.8 * d_a) else len(window)
+                reach = kernels.column_reach(levers[chord], motion, chord, POLYLINE_WINDOW,
+                                             self.terms, column, 0.8 * d_a)
                 if reach:
                     covered = chord + reach
                     still[pair] = False
@@ -417,7 +415,7 @@ class MotionVerifier:
         self.stepwise_first_unproven(Q, np.ones(len(q)), 0.01)
         self.safe_fraction(q, Q[-1] - q, 1.0)
         _, levers = self.frames(Q)
-        kernels.column_terms(levers[0], np.abs(Q[1:] - q), self.terms, 0)
+        kernels.column_reach(levers[0], np.abs(Q - q), 0, len(Q), self.terms, 0, 1.0)
 
     def advance(self, q_a, delta, total, resolution, s: float, end: float) -> bool:
         """Return True when conservative advancement from ``s`` to ``end`` finds no contact.

@@ -249,8 +249,7 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
     sigma = span / scale
     for e in range(E):
         if not moves[e]:
-            near[e * A:(e + 1) * A] = True
-            continue
+            continue  # its distances stay as they are: nothing closes them (fraction inf)
         for k in range(K):
             travel = sigma * speed[k if speed.shape[0] > 1 else 0, e] + \
                 0.5 * sigma * sigma * growth[k if growth.shape[0] > 1 else 0, e]
@@ -268,15 +267,13 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
         radius = covers.element_radii[e]
         previous = np.inf
         for k in range(K):
-            if moves[e]:  # the sphere bound inline: a call per far pair costs more
-                b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
-                              + (elements[k, e, 1] - centres[o, 1]) ** 2
-                              + (elements[k, e, 2] - centres[o, 2]) ** 2) - radius - radii[o]
-                if b < refine_below:
-                    b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
-                                 refine_below, True)
-            else:
-                b = fixed_bounds[e, o]
+            # The sphere bound inline: a call per far pair costs more.
+            b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                          + (elements[k, e, 1] - centres[o, 1]) ** 2
+                          + (elements[k, e, 2] - centres[o, 2]) ** 2) - radius - radii[o]
+            if b < refine_below:
+                b = _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below,
+                             True)
             f = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
                                          growth[k if growth.shape[0] > 1 else 0, e])
             if k > 0 and previous + f < span:
@@ -311,7 +308,6 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
     centres, radii, moves = obstacles.bound_centres, obstacles.bound_radii, covers.moves
     stamp = np.full(A, -1, dtype=np.int64)
     listed = np.empty(A, dtype=np.int64)
-    every = np.arange(A)
     sigma = 1.0 / scale
     chords = np.empty(1024, dtype=np.int64)
     entries = np.empty(1024, dtype=np.int64)
@@ -322,27 +318,22 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
             a_growth = ahead_growth[k if ahead_growth.shape[0] > 1 else 0, e]
             b_speed = behind_speed[k if behind_speed.shape[0] > 1 else 0, e]
             b_growth = behind_growth[k if behind_growth.shape[0] > 1 else 0, e]
+            if not moves[e]:
+                continue  # its distances stay as they are: nothing closes them (fraction inf)
             radius = covers.element_radii[e]
-            if moves[e]:
-                near = grid_candidates(
-                    grid, elements[k, e, 0], elements[k, e, 1], elements[k, e, 2],
-                    radius + sigma * a_speed + 0.5 * sigma * sigma * a_growth, stamp,
-                    k * E + e, listed)
-            else:
-                listed[:] = every
-                near = A
+            near = grid_candidates(
+                grid, elements[k, e, 0], elements[k, e, 1], elements[k, e, 2],
+                radius + sigma * a_speed + 0.5 * sigma * sigma * a_growth, stamp, k * E + e,
+                listed)
             for c in range(near):
                 o = listed[c]
-                if moves[e]:  # the sphere bound inline: a call per far pair costs more
-                    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
-                                  + (elements[k, e, 1] - centres[o, 1]) ** 2
-                                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
-                        - radius - radii[o]
-                    if b < refine_below:
-                        b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
-                                     refine_below, True)
-                else:
-                    b = fixed_bounds[e, o]
+                # The sphere bound inline: a call per far pair costs more.
+                b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                              + (elements[k, e, 1] - centres[o, 1]) ** 2
+                              + (elements[k, e, 2] - centres[o, 2]) ** 2) - radius - radii[o]
+                if b < refine_below:
+                    b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                 refine_below, True)
                 forward = scale * _travel_fraction(b, a_speed, a_growth)
                 if forward >= 1.0:
                     continue

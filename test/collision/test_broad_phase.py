@@ -10,6 +10,7 @@ import trimesh
 from collision_helpers import box
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
+from workspace_pf_planner.kernels.bounds import _hull_bound
 from workspace_pf_planner.model.transforms import pose_matrix
 
 
@@ -118,3 +119,38 @@ def test_bounds_are_the_staged_refinement(mixed):
         np.testing.assert_allclose(bounds[below], full[below], atol=1e-12)
         assert np.all(bounds <= full + 1e-12)
         assert np.all(full[~below] >= refine)
+
+
+def test_hull_bounds_never_exceed_fcl_hull_distances(panda_geometry):
+    """Show the hull vertices' bound of a link against a box is at most FCL's hull distance.
+
+    600 small boxes, some rotated, around the Panda at 40 configurations: every pair whose
+    sphere bound is under 5 cm; the hull's bound is the larger one for many of them.
+    """
+    rng = np.random.default_rng(4)
+    turns = rng.normal(size=(600, 4))
+    turns[::2] = (0.0, 0.0, 0.0, 1.0)
+    turns /= np.linalg.norm(turns, axis=1)[:, None]
+    boxes = [Obstacle(f'b{i}', 'box', pose_matrix(rng.uniform([-0.6, -0.6, 0.0],
+                                                              [0.8, 0.6, 1.1]), turns[i]),
+                      size=tuple(rng.uniform(0.01, 0.2, 3))) for i in range(600)]
+    world = CollisionWorld(panda_geometry, boxes)
+    broad, robot, model = world.broad_phase, world.robot, world.model
+    Q = rng.uniform(model.lower_limits, model.upper_limits, (40, model.dof))
+    poses = model.link_pose_batch(Q)
+    bounds = broad.obstacle_bounds(poses, np.inf)
+    checked = raised = 0
+    for k, q in enumerate(Q):
+        robot.pose(q, poses[k])
+        for e, column in zip(*np.nonzero(bounds[k] < 0.05)):
+            if not broad.covers.moves[e] or not robot.hull_counts[e]:
+                continue
+            hull = _hull_bound(k, e, column, poses, broad.covers, broad.kernel_obstacles,
+                               -np.inf)
+            distance = fcl.distance(robot.shape(e, False),
+                                    world.obstacle_objects[world.active_obstacles[column]],
+                                    fcl.DistanceRequest(), fcl.DistanceResult())
+            assert hull <= max(distance, 0.0) + 1e-9, (k, e, column, hull, distance)
+            checked += 1
+            raised += hull > bounds[k, e, column] + 1e-3
+    assert checked > 200 and raised > checked // 2, (checked, raised)

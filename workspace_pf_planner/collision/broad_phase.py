@@ -34,7 +34,9 @@ class BroadPhase:
     ``refine_below`` (a collision check needs 0, a repulsion its influence distance):
     element bounding spheres against obstacle bounding spheres, then against the exact
     obstacle shapes, then (with ``covers``) the element's cover spheres against them (mesh
-    obstacles keep their bounding sphere). The cost follows the elements near obstacles.
+    obstacles keep their bounding sphere); the pairs ``open_entries`` and ``open_chords``
+    would leave open, the element's convex hull vertices against a box. The cost follows
+    the elements near obstacles.
     """
 
     def __init__(self, robot: RobotGeometry, obstacles: Sequence[Obstacle],
@@ -70,7 +72,7 @@ class BroadPhase:
         self.covers = kernels.ElementCovers(
             robot.element_links, robot.element_centres, robot.element_radii, moves,
             robot.cover_starts, robot.cover_counts, robot.cover_links, robot.cover_centres,
-            robot.cover_radii)
+            robot.cover_radii, robot.hull_starts, robot.hull_counts, robot.hull_vertices)
         self._fixed_bounds = np.zeros((len(moves), len(self.active)))
         if len(self.fixed_elements):
             rest = robot.model.link_pose_batch(np.zeros((1, robot.model.dof)))

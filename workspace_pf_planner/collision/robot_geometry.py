@@ -13,7 +13,7 @@ from .attached import attached_element_pairs
 from .distances import nearest_points, PairSide, separation, touches
 from .levers import DistanceMemo, link_levers, pair_joints
 from .proximity import Proximity
-from .shapes import element_geometry, shape_key
+from .shapes import element_geometry, load_convex_hull, shape_key
 from .sphere_sets import element_cover, element_spheres, norms, spheres_in_link_frames
 
 
@@ -67,6 +67,8 @@ class RobotGeometry:
         (self.cover_links, self.cover_centres, self.cover_radii, self.cover_starts,
          self.cover_counts) = spheres_in_link_frames(
             model.collision_elements, self.element_links, element_cover)
+        self.hull_vertices, self.hull_starts, self.hull_counts = _hull_vertices(
+            model.collision_elements)
         self._posed_key = None
         self._T_links = None
         self._element_batch = None
@@ -257,6 +259,30 @@ class RobotGeometry:
             reach = np.linalg.norm(element.centre_link) + element.radius
             radii[element.link] = max(radii[element.link], reach)
         return radii
+
+
+def _hull_vertices(elements) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the vertices of mesh and box elements' convex hulls in their link frames.
+
+    Element after element (H, 3), with each element's first vertex and count (E,) (0: a
+    sphere or cylinder): the verification bounds their distances to boxes with them.
+    """
+    vertices, counts = [], []
+    for element in elements:
+        key = shape_key(element)
+        if element.kind == 'mesh':
+            local = load_convex_hull(key[4], key[5])[0]
+        elif element.kind == 'box':
+            local = 0.5 * np.asarray(element.size, float) * np.array(
+                list(itertools.product((-1.0, 1.0), repeat=3)))
+        else:
+            local = np.zeros((0, 3))
+        T = element.T_link_geometry
+        vertices.append(local @ T[:3, :3].T + T[:3, 3])
+        counts.append(len(local))
+    counts = np.array(counts, dtype=np.int64)
+    return (np.ascontiguousarray(np.vstack(vertices) if vertices else np.zeros((0, 3))),
+            np.cumsum(counts) - counts, counts)
 
 
 def _link_elements(model: RobotModel) -> List[LinkElement]:

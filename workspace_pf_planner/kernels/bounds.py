@@ -7,7 +7,8 @@ turns each bound into the share of a motion it keeps free (``planning.advancemen
 over (configurations, elements, obstacles) arrays, most of the work is spent on pairs far
 apart; these loops refine one pair at a time, only as far as a query asks: element bounding
 sphere against obstacle bounding sphere, then against the exact analytic shape, then the
-element's cover spheres against it. Meshes keep their bounding sphere (FCL measures them).
+element's cover spheres against it; the pairs a proof still leaves open, the element's convex
+hull vertices against a box. Meshes keep their bounding sphere (FCL measures them).
 """
 
 import math
@@ -17,6 +18,7 @@ import numba
 import numpy as np
 
 from .buffers import doubled
+from .codes import ObstacleKind
 from .obstacle_grid import grid_candidates
 from .sphere_distances import placed_distance, placed_shape
 
@@ -37,6 +39,9 @@ class ElementCovers(NamedTuple):
     cover_links: np.ndarray  # (C,) int64: link of each cover sphere
     cover_centres: np.ndarray  # (C, 3) [m]: cover sphere centres, in the link frame
     cover_radii: np.ndarray  # (C,) [m]: cover sphere radii
+    hull_starts: np.ndarray  # (E,) int64: each element's first hull vertex
+    hull_counts: np.ndarray  # (E,) int64: its number of hull vertices (0: none, no hull bound)
+    hull_vertices: np.ndarray  # (H, 3) [m]: convex hull vertices, in the element's link frame
 
 
 class ClosingTerms(NamedTuple):
@@ -122,6 +127,66 @@ def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refin
         - covers.element_radii[e] - obstacles.bound_radii[o]
     if b < refine_below:
         b = _refined(k, e, o, b, elements, spheres, covers, obstacles, refine_below, True)
+    return b
+
+
+@numba.njit(cache=True)
+def _hull_bound(k, e, o, T, covers, obstacles, b):
+    """Raise a pair's bound ``b`` with the element's hull vertices against a box obstacle.
+
+    For a unit direction n, a convex hull is at least min_v n·v - max_x n·x from a box x;
+    the directions: the box's axes, and from the box towards the hull's nearest vertex and
+    towards the vertices' mean (a surface beside a link is usually one of them). Elements
+    without hull vertices and obstacles other than boxes keep ``b``.
+    """
+    count = covers.hull_counts[e]
+    if count == 0 or obstacles.kinds[o] != ObstacleKind.BOX:
+        return b
+    M = T[k, covers.element_links[e]]
+    R, t, half = obstacles.rotations[o], obstacles.translations[o], obstacles.sizes[o]
+    hx, hy, hz = half[0], half[1], half[2]
+    start = covers.hull_starts[e]
+    local = np.empty((count, 3))  # the vertices in the box's frame
+    mx, my, mz = 0.0, 0.0, 0.0
+    nearest, best = 0, np.inf
+    for i in range(count):
+        v = covers.hull_vertices[start + i]
+        wx = M[0, 0] * v[0] + M[0, 1] * v[1] + M[0, 2] * v[2] + M[0, 3] - t[0]
+        wy = M[1, 0] * v[0] + M[1, 1] * v[1] + M[1, 2] * v[2] + M[1, 3] - t[1]
+        wz = M[2, 0] * v[0] + M[2, 1] * v[1] + M[2, 2] * v[2] + M[2, 3] - t[2]
+        x = R[0, 0] * wx + R[1, 0] * wy + R[2, 0] * wz
+        y = R[0, 1] * wx + R[1, 1] * wy + R[2, 1] * wz
+        z = R[0, 2] * wx + R[1, 2] * wy + R[2, 2] * wz
+        local[i, 0], local[i, 1], local[i, 2] = x, y, z
+        mx, my, mz = mx + x, my + y, mz + z
+        gap = max(abs(x) - hx, 0.0) ** 2 + max(abs(y) - hy, 0.0) ** 2 + \
+            max(abs(z) - hz, 0.0) ** 2
+        if gap < best:
+            nearest, best = i, gap
+    mx, my, mz = mx / count, my / count, mz / count
+    for direction in range(5):
+        if direction < 3:
+            nx, ny, nz = 0.0, 0.0, 0.0
+            if direction == 0:
+                nx = 1.0 if mx >= 0.0 else -1.0
+            elif direction == 1:
+                ny = 1.0 if my >= 0.0 else -1.0
+            else:
+                nz = 1.0 if mz >= 0.0 else -1.0
+        else:
+            px, py, pz = (local[nearest, 0], local[nearest, 1], local[nearest, 2]) \
+                if direction == 3 else (mx, my, mz)
+            nx = px - min(max(px, -hx), hx)
+            ny = py - min(max(py, -hy), hy)
+            nz = pz - min(max(pz, -hz), hz)
+            norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+            if norm == 0.0:
+                continue
+            nx, ny, nz = nx / norm, ny / norm, nz / norm
+        low = np.inf
+        for i in range(count):
+            low = min(low, nx * local[i, 0] + ny * local[i, 1] + nz * local[i, 2])
+        b = max(b, low - abs(nx) * hx - abs(ny) * hy - abs(nz) * hz)
     return b
 
 
@@ -235,8 +300,9 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
     The bounds are those of ``obstacle_bounds`` (with the cover spheres), measured pair by
     pair where they are looked at, and only for the pairs ``grid`` (an ``ObstacleGrid``)
     finds near enough to be open at some pose: a fraction under ``span`` needs a bound
-    under span / scale of the travel. Returns the open entries (element-major, e A + a)
-    and their fractions (K, C).
+    under span / scale of the travel. An entry open on those bounds takes the hull's
+    (``_hull_bound``) where they are under ``refine_below``, and is returned only if still
+    open. Returns the open entries (element-major, e A + a) and their fractions (K, C).
     """
     K = T.shape[0]
     E = covers.element_links.shape[0]
@@ -281,15 +347,27 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
                 count += 1
                 break
             previous = f
+    # The found entries' fractions, their bounds under refine_below raised by the hull's; an
+    # entry they leave no neighbours open for is dropped.
     out = np.empty((K, count))
+    kept = 0
     for c in range(count):
         e, o = found[c] // A, found[c] % A
+        still = False
         for k in range(K):
             b = _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds,
                           refine_below)
-            out[k, c] = scale * _travel_fraction(b, speed[k if speed.shape[0] > 1 else 0, e],
-                                                 growth[k if growth.shape[0] > 1 else 0, e])
-    return found[:count].copy(), out
+            if b < refine_below:
+                b = _hull_bound(k, e, o, T, covers, obstacles, b)
+            out[k, kept] = scale * _travel_fraction(
+                b, speed[k if speed.shape[0] > 1 else 0, e],
+                growth[k if growth.shape[0] > 1 else 0, e])
+            if k > 0 and out[k - 1, kept] + out[k, kept] < span:
+                still = True
+        if still:
+            found[kept] = found[c]
+            kept += 1
+    return found[:kept].copy(), out[:, :kept].copy()
 
 
 @numba.njit(cache=True, nogil=True)
@@ -298,8 +376,9 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
     """``open_chords`` of the element-obstacle bounds at poses T, without their (K, E, O).
 
     Only the pairs ``grid`` finds near enough at a chord's first pose are measured (a
-    forward fraction under 1 needs a bound under 1 / scale of the travel). Returns chords
-    and entries (element-major, e A + a), in chord order.
+    forward fraction under 1 needs a bound under 1 / scale of the travel); a pair open on
+    them takes the hull's bounds at both ends (``_hull_bound``). Returns chords and entries
+    (element-major, e A + a), in chord order.
     """
     K = T.shape[0]
     E = covers.element_links.shape[0]
@@ -337,9 +416,16 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
                 forward = scale * _travel_fraction(b, a_speed, a_growth)
                 if forward >= 1.0:
                     continue
+                after = _bound_at(k + 1, e, o, elements, spheres, covers, obstacles,
+                                  fixed_bounds, refine_below)
+                backward = scale * _travel_fraction(after, b_speed, b_growth)
+                if forward + backward >= 1.0:
+                    continue
+                # Open on the spheres: the hull's bounds at both ends may still close it.
+                forward = scale * _travel_fraction(_hull_bound(k, e, o, T, covers, obstacles, b),
+                                                   a_speed, a_growth)
                 backward = scale * _travel_fraction(
-                    _bound_at(k + 1, e, o, elements, spheres, covers, obstacles,
-                              fixed_bounds, refine_below), b_speed, b_growth)
+                    _hull_bound(k + 1, e, o, T, covers, obstacles, after), b_speed, b_growth)
                 if forward + backward >= 1.0:
                     continue
                 chords, entries = _append_pair(chords, entries, count, k, e * A + o)

@@ -155,6 +155,9 @@ def test_queries_and_rebuilt_worlds_build_no_new_fcl_objects(two_link_geometry, 
     obstacles = [box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2)),
                  Obstacle('ball', 'sphere', pose_matrix((1.5, 0.0, 0.0)), radius=0.1)]
     first = CollisionWorld(two_link_geometry, obstacles)
+    reference = first.clearance(np.zeros(2))
+    for o in range(len(obstacles)):  # an obstacle's object is built when first needed
+        first.obstacle_objects[o]
     built = []
     real = fcl.CollisionObject
 
@@ -170,6 +173,31 @@ def test_queries_and_rebuilt_worlds_build_no_new_fcl_objects(two_link_geometry, 
     assert len(built) == 1
     assert [len(found) for found in probes] == [1, 1, 1]
     assert [found[0][0] for found in probes] == pytest.approx([0.2, 0.15, 0.1], abs=1e-5)
-    assert again.clearance(np.zeros(2)) == pytest.approx(first.clearance(np.zeros(2)))
+    assert again.clearance(np.zeros(2)) == pytest.approx(reference)
     moved = CollisionWorld(two_link_geometry, [box('b', (0.5, 0.6, 0.0), (0.2, 0.2, 0.2))])
-    assert len(built) == 3 and moved.clearance(np.zeros(2)) > first.clearance(np.zeros(2))
+    assert len(built) == 2 and moved.clearance(np.zeros(2)) > reference
+    assert len(built) == 3
+
+
+def test_obstacles_get_fcl_objects_only_when_a_query_needs_one(two_link_geometry, monkeypatch):
+    """Show a world of a cloud's many boxes builds FCL objects only for the pairs FCL measures.
+
+    300 boxes, one near the arm: building the world makes none (only its point probe), a
+    clearance query those of the few pairs the bounds leave to FCL.
+    """
+    rng = np.random.default_rng(5)
+    far = [box(f'far{i}', tuple(rng.uniform(3.0, 4.0, 3)), (0.02, 0.03, 0.04))
+           for i in range(299)]
+    obstacles = far + [box('near', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2))]
+    built = []
+    real = fcl.CollisionObject
+
+    def counting(*args):
+        built.append(args)
+        return real(*args)
+    monkeypatch.setattr(fcl, 'CollisionObject', counting)
+    world = CollisionWorld(two_link_geometry, obstacles)
+    assert len(built) == 1
+    near = CollisionWorld(two_link_geometry, obstacles[-1:])
+    assert world.clearance(np.zeros(2)) == pytest.approx(near.clearance(np.zeros(2)))
+    assert 2 <= len(built) <= 4

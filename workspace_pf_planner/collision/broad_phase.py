@@ -151,11 +151,15 @@ def kernel_obstacle_arrays(obstacles: Sequence[Obstacle], active: np.ndarray):
     kinds = np.full(len(active), -1, dtype=np.int64)
     sizes = np.zeros((len(active), 3))
     T = np.array([obstacles[o].T_world_obstacle for o in active]).reshape(-1, 4, 4)
-    for column, o in enumerate(active.tolist()):
-        item = obstacles[o]
-        if item.kind == 'box':
-            kinds[column], sizes[column] = kernels.BOX, 0.5 * np.asarray(item.size, float)
-        elif item.kind == 'cylinder':
+    # Boxes in one pass (a cloud's thousands), the other kinds one by one.
+    names = np.array([obstacles[o].kind for o in active.tolist()], dtype=object)
+    boxes = np.flatnonzero(names == 'box')
+    kinds[boxes] = kernels.BOX
+    sizes[boxes] = 0.5 * np.array([obstacles[o].size for o in active[boxes].tolist()],
+                                  float).reshape(-1, 3)
+    for column in np.flatnonzero(names != 'box').tolist():
+        item = obstacles[int(active[column])]
+        if item.kind == 'cylinder':
             kinds[column] = kernels.CYLINDER
             sizes[column, :2] = item.radius, 0.5 * item.length
         elif item.kind == 'sphere':

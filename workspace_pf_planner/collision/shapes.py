@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import functools
 import math
 import os
-from typing import Tuple
+from typing import Sequence, Tuple
 
 import fcl
 import numpy as np
@@ -163,6 +163,29 @@ def obstacle_object(shape: tuple, pose: bytes):
     geometry, centre, bound = exact_geometry(*shape)
     return (fcl.CollisionObject(geometry, fcl.Transform(T[:3, :3], T[:3, 3])),
             T[:3, :3] @ centre + T[:3, 3], bound)
+
+
+def obstacle_bounds(obstacles: Sequence['Obstacle']) -> Tuple[np.ndarray, np.ndarray]:
+    """Return the obstacles' world bounding spheres: centres (O, 3), radii (O,).
+
+    As ``obstacle_object`` gives them, but analytic shapes in one pass and without their
+    FCL objects (a cloud's thousands of boxes need one only for the few pairs the bounds
+    leave to FCL).
+    """
+    centres = np.array([o.T_world_obstacle[:3, 3] for o in obstacles], float).reshape(-1, 3)
+    radii = np.zeros(len(obstacles))
+    kinds = np.array([o.kind for o in obstacles], dtype=object)
+    boxes = np.flatnonzero(kinds == 'box')
+    radii[boxes] = 0.5 * np.sqrt(np.square(
+        np.array([obstacles[i].size for i in boxes], float).reshape(-1, 3)).sum(axis=1))
+    for i in np.flatnonzero(kinds != 'box').tolist():
+        item = obstacles[i]
+        if item.kind == 'mesh':
+            centres[i], radii[i] = obstacle_object(shape_key(item),
+                                                   item.T_world_obstacle.tobytes())[1:]
+        else:
+            radii[i] = _bounding_sphere(item.kind, item.size, item.radius, item.length)[1]
+    return centres, radii
 
 
 @functools.lru_cache(maxsize=256)

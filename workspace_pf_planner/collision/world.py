@@ -10,11 +10,11 @@ import numpy as np
 
 from .. import kernels
 from ..exceptions import InputError
-from .broad_phase import BroadPhase, kernel_obstacle_arrays
+from .broad_phase import BroadPhase
 from .distances import nearest_points, PairSide, separation, touches
 from .proximity import Proximity, ProximityQueries, SphereProximities
 from .robot_geometry import RobotGeometry
-from .shapes import Obstacle, obstacle_object, shape_key
+from .shapes import Obstacle, obstacle_bounds, obstacle_object, shape_key
 
 # The verification's distance bounds are refined up to this [m]: farther pairs keep the
 # cheaper bound, more than a conservative-advancement step needs.
@@ -38,19 +38,15 @@ class CollisionWorld:
         if duplicates:
             raise InputError(f'obstacle names must be unique; repeated: {duplicates}')
         self.obstacle_index = {name: i for i, name in enumerate(names)}
-        placed = [obstacle_object(shape_key(o), o.T_world_obstacle.tobytes())
-                  for o in self.obstacles]
-        self.obstacle_objects = tuple(item[0] for item in placed)
-        self.obstacle_sides = tuple(_obstacle_side(o, obj) for o, obj in
-                                    zip(self.obstacles, self.obstacle_objects))
-        self.broad_phase = BroadPhase(robot, self.obstacles,
-                                      np.array([item[1] for item in placed]).reshape(-1, 3),
-                                      np.array([item[2] for item in placed]))
+        # FCL objects are built when a query first needs one: the bounds settle most pairs.
+        self.obstacle_objects = BuiltOnce(len(self.obstacles), lambda o: obstacle_object(
+            shape_key(self.obstacles[o]), self.obstacles[o].T_world_obstacle.tobytes())[0])
+        self.obstacle_sides = BuiltOnce(len(self.obstacles), lambda o: _obstacle_side(
+            self.obstacles[o], self.obstacle_objects[o]))
+        self.broad_phase = BroadPhase(robot, self.obstacles, *obstacle_bounds(self.obstacles))
         self._active = self.broad_phase.active
         # The fitted spheres and the active obstacles as the compiled kernels take them.
-        self.kernel_obstacles = kernels.Obstacles(
-            *kernel_obstacle_arrays(self.obstacles, self._active),
-            self.broad_phase.active_centres, self.broad_phase.active_radii)
+        self.kernel_obstacles = self.broad_phase.kernel_obstacles
         self.kernel_spheres = kernels.Spheres(
             robot.element_links, robot.element_centres, robot.element_radii,
             self.broad_phase.moving_elements, robot.sphere_starts, robot.sphere_counts,
@@ -271,6 +267,26 @@ class CollisionWorld:
             elif touches(self.robot.side(e, exact), self.obstacle_sides[o]):
                 return True
         return check_self and self.robot.self_collides(q, exact, self_candidates)
+
+
+class BuiltOnce(Sequence):
+    """A sequence whose items are built on first access (by index), then kept."""
+
+    def __init__(self, count: int, build):
+        """Hold ``count`` items; ``build(i)`` makes item i."""
+        self._items = [None] * count
+        self._build = build
+
+    def __len__(self) -> int:
+        """Return the number of items."""
+        return len(self._items)
+
+    def __getitem__(self, index):
+        """Return item ``index`` (an integer), building it the first time."""
+        item = self._items[index]
+        if item is None:
+            item = self._items[index] = self._build(index)
+        return item
 
 
 def _obstacle_side(obstacle: Obstacle, obj: fcl.CollisionObject) -> PairSide:

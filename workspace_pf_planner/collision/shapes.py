@@ -40,7 +40,7 @@ class Obstacle:
             raise InputError(f'obstacle {self.name!r}: unknown type {self.kind!r} '
                              f'(use one of {list(OBSTACLE_KINDS)})')
         T = np.asarray(self.T_world_obstacle, dtype=float)
-        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        if T.shape != (4, 4) or not np.isfinite(T).all():
             raise InputError(f'obstacle {self.name!r}: pose must be a finite 4x4 transform')
         object.__setattr__(self, 'T_world_obstacle', T)
         if self.kind == 'box':

@@ -63,8 +63,12 @@ class CloudLayer:
                          for i, c in enumerate(self.cell_centres))
         if kind != 'box':
             raise InputError(f'a cloud layer is boxes or spheres, not {kind!r}')
-        return tuple(Obstacle(f'{prefix}/{i}', 'box', _translation(c), size=tuple(2.0 * h))
-                     for i, (c, h) in enumerate(zip(self.box_centres, self.box_half_extents)))
+        # The poses in one array and the sizes as plain floats: thousands of boxes.
+        poses = np.tile(np.eye(4), (len(self.box_centres), 1, 1))
+        poses[:, :3, 3] = self.box_centres
+        return tuple(Obstacle(f'{prefix}/{i}', 'box', T, size=tuple(size))
+                     for i, (T, size) in enumerate(zip(poses,
+                                                       (2.0 * self.box_half_extents).tolist())))
 
 
 class CloudIntake:

@@ -246,8 +246,10 @@ def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below,
 
     ``T`` (1, L, 4, 4): the link poses; ``reach`` (E,) [m] per element. Only the obstacles
     ``grid`` lists within an element's reach are measured (a bound is never below the
-    bounding spheres' gap), so that no (E, O) array is built. Returns elements, obstacle
-    columns and bounds of the pairs, element-major, columns ascending within an element.
+    bounding spheres' gap), so that no (E, O) array is built. With ``use_covers``, a bound
+    the cover spheres leave under ``refine_below`` and within reach takes the hull's as well
+    (``_hull_bound``). Returns elements, obstacle columns and bounds of the pairs,
+    element-major, columns ascending within an element.
     """
     E = covers.element_links.shape[0]
     A = obstacles.kinds.shape[0]
@@ -273,6 +275,8 @@ def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below,
                 if b < refine_below and b <= reach[e]:
                     b = _refined(0, e, o, b, elements, spheres, covers, obstacles,
                                  refine_below, use_covers)
+                    if use_covers and b < refine_below and b <= reach[e]:
+                        b = _hull_bound(0, e, o, T, covers, obstacles, b)
             else:
                 b = fixed_bounds[e, o]
             if b > reach[e]:

@@ -49,7 +49,7 @@ def plan(robot, obstacles, params, start, goal):
     world = CollisionWorld(robot, obstacles)
     built = time.perf_counter() - t0
     # The reached trajectory's clearance is measured after the planning time and over every
-    # box; the figures do not use it.
+    # box; the figures do not use it. The node builds the world per goal (world build).
     return Planner(world, params).plan(start, goal, measure_clearance=False), built
 
 
@@ -144,8 +144,9 @@ def main(argv=None):
           f'{args.merge_tolerance} m, {args.representation} obstacles, verify step '
           f'{args.verify_step}')
     print('| scene type | obstacles | success | median time [ms] | points (median) | '
-          'cloud obstacles (median) | intake + obstacles [ms] | verify failed |')
-    print('|---|---|---|---|---|---|---|---|')
+          'cloud obstacles (median) | intake + obstacles [ms] | world build [ms] | '
+          'verify failed |')
+    print('|---|---|---|---|---|---|---|---|---|')
     for scene_type in types + ['all']:
         for source in ('exact', 'cloud'):
             mine = [r for r in rows if r['source'] == source
@@ -161,6 +162,7 @@ def main(argv=None):
                   + (f'{statistics.median(r["obstacles"] for r in cloud_rows):.0f} | '
                      f'{statistics.median(r["intake"] * 1e3 for r in cloud_rows):.1f}'
                      if source == 'cloud' else '- | -')
+                  + f' | {statistics.median(r["world_build"] * 1e3 for r in mine):.1f}'
                   + f' | {bad} |')
     print(f'resident memory (max): '
           f'{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB')

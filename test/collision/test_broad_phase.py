@@ -10,7 +10,7 @@ import trimesh
 from collision_helpers import box
 from workspace_pf_planner.collision.shapes import Obstacle
 from workspace_pf_planner.collision.world import CollisionWorld
-from workspace_pf_planner.kernels.bounds import _hull_bound
+from workspace_pf_planner.kernels.hull_bounds import hull_box_bound
 from workspace_pf_planner.model.transforms import pose_matrix
 
 
@@ -145,8 +145,8 @@ def test_hull_bounds_never_exceed_fcl_hull_distances(panda_geometry):
         for e, column in zip(*np.nonzero(bounds[k] < 0.05)):
             if not broad.covers.moves[e] or not robot.hull_counts[e]:
                 continue
-            hull = _hull_bound(k, e, column, poses, broad.covers, broad.kernel_obstacles,
-                               -np.inf)
+            hull = hull_box_bound(poses[k, robot.element_links[e]], e, column, broad.covers,
+                                  broad.kernel_obstacles, -np.inf)
             distance = fcl.distance(robot.shape(e, False),
                                     world.obstacle_objects[world.active_obstacles[column]],
                                     fcl.DistanceRequest(), fcl.DistanceResult())

@@ -242,7 +242,8 @@ class CollisionWorld:
         while start < len(Q):
             k, elements, columns, pairs = kernels.first_sphere_contact(
                 Q, start, self.model.kernel_kinematics, self.kernel_spheres,
-                self.kernel_obstacles, self.broad_phase.grid, float(padding), check_self)
+                self.broad_phase.covers, self.kernel_obstacles, self.broad_phase.grid,
+                float(padding), check_self)
             if k < 0:
                 return -1
             robot.pose(Q[k])

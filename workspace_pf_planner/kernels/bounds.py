@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from .buffers import doubled
-from .codes import ObstacleKind
+from .hull_bounds import hull_box_bound
 from .obstacle_grid import grid_candidates
 from .sphere_distances import placed_distance, placed_shape
 
@@ -131,66 +131,6 @@ def _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds, refin
 
 
 @numba.njit(cache=True)
-def _hull_bound(k, e, o, T, covers, obstacles, b):
-    """Raise a pair's bound ``b`` with the element's hull vertices against a box obstacle.
-
-    For a unit direction n, a convex hull is at least min_v n·v - max_x n·x from a box x;
-    the directions: the box's axes, and from the box towards the hull's nearest vertex and
-    towards the vertices' mean (a surface beside a link is usually one of them). Elements
-    without hull vertices and obstacles other than boxes keep ``b``.
-    """
-    count = covers.hull_counts[e]
-    if count == 0 or obstacles.kinds[o] != ObstacleKind.BOX:
-        return b
-    M = T[k, covers.element_links[e]]
-    R, t, half = obstacles.rotations[o], obstacles.translations[o], obstacles.sizes[o]
-    hx, hy, hz = half[0], half[1], half[2]
-    start = covers.hull_starts[e]
-    local = np.empty((count, 3))  # the vertices in the box's frame
-    mx, my, mz = 0.0, 0.0, 0.0
-    nearest, best = 0, np.inf
-    for i in range(count):
-        v = covers.hull_vertices[start + i]
-        wx = M[0, 0] * v[0] + M[0, 1] * v[1] + M[0, 2] * v[2] + M[0, 3] - t[0]
-        wy = M[1, 0] * v[0] + M[1, 1] * v[1] + M[1, 2] * v[2] + M[1, 3] - t[1]
-        wz = M[2, 0] * v[0] + M[2, 1] * v[1] + M[2, 2] * v[2] + M[2, 3] - t[2]
-        x = R[0, 0] * wx + R[1, 0] * wy + R[2, 0] * wz
-        y = R[0, 1] * wx + R[1, 1] * wy + R[2, 1] * wz
-        z = R[0, 2] * wx + R[1, 2] * wy + R[2, 2] * wz
-        local[i, 0], local[i, 1], local[i, 2] = x, y, z
-        mx, my, mz = mx + x, my + y, mz + z
-        gap = max(abs(x) - hx, 0.0) ** 2 + max(abs(y) - hy, 0.0) ** 2 + \
-            max(abs(z) - hz, 0.0) ** 2
-        if gap < best:
-            nearest, best = i, gap
-    mx, my, mz = mx / count, my / count, mz / count
-    for direction in range(5):
-        if direction < 3:
-            nx, ny, nz = 0.0, 0.0, 0.0
-            if direction == 0:
-                nx = 1.0 if mx >= 0.0 else -1.0
-            elif direction == 1:
-                ny = 1.0 if my >= 0.0 else -1.0
-            else:
-                nz = 1.0 if mz >= 0.0 else -1.0
-        else:
-            px, py, pz = (local[nearest, 0], local[nearest, 1], local[nearest, 2]) \
-                if direction == 3 else (mx, my, mz)
-            nx = px - min(max(px, -hx), hx)
-            ny = py - min(max(py, -hy), hy)
-            nz = pz - min(max(pz, -hz), hz)
-            norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-            if norm == 0.0:
-                continue
-            nx, ny, nz = nx / norm, ny / norm, nz / norm
-        low = np.inf
-        for i in range(count):
-            low = min(low, nx * local[i, 0] + ny * local[i, 1] + nz * local[i, 2])
-        b = max(b, low - abs(nx) * hx - abs(ny) * hy - abs(nz) * hz)
-    return b
-
-
-@numba.njit(cache=True)
 def _append_pair(chords, entries, count, chord, entry):
     """Write (chord, entry) at ``count``, doubling both arrays when full; return them."""
     if count == chords.shape[0]:
@@ -248,7 +188,7 @@ def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below,
     ``grid`` lists within an element's reach are measured (a bound is never below the
     bounding spheres' gap), so that no (E, O) array is built. With ``use_covers``, a bound
     the cover spheres leave under ``refine_below`` and within reach takes the hull's as well
-    (``_hull_bound``). Returns elements, obstacle columns and bounds of the pairs,
+    (``hull_box_bound``). Returns elements, obstacle columns and bounds of the pairs,
     element-major, columns ascending within an element.
     """
     E = covers.element_links.shape[0]
@@ -276,7 +216,8 @@ def near_obstacle_bounds(T, covers, obstacles, grid, fixed_bounds, refine_below,
                     b = _refined(0, e, o, b, elements, spheres, covers, obstacles,
                                  refine_below, use_covers)
                     if use_covers and b < refine_below and b <= reach[e]:
-                        b = _hull_bound(0, e, o, T, covers, obstacles, b)
+                        b = hull_box_bound(T[0, covers.element_links[e]], e, o, covers,
+                                           obstacles, b)
             else:
                 b = fixed_bounds[e, o]
             if b > reach[e]:
@@ -305,7 +246,7 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
     pair where they are looked at, and only for the pairs ``grid`` (an ``ObstacleGrid``)
     finds near enough to be open at some pose: a fraction under ``span`` needs a bound
     under span / scale of the travel. An entry open on those bounds takes the hull's
-    (``_hull_bound``) where they are under ``refine_below``, and is returned only if still
+    (``hull_box_bound``) where they are under ``refine_below``, and is returned only if still
     open. Returns the open entries (element-major, e A + a) and their fractions (K, C).
     """
     K = T.shape[0]
@@ -362,7 +303,7 @@ def open_obstacle_entries(T, covers, obstacles, grid, fixed_bounds, refine_below
             b = _bound_at(k, e, o, elements, spheres, covers, obstacles, fixed_bounds,
                           refine_below)
             if b < refine_below:
-                b = _hull_bound(k, e, o, T, covers, obstacles, b)
+                b = hull_box_bound(T[k, covers.element_links[e]], e, o, covers, obstacles, b)
             out[k, kept] = scale * _travel_fraction(
                 b, speed[k if speed.shape[0] > 1 else 0, e],
                 growth[k if growth.shape[0] > 1 else 0, e])
@@ -381,7 +322,7 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
 
     Only the pairs ``grid`` finds near enough at a chord's first pose are measured (a
     forward fraction under 1 needs a bound under 1 / scale of the travel); a pair open on
-    them takes the hull's bounds at both ends (``_hull_bound``). Returns chords and entries
+    them takes the hull's bounds at both ends (``hull_box_bound``). Returns chords and entries
     (element-major, e A + a), in chord order.
     """
     K = T.shape[0]
@@ -426,10 +367,12 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
                 if forward + backward >= 1.0:
                     continue
                 # Open on the spheres: the hull's bounds at both ends may still close it.
-                forward = scale * _travel_fraction(_hull_bound(k, e, o, T, covers, obstacles, b),
-                                                   a_speed, a_growth)
+                forward = scale * _travel_fraction(
+                    hull_box_bound(T[k, covers.element_links[e]], e, o, covers, obstacles, b),
+                    a_speed, a_growth)
                 backward = scale * _travel_fraction(
-                    _hull_bound(k + 1, e, o, T, covers, obstacles, after), b_speed, b_growth)
+                    hull_box_bound(T[k + 1, covers.element_links[e]], e, o, covers, obstacles,
+                                   after), b_speed, b_growth)
                 if forward + backward >= 1.0:
                     continue
                 chords, entries = _append_pair(chords, entries, count, k, e * A + o)

@@ -18,6 +18,7 @@ import numpy as np
 
 from .buffers import doubled
 from .codes import ObstacleKind
+from .hull_bounds import hull_box_bound
 from .kinematics import forward_kinematics, world_points
 from .obstacle_grid import grid_candidates
 
@@ -419,13 +420,14 @@ def point_obstacle_proximities(T, links, local, obstacles, cutoff):
 
 
 @numba.njit(cache=True)
-def _sphere_contacts(T, spheres, obstacles, grid, padding, self_collision, stamp, listed,
-                     mark):
+def _sphere_contacts(T, spheres, covers, obstacles, grid, padding, self_collision, stamp,
+                     listed, mark):
     """The pairs at poses ``T`` that the fitted spheres cannot keep ``padding`` apart.
 
     Element-obstacle pairs (every element, the fixed ones too; bounding spheres within
-    ``padding``) whose nearest sphere less the element's deviation is within ``padding``, or
-    whose obstacle is a mesh (FCL measures it); with ``self_collision``, checked element
+    ``padding``) whose nearest sphere less the element's deviation is within ``padding`` and
+    whose hull the vertices do not bound beyond it (``hull_box_bound``, boxes), or whose
+    obstacle is a mesh (FCL measures it); with ``self_collision``, checked element
     pairs whose nearest spheres less both deviations touch (self contact has no padding).
     The others are clear: a hull is not farther than its spheres less the deviation (as
     measured on samples of the hull; the exact check does not rely on it).
@@ -462,6 +464,10 @@ def _sphere_contacts(T, spheres, obstacles, grid, padding, self_collision, stamp
                     padding + deviation[e])
                 if nearest - deviation[e] > padding:
                     continue
+                # The hull farther than the padding is clear as FCL would find it.
+                if hull_box_bound(T[element_links[e]], e, ob, covers, obstacles,
+                                  -np.inf) > padding:
+                    continue
             elements[found], columns[found] = e, ob
             found += 1
     pairs = np.empty(pair_i.shape[0] if self_collision else 0, dtype=np.int64)
@@ -484,21 +490,22 @@ def _sphere_contacts(T, spheres, obstacles, grid, padding, self_collision, stamp
 
 
 @numba.njit(cache=True, nogil=True)
-def first_sphere_contact(Q, start, kinematics, spheres, obstacles, grid, padding,
+def first_sphere_contact(Q, start, kinematics, spheres, covers, obstacles, grid, padding,
                          self_collision):
     """The first of configurations Q[start:] with pairs its spheres cannot clear, or -1.
 
-    ``kinematics``, ``spheres``, ``obstacles``, ``grid``: ``Kinematics``, ``Spheres``,
-    ``Obstacles`` and their ``ObstacleGrid``. Returns its index and the pairs
-    (``_sphere_contacts``) for FCL to decide.
+    ``kinematics``, ``spheres``, ``covers``, ``obstacles``, ``grid``: ``Kinematics``,
+    ``Spheres``, ``ElementCovers`` (the hull vertices), ``Obstacles`` and their
+    ``ObstacleGrid``. Returns its index and the pairs (``_sphere_contacts``) for FCL to
+    decide.
     """
     stamp = np.full(obstacles.kinds.shape[0], -1, dtype=np.int64)
     listed = np.empty(obstacles.kinds.shape[0], dtype=np.int64)
     queries = spheres.element_links.shape[0]
     for k in range(start, Q.shape[0]):
         T, _, _ = forward_kinematics(Q[k:k + 1], kinematics)
-        elements, columns, pairs = _sphere_contacts(T[0], spheres, obstacles, grid, padding,
-                                                    self_collision, stamp, listed,
+        elements, columns, pairs = _sphere_contacts(T[0], spheres, covers, obstacles, grid,
+                                                    padding, self_collision, stamp, listed,
                                                     (k - start) * queries)
         if elements.shape[0] or pairs.shape[0]:
             return k, elements, columns, pairs

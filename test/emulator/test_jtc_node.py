@@ -259,7 +259,10 @@ def test_a_late_taken_trajectory_runs_from_its_sending(domain):
         elapsed = stamps[moving] - arrival
         expected, _, _ = segment_state(0.0, 0.0, 0.0, goal, 0.0, 0.0, duration, elapsed, 3)
         measured = np.array([s.position[0] for s in states])[moving]
-        np.testing.assert_allclose(measured, expected, atol=2e-3)
+        # A state stamped before its cycle's end holds the command for that end: up to one
+        # period of motion (the cubic's peak speed is 1.5 goal / duration) ahead of its stamp.
+        ahead = 1.5 * goal / duration * emulator.controller.update_period
+        np.testing.assert_allclose(measured, expected, atol=2e-3 + ahead)
         executor.shutdown()
         emulator.destroy_node()
     finally:

@@ -146,6 +146,18 @@ def test_clearance_over_many_configurations_is_the_smallest_single_one(panda_mod
     assert world.clearance(np.array(Q), cutoff=0.5 * min(singles)) == 0.5 * min(singles)
 
 
+def _count_collision_objects(monkeypatch) -> list:
+    """Return a list that records every fcl.CollisionObject built from now on."""
+    built = []
+    real = fcl.CollisionObject
+
+    def counting(*args):
+        built.append(args)
+        return real(*args)
+    monkeypatch.setattr(fcl, 'CollisionObject', counting)
+    return built
+
+
 def test_queries_and_rebuilt_worlds_build_no_new_fcl_objects(two_link_geometry, monkeypatch):
     """Show point probes and worlds rebuilt from the same obstacles make no CollisionObject.
 
@@ -158,13 +170,7 @@ def test_queries_and_rebuilt_worlds_build_no_new_fcl_objects(two_link_geometry, 
     reference = first.clearance(np.zeros(2))
     for o in range(len(obstacles)):  # an obstacle's object is built when first needed
         first.obstacle_objects[o]
-    built = []
-    real = fcl.CollisionObject
-
-    def counting(*args):
-        built.append(args)
-        return real(*args)
-    monkeypatch.setattr(fcl, 'CollisionObject', counting)
+    built = _count_collision_objects(monkeypatch)
     again = CollisionWorld(two_link_geometry, [box('b', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2)),
                                                obstacles[1]])
     assert len(built) == 1  # the world's point probe; the obstacles' objects are reused
@@ -189,13 +195,7 @@ def test_obstacles_get_fcl_objects_only_when_a_query_needs_one(two_link_geometry
     far = [box(f'far{i}', tuple(rng.uniform(3.0, 4.0, 3)), (0.02, 0.03, 0.04))
            for i in range(299)]
     obstacles = far + [box('near', (0.5, 0.5, 0.0), (0.2, 0.2, 0.2))]
-    built = []
-    real = fcl.CollisionObject
-
-    def counting(*args):
-        built.append(args)
-        return real(*args)
-    monkeypatch.setattr(fcl, 'CollisionObject', counting)
+    built = _count_collision_objects(monkeypatch)
     world = CollisionWorld(two_link_geometry, obstacles)
     assert len(built) == 1
     near = CollisionWorld(two_link_geometry, obstacles[-1:])

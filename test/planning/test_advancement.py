@@ -69,3 +69,48 @@ def test_link_pairs_ignore_the_joints_that_carry_both():
     pair = names.index(('panda_link5', 'panda_link7'))
     # Joints 1-5 carry links 5 and 7 together; joints 6 and 7 move link 7 only.
     np.testing.assert_array_equal(planner.motion.verifier.pair_joints[pair], [0, 0, 0, 0, 0, 1, 1])
+
+
+@pytest.mark.slow
+def test_safe_fraction_looks_near_first_and_finds_the_same_step(monkeypatch):
+    """Show the short horizons give the step of one look out to the motion's end.
+
+    Among a wall of a thousand small boxes (a sensed surface), each step is first sought
+    among the pairs near the arm; the fractions must equal those of a single look at every
+    pair the whole motion could close, and beside the wall most looks must stay near.
+    """
+    from workspace_pf_planner.collision.robot_geometry import RobotGeometry
+    from workspace_pf_planner.collision.shapes import Obstacle
+    from workspace_pf_planner.collision.world import CollisionWorld
+    from workspace_pf_planner.model.transforms import pose_matrix
+    from workspace_pf_planner.planning import advancement
+    from workspace_pf_planner.planning.advancement import MotionVerifier
+
+    planner, _, _ = panda_scene_planner()
+    model = planner.model
+    wall = [Obstacle(f'cell/{i}/{j}', 'box', pose_matrix((0.55, -0.5 + 0.025 * i, 0.025 * j)),
+                     size=(0.02, 0.02, 0.02)) for i in range(40) for j in range(30)]
+    world = CollisionWorld(RobotGeometry(model), wall)
+    verifier = MotionVerifier(world)
+    horizons = []
+    closing_bounds = verifier.closing_bounds
+
+    def counted(q, reach):
+        horizons.append(float(np.max(reach)))
+        return closing_bounds(q, reach)
+    monkeypatch.setattr(verifier, 'closing_bounds', counted)
+    rng = np.random.default_rng(13)
+    compared = near = 0
+    while compared < 40:
+        q = rng.uniform(model.lower_limits, model.upper_limits)
+        if not 0.005 < world.clearance(q, cutoff=0.05) < 0.05:
+            continue
+        delta = 0.2 * (rng.uniform(model.lower_limits, model.upper_limits) - q)
+        horizons.clear()
+        stepped = verifier.safe_fraction(q, delta, 1.0)
+        near += len(horizons) == 1
+        monkeypatch.setattr(advancement, 'FIRST_HORIZON', np.inf)
+        assert verifier.safe_fraction(q, delta, 1.0) == stepped
+        monkeypatch.setattr(advancement, 'FIRST_HORIZON', 0.02)
+        compared += 1
+    assert near >= 10

@@ -32,6 +32,10 @@ CERTIFY_SPACING = 0.02
 # bounds have outgrown any clearance.
 POLYLINE_WINDOW = 48
 POLYLINE_MIN_WINDOW = 4
+# Conservative advancement looks at the pairs within this robot-point travel [m] first, then
+# within HORIZON_GROWTH times more, until the step is found or the motion's end is reached.
+FIRST_HORIZON = 0.02
+HORIZON_GROWTH = 4.0
 
 
 class MotionVerifier:
@@ -71,7 +75,9 @@ class MotionVerifier:
 
         Distances start as cheap lower bounds; FCL measures the pair with the smallest
         fraction, best first, until the smallest is measured or reaches ``remaining``:
-        only the few pairs that limit the step cost an FCL call.
+        only the few pairs that limit the step cost an FCL call. The pairs are looked at
+        within a short travel first (``FIRST_HORIZON``), farther only when none limits the
+        step there: the same fraction as one look out to ``remaining``.
         """
         T_links = self.world.robot.pose(q)
         _, z, o = self.model.joint_frames(q)  # cached with T_links
@@ -80,15 +86,34 @@ class MotionVerifier:
         speeds, growths = self.closing_terms(levers, np.abs(delta)[None])
         speeds, growths = speeds[0], growths[0]
         enough = remaining / 0.8
-        # A pair farther than the travel to ``enough`` cannot limit the step.
-        reach = enough * speeds[:self.elements] + 0.5 * enough * enough * growths[:self.elements]
+        # Pairs are looked at out to the travel of a short horizon first, then of a longer
+        # one: among a cloud's boxes, the travel to ``enough`` can hold thousands of pairs.
+        fastest = float(speeds[:self.elements].max(initial=0.0))
+        horizon = min(enough, FIRST_HORIZON / fastest) if fastest > 0.0 else enough
+        while True:
+            fraction = self._smallest_fraction(q, speeds, growths, horizon)
+            if fraction <= 0.0 or fraction < horizon or horizon >= enough:
+                return fraction if fraction <= 0.0 else 0.8 * fraction
+            horizon = min(enough, HORIZON_GROWTH * horizon)
+
+    def _smallest_fraction(self, q: np.ndarray, speeds: np.ndarray, growths: np.ndarray,
+                           horizon: float) -> float:
+        """Return the smallest closing fraction at the posed q, measured below ``horizon``.
+
+        Pairs farther than the travel to ``horizon`` are not looked at (their fractions
+        exceed it); the others' bounds are replaced by FCL's best first until the smallest
+        is measured or reaches ``horizon``. 0 when the hulls touch, -1 when closer than
+        MIN_VERIFIED_CLEARANCE.
+        """
+        reach = (horizon * speeds[:self.elements]
+                 + 0.5 * horizon * horizon * growths[:self.elements])
         entries, distances, columns = self.closing_bounds(q, reach)
         fractions = kernels.entry_fractions(distances[None], speeds[None], growths[None],
                                             columns, 1.0)[0]
         measured = np.zeros(len(distances), dtype=bool)
         while len(fractions):
             k = int(np.argmin(fractions))
-            if measured[k] or fractions[k] >= enough:
+            if measured[k] or fractions[k] >= horizon:
                 break
             distance = self.measure(int(entries[k]))
             if distance <= 0.0:
@@ -99,7 +124,7 @@ class MotionVerifier:
             column = int(columns[k])
             fractions[k] = travel_fraction(distance, float(speeds[column]),
                                            float(growths[column]))
-        return 0.8 * float(fractions.min(initial=np.inf))
+        return float(fractions.min(initial=np.inf))
 
     def closing_bounds(self, q: np.ndarray, reach: np.ndarray
                        ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

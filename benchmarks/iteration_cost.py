@@ -116,8 +116,8 @@ def sphere_floor(world, field, q):
     spheres, links = world.kernel_spheres, len(world.model.link_names)
     with sphere_timer() as timer:
         kernels.sphere_obstacle_proximities(
-            T_links, spheres, world.kernel_obstacles,
-            np.asarray(field.influence, float)[world.active_obstacles], links)
+            T_links, spheres, world.kernel_obstacles, world.broad_phase.grid,
+            np.asarray(field.influence, float)[world.active_obstacles])
         if robot.self_collision:
             kernels.sphere_self_proximities(
                 T_links, spheres, True, float(field.self_influence), links)

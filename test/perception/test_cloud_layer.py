@@ -12,6 +12,7 @@ from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.exceptions import InputError
 from workspace_pf_planner.perception.cloud_layer import (CloudIntake, merge_cells,
                                                          merge_point_boxes)
+from workspace_pf_planner.perception.grid_alignment import grid_pose
 from workspace_pf_planner.perception.pointcloud import cloud_fields
 from workspace_pf_planner.perception.self_filter import SelfFilter
 from workspace_pf_planner.perception.voxel_filter import VoxelGrid
@@ -117,6 +118,49 @@ def test_a_board_across_two_cell_layers_stays_a_thin_slab():
     assert (2.0 * half[:, 2] <= spread + 2 * grid.voxel_size / 10 + 1e-9).all()
 
 
+def test_the_grid_turns_to_a_turned_wall_and_merges_it(panda_geometry):
+    """A wall turned 0.4 rad: the grid turns with it, and its boxes are far fewer.
+
+    Every point stays in a box (in the grid's frame, where the boxes are axis-aligned), and
+    a yaw given is kept.
+    """
+    points = surfaces_and_specks()[:12000]  # the wall alone
+    turned = CloudIntake(panda_geometry, 0.02, 0.0, reach=1.0)
+    layer = turned.take(points, np.eye(4), None)
+    assert abs(turned.grid_yaw - 0.4) < np.radians(0.5)
+    level = CloudIntake(panda_geometry, 0.02, 0.0, reach=1.0, grid_yaw=0.0)
+    assert len(layer.box_centres) < 0.5 * len(level.take(points, np.eye(4), None).box_centres)
+    in_grid = points[np.linalg.norm(points, axis=1) < 1.0] @ layer.rotation  # within reach
+    assert inside_any(in_grid, layer.box_centres @ layer.rotation, layer.box_half_extents).all()
+    # The next cloud, its walls turned another way, is taken in the same cells.
+    T_turned = pose_matrix((0.0, 0.0, 0.0), (0.0, 0.0, np.sin(0.15), np.cos(0.15)))
+    np.testing.assert_allclose(turned.take(points, T_turned, None).rotation, layer.rotation)
+    obstacle = layer.obstacles()[0]
+    np.testing.assert_allclose(obstacle.T_world_obstacle[:3, :3], layer.rotation)
+
+
+def test_the_grid_pose_is_found_whatever_the_turn():
+    """The walls of a box turned by any yaw are found to within 0.75 degrees (modulo 90).
+
+    The board's height is found as the level plane's, to within a bin.
+    """
+    rng = np.random.default_rng(9)
+    u, v = (a.ravel() for a in np.meshgrid(np.arange(-0.3, 0.3, 0.005),
+                                           np.arange(0.0, 0.4, 0.005)))
+    walls = np.vstack([np.stack([u, np.full(u.size, 0.3), v], 1),
+                       np.stack([np.full(u.size, -0.3), u, v], 1),
+                       np.stack([u, v - 0.7, np.full(u.size, 0.1)], 1)])
+    for yaw in rng.uniform(0.0, 2.0 * np.pi, 6):
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+        points = walls @ R.T + [0.5, 0.1, 0.0] + rng.normal(0.0, 0.002, walls.shape)
+        found = grid_pose(*points.T, np.eye(4), 1.5)
+        error = (found.yaw - yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4
+        assert abs(error) < np.radians(0.75), (yaw, found)
+        assert abs(found.planes[2] - 0.1) <= 0.003
+    assert grid_pose(*np.full((3, 5), np.nan), np.eye(4), 1.0).yaw == 0.0
+
+
 @pytest.mark.parametrize('name', ['point_margin', 'merge_tolerance'])
 def test_bad_margins_are_refused(panda_geometry, name):
     """A negative or non-finite margin or tolerance is refused with a reason."""
@@ -137,11 +181,11 @@ def test_self_filter_removes_the_robot_and_keeps_a_box_near_it(panda_model, pand
     layer = intake.take(np.vstack([on_links, box]).astype(np.float32), np.eye(4), T_links)
     kept = layer.cell_centres
     assert layer.removed_on_robot > 50
-    robot_left = intake.grid.occupied(on_links)
+    robot_left = intake.occupied(on_links)
     assert not np.intersect1d(robot_left, layer.cells).size
-    np.testing.assert_array_equal(np.intersect1d(intake.grid.occupied(box), layer.cells),
-                                  intake.grid.occupied(box))
-    assert len(kept) == len(intake.grid.occupied(box))
+    np.testing.assert_array_equal(np.intersect1d(intake.occupied(box), layer.cells),
+                                  intake.occupied(box))
+    assert len(kept) == len(intake.occupied(box))
     # With the arm elsewhere, its old place's cells are obstacles: the filter used the state.
     moved = panda_model.link_pose_array(q + [1.5, 0, 0, 0, 0, 0, 0])
     assert intake.take(on_links.astype(np.float32), np.eye(4), moved).cells.size > 50

@@ -9,9 +9,12 @@ of cells as thousands of obstacles make every repulsion and broad-phase query as
 wide, so neighbouring cells' boxes are merged first, along z, then y, then x, while the
 merged box reaches at most a tolerance past them: a sensed wall or shelf board becomes a few
 thin slabs. ``merge_cells`` merges whole cells instead (boxes holding exactly the cells).
+The grid is turned about the planning frame's z to line up with the cloud's walls
+(``grid_alignment``): a wall turned away from the grid's axes would cross the cells as a
+staircase that no such merge joins.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import Optional, Tuple
 
@@ -21,6 +24,7 @@ from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import Obstacle
 from ..exceptions import InputError
 from ..kernels.voxels import merge_along
+from .grid_alignment import grid_pose
 from .self_filter import SelfFilter
 from .voxel_filter import VoxelGrid
 
@@ -38,17 +42,23 @@ MERGE_TOLERANCE = 0.01
 class CloudLayer:
     """The obstacles a cloud gives, in the planning frame."""
 
-    grid: VoxelGrid
+    grid: VoxelGrid  # in the grid's frame: the planning frame turned by ``rotation``
     cells: np.ndarray  # (K,) int64: the occupied cells kept, sorted flat indices
-    box_centres: np.ndarray  # (B, 3) [m]: the merged boxes' centres (axis-aligned)
-    box_half_extents: np.ndarray  # (B, 3) [m]: their half extents
+    box_centres: np.ndarray  # (B, 3) [m]: the merged boxes' centres, in the planning frame
+    box_half_extents: np.ndarray  # (B, 3) [m]: their half extents along the grid's axes
     points_in: int  # points the cloud held (non-finite ones included)
     removed_on_robot: int  # occupied cells taken for the robot itself
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # (3, 3): grid axes
+
+    @property
+    def grid_yaw(self) -> float:
+        """Return the grid's turn about the planning frame's z [rad]."""
+        return math.atan2(self.rotation[1, 0], self.rotation[0, 0])
 
     @property
     def cell_centres(self) -> np.ndarray:
-        """Return the kept cells' centres (K, 3) [m]."""
-        return self.grid.centres(self.cells)
+        """Return the kept cells' centres (K, 3) [m] in the planning frame."""
+        return self.grid.centres(self.cells) @ self.rotation.T
 
     def obstacles(self, prefix: str = 'pointcloud', kind: str = 'box') -> Tuple[Obstacle, ...]:
         """Return the layer as obstacles named ``prefix/<i>``.
@@ -65,6 +75,7 @@ class CloudLayer:
             raise InputError(f'a cloud layer is boxes or spheres, not {kind!r}')
         # The poses in one array and the sizes as plain floats: thousands of boxes.
         poses = np.tile(np.eye(4), (len(self.box_centres), 1, 1))
+        poses[:, :3, :3] = self.rotation
         poses[:, :3, 3] = self.box_centres
         return tuple(Obstacle(f'{prefix}/{i}', 'box', T, size=tuple(size))
                      for i, (T, size) in enumerate(zip(poses,
@@ -77,7 +88,7 @@ class CloudIntake:
     def __init__(self, robot: RobotGeometry, voxel_size: float = 0.02,
                  self_filter_padding: float = 0.02, reach: Optional[float] = None,
                  point_margin: float = POINT_MARGIN,
-                 merge_tolerance: float = MERGE_TOLERANCE):
+                 merge_tolerance: float = MERGE_TOLERANCE, grid_yaw: Optional[float] = None):
         """Size the grid to the robot's reach.
 
         Args:
@@ -91,6 +102,10 @@ class CloudIntake:
                 surface between samples (about half the points' spacing or more).
             merge_tolerance: [m] how far a merged box may reach past the boxes of the
                 cells it merged (``merge_point_boxes``).
+            grid_yaw: [rad] the grid's turn about the planning frame's z; None: lined up
+                with the walls of the first cloud taken and shifted to its planes
+                (``grid_alignment``), and kept, so that every layer of this intake is in
+                the same cells.
         """
         if not (math.isfinite(self_filter_padding) and self_filter_padding >= 0.0):
             raise InputError(f'self filter padding must be a finite number >= 0 [m], got '
@@ -107,6 +122,34 @@ class CloudIntake:
         self.reach = float(robot.reach_radius() + _REACH_MARGIN if reach is None else reach)
         self.grid = VoxelGrid.about((0.0, 0.0, 0.0), self.reach, voxel_size)
         self._scratch = self.grid.bounds_scratch()
+        if grid_yaw is not None and not math.isfinite(grid_yaw):
+            raise InputError(f'grid yaw must be a finite angle [rad] or None, got {grid_yaw}')
+        self.grid_yaw = None if grid_yaw is None else float(grid_yaw)
+        self._T_grid_planning = None if grid_yaw is None else _turn(-self.grid_yaw)
+
+    def _align(self, x, y, z, T_planning_cloud: np.ndarray) -> None:
+        """Turn and shift the grid to the cloud's walls and planes (``grid_alignment``)."""
+        pose = grid_pose(x, y, z, T_planning_cloud, self.reach)
+        grid = self.grid
+        size = grid.voxel_size
+        # Each plane mid-cell; one more cell keeps the reach covered after the shift.
+        origin = np.asarray(grid.origin) + (pose.planes - np.asarray(grid.origin)
+                                            - 0.5 * size) % size
+        self.grid = VoxelGrid(tuple(origin.tolist()), size,
+                              tuple(n + 1 for n in grid.shape))
+        self._scratch = self.grid.bounds_scratch()
+        self.grid_yaw = pose.yaw
+        self._T_grid_planning = _turn(-pose.yaw)
+
+    def occupied(self, points: np.ndarray) -> np.ndarray:
+        """Return the sorted flat indices of the grid's cells holding points (N, 3) [m].
+
+        The points are in the planning frame; the grid is turned by ``grid_yaw`` (0 before
+        the first cloud, when the yaw is to be found from it).
+        """
+        points = np.asarray(points, dtype=float)
+        T = np.eye(4) if self._T_grid_planning is None else self._T_grid_planning
+        return self.grid.occupied(points @ T[:3, :3].T)
 
     def take(self, points, T_planning_cloud: np.ndarray, T_links: Optional[np.ndarray],
              previous: Optional[CloudLayer] = None) -> CloudLayer:
@@ -124,12 +167,16 @@ class CloudIntake:
         """
         x, y, z = ((points[:, 0], points[:, 1], points[:, 2]) if isinstance(points, np.ndarray)
                    else points)
-        grid = self.grid
-        flat, low, high = grid.occupied_bounds(x, y, z, T_planning_cloud, self._scratch)
+        if self._T_grid_planning is None:
+            self._align(x, y, z, T_planning_cloud)
+        grid, T_grid_planning = self.grid, self._T_grid_planning
+        flat, low, high = grid.occupied_bounds(x, y, z, T_grid_planning @ T_planning_cloud,
+                                               self._scratch)
         centres = grid.centres(flat)
         keep = np.einsum('ij,ij->i', centres, centres) <= (self.reach + grid.half_diagonal) ** 2
         removed = 0
         if T_links is not None:
+            T_links = np.matmul(T_grid_planning, T_links)  # the grid's frame
             box_centres, box_half = 0.5 * (low + high), 0.5 * (high - low)
             on_robot = self.self_filter.on_robot(T_links, box_centres, self.padding, box_half)
             if previous is not None and previous.grid is grid and np.any(on_robot):
@@ -145,7 +192,9 @@ class CloudIntake:
         flat = flat[keep]
         box_centres, box_half = merge_point_boxes(grid, flat, low[keep], high[keep],
                                                   self.merge_tolerance, self.point_margin)
-        return CloudLayer(grid, flat, box_centres, box_half, len(x), removed)
+        rotation = np.ascontiguousarray(T_grid_planning[:3, :3].T)
+        return CloudLayer(grid, flat, box_centres @ rotation.T, box_half, len(x), removed,
+                          rotation)
 
 
 def merge_cells(grid: VoxelGrid, flat: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -226,6 +275,13 @@ def _merge_intervals(keys: np.ndarray, low: np.ndarray, high: np.ndarray):
     starts = np.r_[True, (keys[1:] != keys[:-1]).any(axis=1) | (low[1:] != high[:-1] + 1)]
     ends = np.r_[starts[1:], True]
     return tuple(keys[starts].T), low[starts], high[ends]
+
+
+def _turn(yaw: float) -> np.ndarray:
+    """Return the (4, 4) rotation by ``yaw`` [rad] about z."""
+    T = np.eye(4)
+    T[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+    return T
 
 
 def _translation(p) -> np.ndarray:

@@ -33,6 +33,8 @@ class PerceptionSettings(NamedTuple):
     world_to_planning_frame: Tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
     static_frames: Tuple[str, ...] = ()
     attach_touch_links: Tuple[str, ...] = ()  # empty: every link below the holding link
+    align_grid: bool = True  # the voxel grid lined up with the first cloud's walls
+    grid_yaw: float = 0.0  # [rad] the voxel grid's turn about z when not aligned
 
     def frames(self, planning_frame: str) -> FrameTree:
         """Return the frame tree these settings give over ``planning_frame``.
@@ -143,13 +145,14 @@ class CloudInputs:
         settings = self.settings
         key = (settings.voxel_size, settings.self_filter_padding,
                settings.world_frame, tuple(settings.world_to_planning_frame),
-               tuple(settings.static_frames))
+               tuple(settings.static_frames), settings.align_grid, settings.grid_yaw)
         if key != self._intake_key or self._buffer is None or model is not self._model:
             frames = settings.frames(model.root_link)
             # Its own geometry: RobotGeometry is not thread-safe, and the self filter needs
             # every link, not only the planned joints'.
             robot = RobotGeometry(model, (), self_collision=False)
-            intake = CloudIntake(robot, settings.voxel_size, settings.self_filter_padding)
+            intake = CloudIntake(robot, settings.voxel_size, settings.self_filter_padding,
+                                 grid_yaw=None if settings.align_grid else settings.grid_yaw)
             self._intake, self._intake_key = intake, key
             self._buffer = CloudBuffer(intake, frames, settings.persistence,
                                        settings.max_points)

@@ -4,11 +4,12 @@
 
 import numpy as np
 
+from ..kernels.alignment import yaw_scores
 from ..kernels.voxels import cells_on_robot, occupy_cells_bounded
 
 
 def load_cloud_kernels() -> None:
-    """Run the voxel pass and the self filter's kernel once, on a few points.
+    """Run the voxel pass, the grid's yaw score and the self filter's kernel once.
 
     A process's first call of each loads it from numba's cache (or compiles it, once per
     install); the types are those the node passes (float32 and float64 strided coordinates).
@@ -21,6 +22,7 @@ def load_cloud_kernels() -> None:
         records = np.full((4, 4), 0.5, dtype=dtype)  # strided views, as of a cloud's bytes
         for x in (records[:, 0], np.ascontiguousarray(records[:, 0])):
             occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slices, found, masks)
+            yaw_scores(x, x, x, R, t, np.zeros(1), 0.5, 1.0, 1)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)
     cells_on_robot(centres, np.zeros((2, 3)), np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)),

@@ -389,6 +389,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
             self._cloud_report.update(
                 cloud_points=str(layer.points_in), cloud_cells=str(len(layer.cells)),
                 cloud_boxes=str(len(layer.box_centres)),
+                cloud_grid_yaw=f'{layer.grid_yaw:.4f}',
                 cloud_intake_time=f'{take.seconds:.6f}')
             self._obstacle_version += 1
             self._lock.notify_all()

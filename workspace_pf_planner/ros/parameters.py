@@ -87,6 +87,13 @@ NODE_PARAMETERS: Dict[str, ParameterSpec] = {
     'pointcloud_self_filter_padding': ParameterSpec(
         float, 0.02, 'points within this of the robot\'s links (at the newest joint state) '
         'are taken for the robot itself and dropped [m]', 0.0, 1.0),
+    'pointcloud_align_grid': ParameterSpec(
+        bool, True, 'turn the point clouds\' voxel grid about z to line up with the first '
+        'cloud\'s walls, and shift it to put its largest planes mid-cell: turned walls then '
+        'merge into few boxes; false: pointcloud_grid_yaw'),
+    'pointcloud_grid_yaw': ParameterSpec(
+        float, 0.0, 'the voxel grid\'s turn about the planning frame\'s z when '
+        'pointcloud_align_grid is false [rad]', -3.14159265358979, 3.14159265358979),
     'pointcloud_persistence': ParameterSpec(
         float, 0.0, 'a point cloud older than this is dropped (the camera stopped); 0: kept '
         'until the next one [s]', 0.0, 3600.0),
@@ -206,7 +213,9 @@ def read_perception_settings(node: Node) -> PerceptionSettings:
         float(value('pointcloud_persistence')), int(value('pointcloud_max_points')),
         float(value('pointcloud_marker_interval')), str(value('world_frame')),
         tuple(float(v) for v in value('world_to_planning_frame')),
-        tuple(value('static_frames')), tuple(value('attach_touch_links')))
+        tuple(value('static_frames')), tuple(value('attach_touch_links')),
+        align_grid=bool(value('pointcloud_align_grid')),
+        grid_yaw=float(value('pointcloud_grid_yaw')))
 
 
 _FRAME_PARAMETERS = ('world_frame', 'world_to_planning_frame', 'static_frames')

@@ -84,3 +84,41 @@ def test_cell_bounds_hold_the_points_to_a_slice():
     # The boxes stay inside their cells.
     corner = grid.centres(flat) - 0.5 * grid.voxel_size
     assert (low >= corner - 1e-12).all() and (high <= corner + grid.voxel_size + 1e-12).all()
+
+
+def test_trimmed_bounds_leave_out_only_thin_tails():
+    """With ``trim``, an end slice of one or two points beside a fuller one is left out.
+
+    Per cell and axis, the trimmed box is the untrimmed one less exactly those end slices
+    (counted here point by point); every point stays within a slice of its box, and on a
+    dense noisy board most cells lose a tail across it.
+    """
+    grid = VoxelGrid.about((0.0, 0.0, 0.0), 1.0, 0.02)
+    rng = np.random.default_rng(8)
+    u, v = (a.ravel() for a in np.meshgrid(np.arange(0.1, 0.4, 0.002),
+                                           np.arange(0.1, 0.4, 0.002)))
+    points = np.stack([u, v, np.full(u.size, 0.21)], axis=1) + rng.normal(0, 0.002, (u.size, 3))
+    flat, low, high = grid.occupied_bounds(*points.T, np.eye(4))
+    trimmed_flat, trimmed_low, trimmed_high = grid.occupied_bounds(*points.T, np.eye(4),
+                                                                   trim=True)
+    np.testing.assert_array_equal(trimmed_flat, flat)
+    slice_size = grid.voxel_size / 10
+    index = np.floor((points - np.array(grid.origin)) / grid.voxel_size).astype(int)
+    slot = np.searchsorted(flat, np.ravel_multi_index(index.T, grid.shape))
+    slices = np.minimum(((points - np.array(grid.origin)) / slice_size).astype(int)
+                        - 10 * index, 9)
+    counts = np.zeros((len(flat), 3, 10), dtype=int)
+    for a in range(3):
+        np.add.at(counts, (slot, a, slices[:, a]), 1)
+    first = np.argmax(counts > 0, axis=2)
+    last = 9 - np.argmax(counts[:, :, ::-1] > 0, axis=2)
+    at = np.take_along_axis
+    thin_first = (first < last) & (at(counts, first[..., None], 2)[..., 0] < 3) & \
+        (at(counts, np.minimum(first + 1, 9)[..., None], 2)[..., 0] >= 3)
+    thin_last = (first < last) & (at(counts, last[..., None], 2)[..., 0] < 3) & \
+        (at(counts, np.maximum(last - 1, 0)[..., None], 2)[..., 0] >= 3)
+    np.testing.assert_allclose(trimmed_low - low, thin_first * slice_size, atol=1e-12)
+    np.testing.assert_allclose(high - trimmed_high, thin_last * slice_size, atol=1e-12)
+    assert (points >= trimmed_low[slot] - slice_size - 1e-12).all()
+    assert (points <= trimmed_high[slot] + slice_size + 1e-12).all()
+    assert np.mean(thin_first[:, 2] | thin_last[:, 2]) > 0.5

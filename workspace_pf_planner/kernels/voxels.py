@@ -14,20 +14,24 @@ import numba
 import numpy as np
 
 
-# Each cell's points are bounded to a tenth of the cell along each axis: ten bits per axis
-# mark the slices of the cell its points fall in, the three masks one 32-bit word per cell.
+# Each cell's points are bounded to a tenth of the cell along each axis: per axis, a two-bit
+# count (to three) of the points in each slice of the cell, the three axes' counts one
+# 64-bit word per occupied cell.
 SLICES = 10
+_FULL = np.uint64(3)
 
 
 @numba.njit(cache=True, nogil=True)
-def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, found, masks):
-    """Collect the cells holding points, and mark the slices of each cell its points fall in.
+def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slots, found, words,
+                         first, last, trim):
+    """Collect the cells holding points, and the slices of each cell its points fall in.
 
     ``found`` receives the occupied cells' flat indices in the order first seen; the return
-    value is how many. A cell is cut in ``SLICES`` slices along each axis; bit
-    ``a * SLICES + s`` of its mask is set when a point is in slice s along axis a. One
-    read-modify-write of one word per point, where keeping least and greatest coordinates
-    would chain loads through a cell's slot.
+    value is how many. A cell is cut in ``SLICES`` slices along each axis; bits
+    ``2 (a SLICES + s)`` and the next of its word count the points in slice s along axis a,
+    up to three. The grid holds only each occupied cell's place in the list (four bytes a
+    cell, as much of it in the caches as can be); the words of the few thousand occupied
+    cells stay in them.
 
     Args:
         x: (N,) float32 or float64 x coordinates in the cloud's frame (any strides).
@@ -38,9 +42,14 @@ def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, fou
         origin: (3,) the grid's lower corner [m].
         inverse_size: 1 / voxel size [1/m].
         shape: (3,) int64 cells along x, y, z.
-        slices: (C,) uint32 scratch over the grid's cells, all 0; left all 0.
+        slots: (C,) uint32 scratch over the grid's cells, all 0; left all 0.
         found: (>= min(N, C),) int64 receiving the occupied cells, in the order first seen.
-        masks: (>= min(N, C),) uint32 receiving each found cell's slice mask.
+        words: (>= min(N, C),) uint64 scratch: the found cells' counts.
+        first: (>= min(N, C), 3) uint8 receiving each found cell's first slice per axis.
+        last: (>= min(N, C), 3) uint8 receiving its last slice per axis.
+        trim: whether an end slice of one or two points next to a slice of three or more
+            is left out: a noise tail, within a slice of the rest (the caller's margin must
+            cover a slice).
     """
     nx, ny, nz = shape[0], shape[1], shape[2]
     top = SLICES - 1
@@ -62,16 +71,41 @@ def occupy_cells_bounded(x, y, z, R, t, origin, inverse_size, shape, slices, fou
         sx = min(int((fx - ix) * SLICES), top)
         sy = min(int((fy - iy) * SLICES), top)
         sz = min(int((fz - iz) * SLICES), top)
-        mask = (np.uint32(1) << np.uint32(sx)) | (np.uint32(1) << np.uint32(SLICES + sy)) | \
-            (np.uint32(1) << np.uint32(2 * SLICES + sz))
-        old = slices[cell]
-        if old == 0:
+        slot = slots[cell]
+        if slot == 0:
             found[count] = cell
+            words[count] = 0
             count += 1
-        slices[cell] = old | mask
+            slot = count
+            slots[cell] = slot
+        word = words[slot - 1]
+        # Each slice's count grows to three and stays (branch-free: one word in a register).
+        shift = np.uint64(2 * sx)
+        word += np.uint64((word >> shift) & _FULL != _FULL) << shift
+        shift = np.uint64(2 * (SLICES + sy))
+        word += np.uint64((word >> shift) & _FULL != _FULL) << shift
+        shift = np.uint64(2 * (2 * SLICES + sz))
+        word += np.uint64((word >> shift) & _FULL != _FULL) << shift
+        words[slot - 1] = word
     for k in range(count):
-        masks[k] = slices[found[k]]
-        slices[found[k]] = 0
+        word = words[k]
+        for a in range(3):
+            low, high = -1, -1
+            for s in range(SLICES):
+                if (word >> np.uint64(2 * (a * SLICES + s))) & _FULL:
+                    if low < 0:
+                        low = s
+                    high = s
+            if trim and low < high:
+                base = 2 * a * SLICES
+                if (word >> np.uint64(base + 2 * low)) & _FULL != _FULL and \
+                        (word >> np.uint64(base + 2 * low + 2)) & _FULL == _FULL:
+                    low += 1
+                if (word >> np.uint64(base + 2 * high)) & _FULL != _FULL and \
+                        (word >> np.uint64(base + 2 * high - 2)) & _FULL == _FULL:
+                    high -= 1
+            first[k, a], last[k, a] = low, high
+        slots[found[k]] = 0
     return count
 
 

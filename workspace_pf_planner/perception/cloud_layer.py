@@ -2,7 +2,8 @@
 # Copyright 2026 The workspace_pf_planner authors
 """A point cloud as obstacles: voxel-filtered, robot removed, merged into boxes.
 
-Each occupied cell holds a box about its points (to a tenth of the cell), which the collision
+Each occupied cell holds a box about its points (to a tenth of the cell; an end tenth of one or
+two points beside a fuller one, a noise tail, left to the margin), which the collision
 world and the compiled kernels take as an obstacle; a box the cell's size would inflate a
 surface by up to a cell, enough to put a grasp's fingers into the object they hold. Thousands
 of cells as thousands of obstacles make every repulsion and broad-phase query as many columns
@@ -23,7 +24,7 @@ import numpy as np
 from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import Obstacle
 from ..exceptions import InputError
-from ..kernels.voxels import merge_along
+from ..kernels.voxels import merge_along, SLICES
 from .grid_alignment import grid_pose
 from .self_filter import SelfFilter
 from .voxel_filter import VoxelGrid
@@ -170,8 +171,10 @@ class CloudIntake:
         if self._T_grid_planning is None:
             self._align(x, y, z, T_planning_cloud)
         grid, T_grid_planning = self.grid, self._T_grid_planning
-        flat, low, high = grid.occupied_bounds(x, y, z, T_grid_planning @ T_planning_cloud,
-                                               self._scratch)
+        # A tail slice left out is within the margin of its box, when a slice is.
+        flat, low, high = grid.occupied_bounds(
+            x, y, z, T_grid_planning @ T_planning_cloud, self._scratch,
+            trim=self.point_margin >= grid.voxel_size / SLICES)
         centres = grid.centres(flat)
         keep = np.einsum('ij,ij->i', centres, centres) <= (self.reach + grid.half_diagonal) ** 2
         removed = 0

@@ -2,10 +2,10 @@
 # Copyright 2026 The workspace_pf_planner authors
 """Voxel filtering of points on a dense occupancy grid about the robot.
 
-A grid of one byte per cell over the robot's reach is small (a 3 m cube at 2 cm is 3.4 MB) and
-turns the voxel hash into one compiled pass (``kernels.voxels``) that marks each cell and
-lists it the first time: no hashing of keys, no sort of the points. Points outside the grid
-are out of the robot's reach and are dropped.
+A grid of four bytes per cell over the robot's reach is small (a 3 m cube at 2 cm is 14 MB)
+and turns the voxel hash into one compiled pass (``kernels.voxels``) that lists each cell
+the first time and counts its points per slice: no hashing of keys, no sort of the points.
+Points outside the grid are out of the robot's reach and are dropped.
 """
 
 from dataclasses import dataclass
@@ -19,12 +19,6 @@ from ..kernels.voxels import occupy_cells_bounded, SLICES
 
 # A grid larger than this many cells is refused (a voxel size far too small for the reach).
 MAX_CELLS = 64_000_000
-
-# One axis's slice mask of a cell (``kernels.voxels.SLICES`` bits) to its first and last
-# marked slice.
-_AXIS_BITS = np.uint32((1 << SLICES) - 1)
-_FIRST_SLICE = np.array([(m & -m).bit_length() - 1 for m in range(1 << SLICES)], dtype=float)
-_LAST_SLICE = np.array([m.bit_length() - 1 for m in range(1 << SLICES)], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -72,8 +66,8 @@ class VoxelGrid:
         return self.occupied_bounds(points[:, 0], points[:, 1], points[:, 2], np.eye(4))[0]
 
     def occupied_bounds(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
-                        T_grid_points: np.ndarray, scratch: Optional[List[np.ndarray]] = None
-                        ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+                        T_grid_points: np.ndarray, scratch: Optional[List[np.ndarray]] = None,
+                        trim: bool = False) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return the occupied cells and a box about the points each holds.
 
         Args:
@@ -83,35 +77,40 @@ class VoxelGrid:
             z: (N,) z coordinates.
             T_grid_points: (4, 4) the points' frame in the grid's (the planning frame).
             scratch: ``bounds_scratch()``'s arrays, reused across clouds.
+            trim: leave out an end slice of one or two points beside a slice of three or
+                more (a noise tail); its points are then within a slice of the box.
 
         Returns:
             The sorted flat indices (K,) of the cells holding points, and per cell the lower
             (K, 3) and upper (K, 3) corners [m] of a box holding its points: the cell's
-            slices (a tenth of a cell along each axis) that hold points, first to last.
+            slices (a tenth of a cell along each axis) that hold points, first to last
+            (with ``trim``, but for the tails).
         """
-        slices, found, masks = self.bounds_scratch() if scratch is None else scratch
+        slots, found, words, first, last = (self.bounds_scratch() if scratch is None
+                                            else scratch)
         needed = min(len(x), self.cell_count)
         if len(found) < needed:
-            found, masks = np.empty(needed, dtype=np.int64), np.empty(needed, dtype=np.uint32)
+            found, words = np.empty(needed, dtype=np.int64), np.empty(needed, dtype=np.uint64)
+            first, last = np.empty((needed, 3), np.uint8), np.empty((needed, 3), np.uint8)
             if scratch is not None:
-                scratch[1:] = [found, masks]
+                scratch[1:] = [found, words, first, last]
         T = np.asarray(T_grid_points, dtype=float)
         count = occupy_cells_bounded(
             x, y, z, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]),
             np.asarray(self.origin, float), 1.0 / self.voxel_size,
-            np.asarray(self.shape, np.int64), slices, found, masks)
+            np.asarray(self.shape, np.int64), slots, found, words, first, last, bool(trim))
         order = np.argsort(found[:count])
-        flat, masks = found[order], masks[order]
-        axes = (masks[:, None] >> (SLICES * np.arange(3, dtype=np.uint32))) & _AXIS_BITS
+        flat = found[order]
         corner = self.unravel(flat) * float(SLICES)
-        low = (corner + _FIRST_SLICE[axes]) * (self.voxel_size / SLICES) + self.origin
-        high = (corner + _LAST_SLICE[axes] + 1.0) * (self.voxel_size / SLICES) + self.origin
+        low = (corner + first[order]) * (self.voxel_size / SLICES) + self.origin
+        high = (corner + last[order] + 1.0) * (self.voxel_size / SLICES) + self.origin
         return flat, low, high
 
     def bounds_scratch(self) -> List[np.ndarray]:
-        """Return the scratch arrays of ``occupied_bounds``: the cells' masks, cells, masks."""
+        """Return ``occupied_bounds``' scratch: the cells' slots, cells, counts, slices."""
         return [np.zeros(self.cell_count, dtype=np.uint32), np.empty(0, dtype=np.int64),
-                np.empty(0, dtype=np.uint32)]
+                np.empty(0, dtype=np.uint64), np.empty((0, 3), np.uint8),
+                np.empty((0, 3), np.uint8)]
 
     def centres(self, flat: np.ndarray) -> np.ndarray:
         """Return the centres of cells given by flat index: (K, 3) [m]."""

@@ -15,13 +15,15 @@ def load_cloud_kernels() -> None:
     install); the types are those the node passes (float32 and float64 strided coordinates).
     """
     found = np.empty(8, dtype=np.int64)
-    slices, masks = np.zeros(8, dtype=np.uint32), np.empty(8, dtype=np.uint32)
+    slots, words = np.zeros(8, dtype=np.uint32), np.empty(8, dtype=np.uint64)
+    first, last = np.empty((8, 3), dtype=np.uint8), np.empty((8, 3), dtype=np.uint8)
     R, t, origin = np.eye(3), np.zeros(3), np.zeros(3)
     shape = np.array([2, 2, 2], dtype=np.int64)
     for dtype in (np.float32, np.float64):
         records = np.full((4, 4), 0.5, dtype=dtype)  # strided views, as of a cloud's bytes
         for x in (records[:, 0], np.ascontiguousarray(records[:, 0])):
-            occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slices, found, masks)
+            occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slots, found, words,
+                                 first, last, True)
             yaw_scores(x, x, x, R, t, np.zeros(1), 0.5, 1.0, 1)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)

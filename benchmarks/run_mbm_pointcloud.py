@@ -63,7 +63,7 @@ def main(argv=None):
     parser.add_argument('--views', type=int, default=2, choices=(1, 2))
     parser.add_argument('--spacing', type=float, default=0.005)
     parser.add_argument('--noise', type=float, default=0.002)
-    parser.add_argument('--depth-tolerance', type=float, default=0.0,
+    parser.add_argument('--depth-tolerance', type=float, default=0.01,
                         help='a pixel also sees the samples this far behind its nearest one '
                              '[m]: denser clouds of far surfaces (0: only the nearest)')
     parser.add_argument('--voxel-size', type=float, default=0.02)

@@ -36,7 +36,7 @@ _REACH_MARGIN = 0.1
 # a few millimetres apart, and the sensor noise the samples do not show.
 POINT_MARGIN = 0.003
 # Merged boxes reach at most this far [m] past the boxes of the cells they merge by default.
-MERGE_TOLERANCE = 0.01
+MERGE_TOLERANCE = 0.007
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,9 @@ def scene_viewpoints(doc):
 def main(argv=None):
     """Time the intake; return an exit code."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--scene', default='/tmp/mbm_scenes/bookshelf_small/0001.yaml')
+    parser.add_argument('--scene', default=os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), 'out', 'mbm_scenes', 'bookshelf_small',
+        '0001.yaml'), help='a scene of benchmarks/mbm_to_scenes.py')
     parser.add_argument('--sizes', default='100000,300000')
     parser.add_argument('--repeat', type=int, default=30)
     parser.add_argument('--voxel-size', type=float, default=0.02)

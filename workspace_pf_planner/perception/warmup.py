@@ -4,12 +4,12 @@
 
 import numpy as np
 
-from ..kernels.alignment import yaw_scores
+from ..kernels.alignment import axis_peaks, yaw_scores
 from ..kernels.voxels import cells_on_robot, occupy_cells_bounded
 
 
 def load_cloud_kernels() -> None:
-    """Run the voxel pass, the grid's yaw score and the self filter's kernel once.
+    """Run the voxel pass, the grid alignment's and the self filter's kernels once.
 
     A process's first call of each loads it from numba's cache (or compiles it, once per
     install); the types are those the node passes (float32 and float64 strided coordinates).
@@ -25,6 +25,7 @@ def load_cloud_kernels() -> None:
             occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slots, found, words,
                                  first, last, True)
             yaw_scores(x, x, x, R, t, np.zeros(1), 0.5, 1.0, 1)
+            axis_peaks(x, x, x, R, t, 0.0, 0.5, 1.0, 1)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)
     cells_on_robot(centres, np.zeros((2, 3)), np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)),

@@ -158,8 +158,9 @@ def system():
     executors = [SingleThreadedExecutor(context=context) for _ in range(2)]
     executors[0].add_node(planner.node)
     executors[1].add_node(robot.node)
-    for executor in executors:
-        threading.Thread(target=executor.spin, daemon=True).start()
+    spinning = [threading.Thread(target=executor.spin, daemon=True) for executor in executors]
+    for thread in spinning:
+        thread.start()
     deadline = time.monotonic() + 20
     while planner.node.count_publishers('joint_states') == 0 or \
             robot.goal.get_subscription_count() == 0 or \
@@ -169,6 +170,9 @@ def system():
     yield planner, robot
     for executor in executors:
         executor.shutdown()
+    # A callback still running (the arm's cycle publishing) must end before its node goes.
+    for thread in spinning:
+        thread.join(timeout=5.0)
     robot.node.destroy_node()
     planner.destroy()
     rclpy.try_shutdown(context=context)

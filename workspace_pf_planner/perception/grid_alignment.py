@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..kernels.alignment import axis_peaks, yaw_scores
+from ..kernels.alignment import axis_peaks, sampled_points, yaw_scores
 
 # The points scored (every k-th of the cloud), the bins' width of the yaw's score and of
 # the planes' offsets [m], and the yaw's search: every 5 degrees over a quarter turn, then
@@ -50,15 +50,15 @@ def grid_pose(x, y, z, T_planning_cloud: np.ndarray, reach: float) -> GridPose:
         Yaw 0 and planes at 0 when no point is within reach.
     """
     T = np.asarray(T_planning_cloud, dtype=float)
-    R, t = np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3])
-    stride = max(1, len(x) // SAMPLE)
+    points = sampled_points(x, y, z, np.ascontiguousarray(T[:3, :3]),
+                            np.ascontiguousarray(T[:3, 3]), float(reach),
+                            max(1, len(x) // SAMPLE))
+    if not len(points):
+        return GridPose(0.0, np.zeros(3))
     best = 0.0
     for k, (step, count) in enumerate(_STEPS):
         yaws = (np.arange(count, dtype=float) * step if k == 0
                 else best + np.arange(-count, count + 1, dtype=float) * step)
-        scores, taken = yaw_scores(x, y, z, R, t, yaws, BIN_SIZE, float(reach), stride)
-        if not taken:
-            return GridPose(0.0, np.zeros(3))
-        best = float(yaws[int(np.argmax(scores))])
+        best = float(yaws[int(np.argmax(yaw_scores(points, yaws, BIN_SIZE, float(reach))))])
     yaw = best % (0.5 * math.pi)
-    return GridPose(yaw, axis_peaks(x, y, z, R, t, yaw, PLANE_BIN, float(reach), stride))
+    return GridPose(yaw, axis_peaks(points, yaw, PLANE_BIN, float(reach)))

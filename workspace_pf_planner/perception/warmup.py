@@ -4,7 +4,7 @@
 
 import numpy as np
 
-from ..kernels.alignment import axis_peaks, yaw_scores
+from ..kernels.alignment import axis_peaks, sampled_points, yaw_scores
 from ..kernels.voxels import cells_on_robot, occupy_cells_bounded
 
 
@@ -24,8 +24,10 @@ def load_cloud_kernels() -> None:
         for x in (records[:, 0], np.ascontiguousarray(records[:, 0])):
             occupy_cells_bounded(x, x, x, R, t, origin, 1.0, shape, slots, found, words,
                                  first, last, True)
-            yaw_scores(x, x, x, R, t, np.zeros(1), 0.5, 1.0, 1)
-            axis_peaks(x, x, x, R, t, 0.0, 0.5, 1.0, 1)
+            sampled_points(x, x, x, R, t, 1.0, 1)
+    points = np.zeros((2, 3))
+    yaw_scores(points, np.zeros(1), 0.5, 1.0)
+    axis_peaks(points, 0.0, 0.5, 1.0)
     centres = np.zeros((2, 3))
     one = np.zeros(1, dtype=np.int64)
     cells_on_robot(centres, np.zeros((2, 3)), np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)),

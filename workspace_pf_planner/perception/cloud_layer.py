@@ -25,6 +25,7 @@ from ..collision.robot_geometry import RobotGeometry
 from ..collision.shapes import Obstacle
 from ..exceptions import InputError
 from ..kernels.voxels import merge_along, SLICES
+from ..model.transforms import pose_matrix
 from .grid_alignment import grid_pose
 from .self_filter import SelfFilter
 from .voxel_filter import VoxelGrid
@@ -126,7 +127,6 @@ class CloudIntake:
         if grid_yaw is not None and not math.isfinite(grid_yaw):
             raise InputError(f'grid yaw must be a finite angle [rad] or None, got {grid_yaw}')
         self.grid_yaw = None if grid_yaw is None else float(grid_yaw)
-        self._T_grid_planning = None if grid_yaw is None else _turn(-self.grid_yaw)
 
     def _align(self, x, y, z, T_planning_cloud: np.ndarray) -> None:
         """Turn and shift the grid to the cloud's walls and planes (``grid_alignment``)."""
@@ -140,7 +140,11 @@ class CloudIntake:
                               tuple(n + 1 for n in grid.shape))
         self._scratch = self.grid.bounds_scratch()
         self.grid_yaw = pose.yaw
-        self._T_grid_planning = _turn(-pose.yaw)
+
+    def _T_grid_planning(self) -> np.ndarray:
+        """Return the planning frame in the grid's (4, 4): turned by -``grid_yaw``."""
+        half = -0.5 * (self.grid_yaw or 0.0)
+        return pose_matrix((0.0, 0.0, 0.0), (0.0, 0.0, math.sin(half), math.cos(half)))
 
     def occupied(self, points: np.ndarray) -> np.ndarray:
         """Return the sorted flat indices of the grid's cells holding points (N, 3) [m].
@@ -149,8 +153,7 @@ class CloudIntake:
         the first cloud, when the yaw is to be found from it).
         """
         points = np.asarray(points, dtype=float)
-        T = np.eye(4) if self._T_grid_planning is None else self._T_grid_planning
-        return self.grid.occupied(points @ T[:3, :3].T)
+        return self.grid.occupied(points @ self._T_grid_planning()[:3, :3].T)
 
     def take(self, points, T_planning_cloud: np.ndarray, T_links: Optional[np.ndarray],
              previous: Optional[CloudLayer] = None) -> CloudLayer:
@@ -168,9 +171,9 @@ class CloudIntake:
         """
         x, y, z = ((points[:, 0], points[:, 1], points[:, 2]) if isinstance(points, np.ndarray)
                    else points)
-        if self._T_grid_planning is None:
+        if self.grid_yaw is None:
             self._align(x, y, z, T_planning_cloud)
-        grid, T_grid_planning = self.grid, self._T_grid_planning
+        grid, T_grid_planning = self.grid, self._T_grid_planning()
         # A tail slice left out is within the margin of its box, when a slice is.
         flat, low, high = grid.occupied_bounds(
             x, y, z, T_grid_planning @ T_planning_cloud, self._scratch,
@@ -278,13 +281,6 @@ def _merge_intervals(keys: np.ndarray, low: np.ndarray, high: np.ndarray):
     starts = np.r_[True, (keys[1:] != keys[:-1]).any(axis=1) | (low[1:] != high[:-1] + 1)]
     ends = np.r_[starts[1:], True]
     return tuple(keys[starts].T), low[starts], high[ends]
-
-
-def _turn(yaw: float) -> np.ndarray:
-    """Return the (4, 4) rotation by ``yaw`` [rad] about z."""
-    T = np.eye(4)
-    T[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-    return T
 
 
 def _translation(p) -> np.ndarray:

@@ -7,8 +7,9 @@ import pytest
 
 from conftest import PANDA_READY
 from workspace_pf_planner import kernels
-from workspace_pf_planner.collision.broad_phase import obstacle_grid
-from workspace_pf_planner.collision.shapes import Obstacle
+from workspace_pf_planner.collision.broad_phase import (bounding_boxes, kernel_obstacle_arrays,
+                                                        obstacle_grid)
+from workspace_pf_planner.collision.shapes import Obstacle, obstacle_bounds
 from workspace_pf_planner.collision.world import CollisionWorld
 from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.params import PlannerParameters
@@ -34,6 +35,61 @@ def test_grid_lists_every_obstacle_within_reach_once():
         within = np.flatnonzero(np.linalg.norm(centres - point, axis=1) - radii < reach)
         assert set(within.tolist()) <= set(found.tolist())
         assert count < len(radii)  # the grid leaves the far ones out
+
+
+def test_grid_lists_every_shape_within_reach_and_leaves_out_far_slabs():
+    """Show the grid lists each box or cylinder whose surface comes within the reach.
+
+    Turned thin slabs and cylinders, some a metre long: a query beside a slab's face, inside
+    its bounding sphere but farther than the reach from the slab, does not list it.
+    """
+    rng = np.random.default_rng(3)
+    obstacles = []
+    for i in range(400):
+        axis = rng.normal(size=3)
+        angle = rng.uniform(0.0, np.pi)
+        quaternion = (*(np.sin(0.5 * angle) * axis / np.linalg.norm(axis)),
+                      np.cos(0.5 * angle))
+        T = pose_matrix(rng.uniform(-1.0, 1.0, 3), quaternion)
+        if i % 2:
+            obstacles.append(Obstacle(f'c{i}', 'cylinder', T, radius=rng.uniform(0.01, 0.1),
+                                      length=rng.uniform(0.02, 1.0)))
+        else:
+            size = (rng.uniform(0.05, 1.0), rng.uniform(0.05, 1.0), 0.01)
+            obstacles.append(Obstacle(f'b{i}', 'box', T, size=size))
+    centres, radii = obstacle_bounds(obstacles)
+    active = np.arange(len(obstacles))
+    arrays = kernels.Obstacles(*kernel_obstacle_arrays(obstacles, active), centres, radii)
+    grid = obstacle_grid(centres, radii, 0.25, boxes=bounding_boxes(arrays))
+    stamp = np.full(len(obstacles), -1, dtype=np.int64)
+    listed = np.empty(len(obstacles), dtype=np.int64)
+    within_spheres = found_total = 0
+    for mark in range(300):
+        point = rng.uniform(-1.4, 1.4, 3)
+        reach = rng.uniform(0.0, 0.3)
+        count = kernels.grid_candidates(grid, *point, reach, stamp, mark, listed)
+        found = set(listed[:count].tolist())
+        assert len(found) == count
+        distances = np.array([_distance(item, point) for item in obstacles])
+        assert set(np.flatnonzero(distances <= reach).tolist()) <= found
+        within_spheres += int(np.count_nonzero(
+            np.linalg.norm(centres - point, axis=1) - radii < reach))
+        found_total += count
+    # The spheres of the long thin shapes would list more (turned every way, their boxes
+    # are still large: a slab lined up with the axes, as a cloud's, is far tighter).
+    assert found_total < 0.75 * within_spheres
+
+
+def _distance(obstacle, point):
+    """Return the distance of a point (3,) to a box or cylinder obstacle (0 inside)."""
+    T = obstacle.T_world_obstacle
+    local = T[:3, :3].T @ (point - T[:3, 3])
+    if obstacle.kind == 'box':
+        gaps = np.abs(local) - 0.5 * np.asarray(obstacle.size)
+    else:
+        gaps = np.array([np.hypot(local[0], local[1]) - obstacle.radius,
+                         abs(local[2]) - 0.5 * obstacle.length])
+    return float(np.linalg.norm(np.maximum(gaps, 0.0)))
 
 
 def _cloud_world(panda_geometry, large):

@@ -9,7 +9,7 @@ would measure. ``BroadPhase.obstacle_bounds`` gives element-obstacle bounds at K
 obstacles: those the robot can reach at all.
 """
 
-from typing import Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -63,7 +63,8 @@ class BroadPhase:
             *kernel_obstacle_arrays(self._obstacles, self.active), self.active_centres,
             self.active_radii)
         # Which obstacles are near a point (a cloud's thousands of boxes, mostly far).
-        self.grid = obstacle_grid(self.active_centres, self.active_radii)
+        self.grid = obstacle_grid(self.active_centres, self.active_radii,
+                                  boxes=bounding_boxes(self.kernel_obstacles))
         # Elements on links no planned joint moves (the base) are bounded once, as far as
         # the cover spheres go.
         moves = (robot.element_levers > 0.0).any(axis=0)
@@ -129,17 +130,45 @@ class BroadPhase:
             np.ascontiguousarray(reach, dtype=float))
 
 
-def obstacle_grid(centres: np.ndarray, radii: np.ndarray,
-                  large: float = _GRID_LARGE) -> kernels.ObstacleGrid:
-    """Return the ``kernels.ObstacleGrid`` of bounding spheres (O, 3), (O,) [m].
+def obstacle_grid(centres: np.ndarray, radii: np.ndarray, large: float = _GRID_LARGE,
+                  boxes: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> kernels.ObstacleGrid:
+    """Return the ``kernels.ObstacleGrid`` of obstacles' bounding spheres (O, 3), (O,) [m].
 
-    Spheres over ``large`` [m] are listed apart (negative: all of them, so that a lookup
-    lists every obstacle).
+    ``boxes``: their world-axes bounding boxes (lower, upper corners (O, 3)), tighter than
+    the spheres' (default: the spheres' boxes). Spheres over ``large`` [m] are listed apart
+    (negative: all of them, so that a lookup looks at every obstacle).
     """
+    centres = np.ascontiguousarray(centres, dtype=float).reshape(-1, 3)
+    radii = np.ascontiguousarray(radii, dtype=float)
+    lows, highs = (centres - radii[:, None], centres + radii[:, None]) if boxes is None \
+        else boxes
+    lows, highs = np.ascontiguousarray(lows, dtype=float), np.ascontiguousarray(highs, float)
     origin, shape, starts, members, listed = kernels.build_obstacle_grid(
-        np.ascontiguousarray(centres, dtype=float).reshape(-1, 3),
-        np.ascontiguousarray(radii, dtype=float), _GRID_CELL, float(large))
-    return kernels.ObstacleGrid(origin, _GRID_CELL, shape, starts, members, listed)
+        lows, highs, radii, _GRID_CELL, float(large))
+    return kernels.ObstacleGrid(origin, _GRID_CELL, shape, starts, members, listed, lows,
+                                highs)
+
+
+def bounding_boxes(obstacles: kernels.Obstacles) -> Tuple[np.ndarray, np.ndarray]:
+    """Return world-axes boxes (lower, upper corners (A, 3)) holding the obstacles.
+
+    Each is the obstacle's own box (a box's corners, a cylinder's rims) within its bounding
+    sphere's (meshes keep the sphere's): a thin slab's is far smaller than its sphere's.
+    """
+    centres, radii = obstacles.bound_centres, obstacles.bound_radii
+    half = np.repeat(radii[:, None], 3, axis=1)
+    R, sizes, kinds = obstacles.rotations, obstacles.sizes, obstacles.kinds
+    boxes = kinds == kernels.BOX
+    half[boxes] = np.einsum('aij,aj->ai', np.abs(R[boxes]), sizes[boxes])
+    cylinders = kinds == kernels.CYLINDER
+    axis = R[cylinders][:, :, 2]  # the cylinders' axes in the world frame
+    half[cylinders] = (sizes[cylinders, :1] * np.sqrt(np.clip(1.0 - axis ** 2, 0.0, 1.0))
+                       + sizes[cylinders, 1:2] * np.abs(axis))
+    translations = np.where((kinds >= 0)[:, None], obstacles.translations, centres)
+    # A nanometre more: the rounding of the corners never takes a surface point out.
+    half += 1e-9
+    return (np.maximum(translations - half, centres - radii[:, None] - 1e-9),
+            np.minimum(translations + half, centres + radii[:, None] + 1e-9))
 
 
 def kernel_obstacle_arrays(obstacles: Sequence[Obstacle], active: np.ndarray):

@@ -87,11 +87,11 @@ class Obstacles(NamedTuple):
 
 
 class ObstacleGrid(NamedTuple):
-    """The active obstacles' bounding spheres binned in a uniform grid (``BroadPhase.grid``).
+    """The active obstacles' bounding boxes binned in a uniform grid (``BroadPhase.grid``).
 
-    Each obstacle is listed in every cell its bounding sphere's box overlaps; obstacles
-    larger than the grid's ``large_radius`` are listed apart and always taken. Cells are
-    numbered ``(i * ny + j) * nz + k``.
+    Each obstacle is listed in every cell its world-axes bounding box overlaps; obstacles
+    larger than the grid's ``large_radius`` are listed apart and always looked at. Cells
+    are numbered ``(i * ny + j) * nz + k``.
     """
 
     origin: np.ndarray  # (3,) [m]: the lower corner of cell (0, 0, 0)
@@ -100,6 +100,8 @@ class ObstacleGrid(NamedTuple):
     starts: np.ndarray  # (C + 1,) int64: members[starts[c]:starts[c + 1]] lie in cell c
     members: np.ndarray  # (M,) int64: obstacle columns
     large: np.ndarray  # (B,) int64: the columns listed apart
+    lows: np.ndarray  # (O, 3) [m]: each obstacle's bounding box, lower corner
+    highs: np.ndarray  # (O, 3) [m]: its upper corner
 
 
 class AttractivePoints(NamedTuple):

@@ -16,9 +16,13 @@ import numpy as np
 
 
 @numba.njit(cache=True, nogil=True)
-def build_obstacle_grid(centres, radii, cell, large_radius):
-    """Return the ``ObstacleGrid`` fields (origin, shape, starts, members, large)."""
-    count = centres.shape[0]
+def build_obstacle_grid(lows, highs, radii, cell, large_radius):
+    """Return the ``ObstacleGrid`` fields (origin, shape, starts, members, large).
+
+    Each obstacle (bounding box ``lows``, ``highs`` (O, 3)) is listed in every cell its box
+    overlaps, or apart when its bounding radius is over ``large_radius``.
+    """
+    count = lows.shape[0]
     small = np.zeros(count, dtype=np.bool_)
     low = np.full(3, np.inf)
     high = np.full(3, -np.inf)
@@ -26,8 +30,8 @@ def build_obstacle_grid(centres, radii, cell, large_radius):
         if radii[o] <= large_radius:
             small[o] = True
             for r in range(3):
-                low[r] = min(low[r], centres[o, r] - radii[o])
-                high[r] = max(high[r], centres[o, r] + radii[o])
+                low[r] = min(low[r], lows[o, r])
+                high[r] = max(high[r], highs[o, r])
     if not small.any():
         low[:] = 0.0
         high[:] = cell
@@ -45,12 +49,9 @@ def build_obstacle_grid(centres, radii, cell, large_radius):
         for o in range(count):
             if not small[o]:
                 continue
-            i0, i1 = _cell_range(centres[o, 0] - radii[o], centres[o, 0] + radii[o], low[0],
-                                 cell, shape[0])
-            j0, j1 = _cell_range(centres[o, 1] - radii[o], centres[o, 1] + radii[o], low[1],
-                                 cell, shape[1])
-            k0, k1 = _cell_range(centres[o, 2] - radii[o], centres[o, 2] + radii[o], low[2],
-                                 cell, shape[2])
+            i0, i1 = _cell_range(lows[o, 0], highs[o, 0], low[0], cell, shape[0])
+            j0, j1 = _cell_range(lows[o, 1], highs[o, 1], low[1], cell, shape[1])
+            k0, k1 = _cell_range(lows[o, 2], highs[o, 2], low[2], cell, shape[2])
             for i in range(i0, i1 + 1):
                 for j in range(j0, j1 + 1):
                     for k in range(k0, k1 + 1):
@@ -72,22 +73,34 @@ def _cell_range(lower, upper, origin, cell, cells):
     return max(first, 0), min(last, cells - 1)
 
 
+@numba.njit(cache=True, inline='always')
+def _box_gap_squared(lows, highs, o, x, y, z):
+    """Squared distance of point (x, y, z) to obstacle o's bounding box (0 inside)."""
+    dx = max(lows[o, 0] - x, 0.0, x - highs[o, 0])
+    dy = max(lows[o, 1] - y, 0.0, y - highs[o, 1])
+    dz = max(lows[o, 2] - z, 0.0, z - highs[o, 2])
+    return dx * dx + dy * dy + dz * dz
+
+
 @numba.njit(cache=True)
 def grid_candidates(grid, x, y, z, reach, stamp, mark, out):
     """Write to ``out`` the obstacles that may come within ``reach``; return their count.
 
-    Every obstacle whose bounding sphere comes within ``reach`` of (x, y, z) is listed,
-    once, with perhaps a few farther ones. ``stamp`` (O,) int64 remembers the last query
-    that listed each obstacle: ``mark`` must differ from every earlier query's of the same
-    ``stamp``.
+    Every obstacle whose bounding box comes within ``reach`` of (x, y, z) is listed, once:
+    every obstacle within the reach is (a box holds its obstacle and its bounding sphere's
+    share of it). ``stamp`` (O,) int64 remembers the last query that looked at each
+    obstacle: ``mark`` must differ from every earlier query's of the same ``stamp``.
     """
     count = 0
+    lows, highs = grid.lows, grid.highs
+    squared = reach * reach
     for b in range(grid.large.shape[0]):
         o = grid.large[b]
         if stamp[o] != mark:
             stamp[o] = mark
-            out[count] = o
-            count += 1
+            if _box_gap_squared(lows, highs, o, x, y, z) <= squared:
+                out[count] = o
+                count += 1
     shape, origin, cell = grid.shape, grid.origin, grid.cell
     if x + reach < origin[0] or y + reach < origin[1] or z + reach < origin[2] or \
             x - reach > origin[0] + shape[0] * cell or \
@@ -98,13 +111,19 @@ def grid_candidates(grid, x, y, z, reach, stamp, mark, out):
     j0, j1 = _cell_range(y - reach, y + reach, origin[1], cell, shape[1])
     k0, k1 = _cell_range(z - reach, z + reach, origin[2], cell, shape[2])
     for i in range(i0, i1 + 1):
+        gx = max(origin[0] + i * cell - x, 0.0, x - origin[0] - (i + 1) * cell)
         for j in range(j0, j1 + 1):
+            gy = max(origin[1] + j * cell - y, 0.0, y - origin[1] - (j + 1) * cell)
             for k in range(k0, k1 + 1):
+                gz = max(origin[2] + k * cell - z, 0.0, z - origin[2] - (k + 1) * cell)
+                if gx * gx + gy * gy + gz * gz > squared:
+                    continue  # the cell's corner beyond the reach: its members are too
                 c = (i * shape[1] + j) * shape[2] + k
                 for m in range(grid.starts[c], grid.starts[c + 1]):
                     o = grid.members[m]
                     if stamp[o] != mark:
                         stamp[o] = mark
-                        out[count] = o
-                        count += 1
+                        if _box_gap_squared(lows, highs, o, x, y, z) <= squared:
+                            out[count] = o
+                            count += 1
     return count

@@ -333,6 +333,11 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
     stamp = np.full(A, -1, dtype=np.int64)
     listed = np.empty(A, dtype=np.int64)
     sigma = 1.0 / scale
+    # A pair's bounds at a chord's second pose are its next chord's at the first: kept per
+    # pair (the pose they are at, the bound, the hull's or NaN) to be measured once.
+    memo_pose = np.full(E * A, -1, dtype=np.int64)
+    memo_bound = np.empty(E * A)
+    memo_hull = np.empty(E * A)
     chords = np.empty(1024, dtype=np.int64)
     entries = np.empty(1024, dtype=np.int64)
     count = 0
@@ -351,28 +356,37 @@ def open_obstacle_chords(T, covers, obstacles, grid, fixed_bounds, refine_below,
                 listed)
             for c in range(near):
                 o = listed[c]
-                # The sphere bound inline: a call per far pair costs more.
-                b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
-                              + (elements[k, e, 1] - centres[o, 1]) ** 2
-                              + (elements[k, e, 2] - centres[o, 2]) ** 2) - radius - radii[o]
-                if b < refine_below:
-                    b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
-                                 refine_below, True)
+                m = e * A + o
+                hull = np.nan
+                if memo_pose[m] == k:
+                    b, hull = memo_bound[m], memo_hull[m]
+                else:
+                    # The sphere bound inline: a call per far pair costs more.
+                    b = math.sqrt((elements[k, e, 0] - centres[o, 0]) ** 2
+                                  + (elements[k, e, 1] - centres[o, 1]) ** 2
+                                  + (elements[k, e, 2] - centres[o, 2]) ** 2) \
+                        - radius - radii[o]
+                    if b < refine_below:
+                        b = _refined(k, e, o, b, elements, spheres, covers, obstacles,
+                                     refine_below, True)
                 forward = scale * _travel_fraction(b, a_speed, a_growth)
                 if forward >= 1.0:
                     continue
                 after = _bound_at(k + 1, e, o, elements, spheres, covers, obstacles,
                                   fixed_bounds, refine_below)
+                memo_pose[m], memo_bound[m], memo_hull[m] = k + 1, after, np.nan
                 backward = scale * _travel_fraction(after, b_speed, b_growth)
                 if forward + backward >= 1.0:
                     continue
                 # Open on the spheres: the hull's bounds at both ends may still close it.
-                forward = scale * _travel_fraction(
-                    hull_box_bound(T[k, covers.element_links[e]], e, o, covers, obstacles, b),
-                    a_speed, a_growth)
-                backward = scale * _travel_fraction(
-                    hull_box_bound(T[k + 1, covers.element_links[e]], e, o, covers, obstacles,
-                                   after), b_speed, b_growth)
+                if math.isnan(hull):
+                    hull = hull_box_bound(T[k, covers.element_links[e]], e, o, covers,
+                                          obstacles, b)
+                forward = scale * _travel_fraction(hull, a_speed, a_growth)
+                hull = hull_box_bound(T[k + 1, covers.element_links[e]], e, o, covers,
+                                      obstacles, after)
+                memo_hull[m] = hull
+                backward = scale * _travel_fraction(hull, b_speed, b_growth)
                 if forward + backward >= 1.0:
                     continue
                 chords, entries = _append_pair(chords, entries, count, k, e * A + o)

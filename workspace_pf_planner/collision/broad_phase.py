@@ -22,7 +22,7 @@ from .sphere_sets import norms
 # influence distance, padding or refinement distance in use).
 _CULL_MARGIN = 1.0
 # The obstacle grid's cell edge [m], and the bounding radius past which an obstacle is listed
-# apart (always a candidate) rather than in every cell it overlaps [m].
+# apart (always looked at) rather than in every cell its box overlaps [m].
 _GRID_CELL = 0.1
 _GRID_LARGE = 0.25
 

@@ -16,7 +16,7 @@ would set the time. Data crosses into them as the named bundles of ``arrays``, b
 - ``bounds``: lower bounds of element-obstacle distances (bounding spheres, exact shapes,
   cover spheres) and the travel that can close them, for the verification.
 - ``pose_ik``: a pose goal's goal-configuration descents (the tool's attraction alone).
-- ``obstacle_grid``: the obstacles near a point (a uniform grid of their bounding spheres).
+- ``obstacle_grid``: the obstacles near a point (a uniform grid of their world-axes boxes).
 - ``path_timing``: the time-optimal path speed within joint velocity and acceleration
   limits (TOPP-RA), for the trajectory's timing.
 

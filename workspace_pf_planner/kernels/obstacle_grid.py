@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""A uniform grid over the obstacles' bounding spheres: the obstacles near a point.
+"""A uniform grid over the obstacles' world-axes boxes: the obstacles near a point.
 
 A point cloud gives thousands of small boxes; a robot element is near a few dozen of them.
 The verification's batched bounds and the search's sphere check ask, per element and pose,
-which obstacles can be within a reach; the grid answers with a superset (every obstacle
-whose bounding sphere comes within the reach, and a few more), so that the far ones cost
-nothing. The answers are the same as looking at every obstacle.
+which obstacles can be within a reach; the grid answers with every obstacle whose box (its
+shape's, within its bounding sphere's) comes within the reach, a superset of those whose
+shape does, so that the far ones cost nothing. The answers are the same as looking at every
+obstacle that way. Boxes, not bounding spheres: a cloud's slabs are long and thin.
 """
 
 import math

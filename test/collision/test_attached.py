@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The workspace_pf_planner authors
-"""Tests of held objects: a can carried out of a MotionBenchMaker shelf by the Panda's hand."""
+"""Tests of held objects: a can, or a box, carried out of a MotionBenchMaker shelf by the hand."""
 
 import dataclasses
 import os
@@ -8,6 +8,7 @@ import os
 import fcl
 import numpy as np
 import pytest
+import yaml
 
 from conftest import config_path, PANDA_SHARE, PANDA_URDF, REPO_ROOT, write_yaml
 from workspace_pf_planner.collision.attached import attach, AttachedObject
@@ -25,11 +26,10 @@ SCENE = os.path.join(REPO_ROOT, 'test', 'data', 'shelf_pick_scene.yaml')
 FINGERS = ('panda_leftfinger', 'panda_rightfinger')
 
 
-@pytest.fixture(scope='module')
-def pick():
-    """Return the pick problem (held can), its geometries with and without the can."""
+def _pick(scene_path):
+    """Return a pick problem, and its geometries with and without the held object."""
     params = PlannerParameters.from_yaml(config_path('panda.yaml'))
-    problem = resolve_problem(load_scene(SCENE), RobotModel.from_urdf_file(
+    problem = resolve_problem(load_scene(scene_path), RobotModel.from_urdf_file(
         PANDA_URDF, [PANDA_SHARE]), params.planned_joints or None)
     plain = problem.model.with_joints(problem.model.joint_names,
                                       problem.model.held_positions)
@@ -38,13 +38,32 @@ def pick():
     return params, problem, bare, held
 
 
+@pytest.fixture(scope='module')
+def pick():
+    """Return the pick problem (held can), its geometries with and without the can."""
+    return _pick(SCENE)
+
+
+@pytest.fixture(scope='module')
+def box_pick(tmp_path_factory):
+    """Return the same pick holding a 5 x 5 x 11 cm box where the can was."""
+    with open(SCENE, 'r', encoding='utf-8') as stream:
+        document = yaml.safe_load(stream)
+    (can,) = document['attached']
+    document['attached'] = [{'name': 'Box3', 'link': can['link'], 'type': 'box',
+                             'size': [0.05, 0.05, can['length']],
+                             'position': can['position'], 'orientation': can['orientation']}]
+    return _pick(write_yaml(tmp_path_factory.mktemp('box_pick'), document))
+
+
 def carried_hits(model, path, held: AttachedObject, obstacles, step=0.005):
     """Return whether the held shape, moved with its link along ``path``, touches an obstacle.
 
     Independent of the planner's checks: FCL on the exact shapes at a dense interpolation.
     """
     link = model.link_index(held.link)
-    geometry = fcl.Cylinder(held.shape.radius, held.shape.length)
+    geometry = fcl.Box(*held.shape.size) if held.shape.kind == 'box' else \
+        fcl.Cylinder(held.shape.radius, held.shape.length)
     others = [fcl.CollisionObject(fcl.Box(*o.size) if o.kind == 'box' else
                                   fcl.Cylinder(o.radius, o.length),
                                   fcl.Transform(o.T_world_obstacle[:3, :3],
@@ -91,7 +110,18 @@ def test_held_can_collides_with_the_world_and_the_arm(pick):
 
 def test_pick_and_place_carries_the_can_out_of_the_shelf(pick):
     """With the can held the plan carries it out free; without, the same can would hit."""
-    params, problem, bare, held = pick
+    _carries_out_and_matters(*pick)
+
+
+def test_pick_and_place_carries_a_box_out_of_the_shelf(box_pick):
+    """With a box held the plan carries it out free; without, the same box would hit."""
+    _, problem, _, _ = box_pick
+    assert problem.model.attached_objects[0].shape.kind == 'box'
+    _carries_out_and_matters(*box_pick)
+
+
+def _carries_out_and_matters(params, problem, bare, held):
+    """Plan with the held object and without it; assert the first free, the second not."""
     item = problem.model.attached_objects[0]
     planner = Planner(CollisionWorld(held, problem.obstacles), params)
     result = planner.plan(problem.start, problem.goal)

@@ -87,10 +87,10 @@ def _box_gap_squared(lows, highs, o, x, y, z):
 def grid_candidates(grid, x, y, z, reach, stamp, mark, out):
     """Write to ``out`` the obstacles that may come within ``reach``; return their count.
 
-    Every obstacle whose bounding box comes within ``reach`` of (x, y, z) is listed, once:
-    every obstacle within the reach is (a box holds its obstacle and its bounding sphere's
-    share of it). ``stamp`` (O,) int64 remembers the last query that looked at each
-    obstacle: ``mark`` must differ from every earlier query's of the same ``stamp``.
+    Every obstacle whose bounding box comes within ``reach`` of (x, y, z) is listed, once,
+    and so every obstacle whose shape does (its box holds it). ``stamp`` (O,) int64
+    remembers the last query that looked at each obstacle: ``mark`` must differ from every
+    earlier query's of the same ``stamp``.
     """
     count = 0
     lows, highs = grid.lows, grid.highs

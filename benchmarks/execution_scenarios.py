@@ -41,7 +41,6 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
@@ -55,6 +54,7 @@ sys.path.insert(0, str(REPO_ROOT / 'benchmarks'))
 
 import generate_problems  # noqa: E402
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.spinning import SpinningThread  # noqa: E402
 from workspace_pf_planner.ros.visualization import (  # noqa: E402
     obstacle_to_marker, obstacles_to_marker_array)
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
@@ -131,10 +131,7 @@ class Graph:
             n.create_subscription(kind, topic, lambda m, k=key: self._record(k, m), RELIABLE)
         n.create_timer(0.1, lambda: self.finger_pub.publish(
             JointState(name=list(HELD), position=list(HELD.values()))))
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [n])
 
     def reset(self):
         """Forget what the previous run received; ignore its processes' late states."""
@@ -162,8 +159,7 @@ class Graph:
 
     def close(self):
         """Stop spinning and destroy the node."""
-        self.executor.shutdown()
-        self.thread.join(timeout=5.0)
+        self.spinning.stop()
         self.node.destroy_node()
 
 

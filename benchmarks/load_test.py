@@ -49,6 +49,7 @@ sys.path.insert(0, str(REPO_ROOT))
 
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
 from workspace_pf_planner.ros.obstacle_store import ObstacleStore  # noqa: E402
+from workspace_pf_planner.ros.spinning import SpinningThread  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
 from workspace_pf_planner.ros.conversions import msg_to_trajectory  # noqa: E402
@@ -302,10 +303,8 @@ def run(duration=60.0, obstacles=500, log_path=None):
         assert store.apply(m, 0.0, lambda f: np.eye(4)) is None
     world = CollisionWorld(RobotGeometry(model), store.snapshot(0.0, lambda f: np.eye(4))[0])
     load = Load(context, markers, model, world)
-    executor = MultiThreadedExecutor(num_threads=2, context=context)
-    executor.add_node(load.node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
+    spinning = SpinningThread(context, [load.node],
+                              MultiThreadedExecutor(num_threads=2, context=context))
     figures = {}
     try:
         deadline = time.monotonic() + 30
@@ -428,7 +427,7 @@ def run(duration=60.0, obstacles=500, log_path=None):
             'node_alive': node.poll() is None,
         }
     finally:
-        executor.shutdown()
+        spinning.stop()
         load.node.destroy_node()
         rclpy.try_shutdown(context=context)
         stop_process(node)

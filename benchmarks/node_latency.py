@@ -43,7 +43,6 @@ sys.path.insert(0, BENCHMARKS)
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
@@ -52,6 +51,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 import robots  # noqa: E402
 
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.spinning import SpinningThread  # noqa: E402
 from workspace_pf_planner.ros.visualization import obstacles_to_marker_array  # noqa: E402
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg  # noqa: E402
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController  # noqa: E402
@@ -87,10 +87,7 @@ class Client:
         n.create_subscription(DiagnosticStatus, f'{NODE}/status', self._on_status, reliable)
         n.create_subscription(JointTrajectory, 'joint_trajectory', self._on_trajectory,
                               reliable)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [n])
         # Joint states from a plain thread, not an executor timer: rclpy's executor spends
         # milliseconds of Python per timer tick, and on 2 cores this measuring process then
         # took CPU from the node it measures (a robot's driver publishes from C++).
@@ -325,7 +322,7 @@ def main(argv=None):
                  rss_large)):
             print(f'| {label} | {rss:.1f} | {peak:.1f} |')
     finally:
-        client.executor.shutdown()
+        client.spinning.stop()
         client.node.destroy_node()
         rclpy.try_shutdown(context=context)
         stop_process(node)

@@ -32,7 +32,6 @@ sys.path.insert(0, REPO)
 
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 import rclpy  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import JointState, PointCloud2, PointField  # noqa: E402
@@ -45,6 +44,7 @@ from workspace_pf_planner.model.robot_model import RobotModel  # noqa: E402
 from workspace_pf_planner.model.transforms import pose_matrix  # noqa: E402
 from workspace_pf_planner.processes import stop_process  # noqa: E402
 from workspace_pf_planner.ros import conversions as conv  # noqa: E402
+from workspace_pf_planner.ros.spinning import SpinningThread  # noqa: E402
 
 URDF = os.path.join(REPO, 'config', 'two_link.urdf')
 NODE = '/workspace_pf_planner'
@@ -109,9 +109,7 @@ class Client:
         self.node.create_subscription(JointTrajectory, 'joint_trajectory', self._trajectory, 10)
         self.clouds, self.rate, self.sent = clouds, rate, 0
         self.streaming = False
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
-        threading.Thread(target=self.executor.spin, daemon=True).start()
+        self.spinning = SpinningThread(context, [self.node])
         self.cloud_thread = threading.Thread(target=self._stream, daemon=True)
         self.cloud_thread.start()
 
@@ -209,7 +207,8 @@ def main(argv=None):
         with client.lock:
             statuses, trajectories = list(client.statuses), list(client.trajectories)
     finally:
-        client.executor.shutdown()
+        client.spinning.stop()
+        client.node.destroy_node()
         stop_process(robot)
         stop_process(node)
         log.close()

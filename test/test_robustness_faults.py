@@ -16,7 +16,6 @@ import time
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -27,6 +26,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from robustness_support import check_trajectory, init_context, InProcessNode, record_counts
 from robustness_support import check_executed, executed_samples, TWO_LINK_URDF
 from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.spinning import SpinningThread
 from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
@@ -155,12 +155,7 @@ def system():
     planner = InProcessNode(context, robot_description=URDF, joint_state_timeout=0.5,
                             time_limit=2.0, publish_markers=True)
     robot = Robot(context)
-    executors = [SingleThreadedExecutor(context=context) for _ in range(2)]
-    executors[0].add_node(planner.node)
-    executors[1].add_node(robot.node)
-    spinning = [threading.Thread(target=executor.spin, daemon=True) for executor in executors]
-    for thread in spinning:
-        thread.start()
+    spinning = [SpinningThread(context, [planner.node]), SpinningThread(context, [robot.node])]
     deadline = time.monotonic() + 20
     while planner.node.count_publishers('joint_states') == 0 or \
             robot.goal.get_subscription_count() == 0 or \
@@ -168,11 +163,8 @@ def system():
         assert time.monotonic() < deadline, 'the nodes did not discover each other'
         time.sleep(0.05)
     yield planner, robot
-    for executor in executors:
-        executor.shutdown()
-    # A callback still running (the arm's cycle publishing) must end before its node goes.
-    for thread in spinning:
-        thread.join(timeout=5.0)
+    for each in spinning:
+        each.stop()
     robot.node.destroy_node()
     planner.destroy()
     rclpy.try_shutdown(context=context)

@@ -36,7 +36,6 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -45,6 +44,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from .ros import conversions as conv
+from .ros.spinning import SpinningThread
 from .ros.visualization import obstacles_to_marker_array
 from .emulator.jtc_node import ControllerEmulator
 from .processes import stop_process
@@ -189,11 +189,7 @@ class DemoGraph:
         if self.other_joints:
             n.create_timer(1.0 / OTHER_STATE_RATE, self._publish_other_state)
         n.create_timer(0.5, lambda: self.obstacle_pub.publish(self.obstacles))
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.executor.add_node(emulator)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [n, emulator])
 
     def _publish_other_state(self) -> None:
         msg = JointState(name=list(self.other_joints), position=list(self.other_joints.values()))
@@ -572,8 +568,7 @@ def run(argv=None) -> int:
                         'the plan\'s end' if target is not None else 'goal')
             print(f'[demo] wrote {joints_output}', flush=True)
     finally:
-        graph.executor.shutdown()
-        graph.thread.join(timeout=5.0)  # nothing may spin a node being destroyed
+        graph.spinning.stop()
         graph.node.destroy_node()
         emulator.destroy_node()
         rclpy.try_shutdown(context=context)

@@ -23,6 +23,7 @@ from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.emulator.jtc_node import ControllerEmulator
 from workspace_pf_planner.execution.interpolation import segment_state
 from workspace_pf_planner.processes import stop_process
+from workspace_pf_planner.ros.spinning import SpinningThread
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
@@ -61,10 +62,7 @@ class Client:
         self.node.create_subscription(JointState, 'joint_states', self._on_state, 100)
         self.node.create_subscription(String, 'jtc_emulator/refusals', self._on_refusal, 10)
         self.node.create_subscription(String, 'jtc_emulator/accepted', self._on_accepted, 10)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [self.node])
 
     def _on_state(self, msg):
         with self.cond:
@@ -106,7 +104,7 @@ def client(domain):
                            client.node.count_publishers('jtc_emulator/accepted') > 0)
         yield client
     finally:
-        client.executor.shutdown()
+        client.spinning.stop()
         client.node.destroy_node()
         rclpy.try_shutdown(context=context)
         stop_process(proc, timeout=5.0)

@@ -22,7 +22,6 @@ import pytest
 from rcl_interfaces.msg import Log, Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from std_msgs.msg import String
@@ -37,6 +36,7 @@ from workspace_pf_planner.params import PlannerParameters
 from workspace_pf_planner.planning.planner import Planner
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.spinning import SpinningThread
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'workspace_pf_planner'
@@ -198,15 +198,12 @@ class Client:
         self.scene_markers = None  # MarkerArray published by the timer, once set
         self.ticks = 0
         n.create_timer(0.05, self._tick)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [n])
 
     def close(self):
         """Stop the robot and the executor, destroy the node."""
         self.stop_robot()
-        self.executor.shutdown()
+        self.spinning.stop()
         self.node.destroy_node()
 
     def _add(self, bucket, msg):

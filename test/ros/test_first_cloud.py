@@ -21,7 +21,6 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory
@@ -33,6 +32,7 @@ from workspace_pf_planner.model.robot_model import RobotModel
 from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.spinning import SpinningThread
 
 from ros_test_support import cloud_msg
 
@@ -108,9 +108,7 @@ def test_goal_waits_for_the_first_cloud(dds_domain, tmp_path):
     client.create_timer(0.02, lambda: states.publish(
         JointState(name=JOINTS, position=[0.0, 0.0], velocity=[0.0, 0.0])))
     client.create_timer(0.2, lambda: clouds.publish(cloud) if streaming else None)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(client)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinning = SpinningThread(context, [client])
 
     def final():
         return [conv.status_values(s) for s in statuses
@@ -143,7 +141,7 @@ def test_goal_waits_for_the_first_cloud(dds_domain, tmp_path):
         text = log_path.read_text()
         assert 'waiting for the first point cloud' in text, text
     finally:
-        executor.shutdown()
+        spinning.stop()
         client.destroy_node()
         rclpy.try_shutdown(context=context)
         stop_process(node)

@@ -20,7 +20,6 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Log
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory
@@ -35,6 +34,7 @@ from workspace_pf_planner.model.transforms import pose_matrix
 from workspace_pf_planner.perception.frames import invert, pose_from_values
 from workspace_pf_planner.processes import stop_process
 from workspace_pf_planner.ros import conversions as conv
+from workspace_pf_planner.ros.spinning import SpinningThread
 
 from ros_test_support import cloud_msg
 
@@ -118,10 +118,7 @@ class Client:
                               lambda m: self._add(self.markers, m), 10)
         n.create_timer(0.05, lambda: self.joint_states.publish(
             JointState(name=JOINTS, position=START)))
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spinning = SpinningThread(context, [n])
 
     def _add(self, bucket, msg):
         with self.cond:
@@ -165,7 +162,7 @@ class Client:
 
     def close(self):
         """Stop spinning and destroy the node."""
-        self.executor.shutdown()
+        self.spinning.stop()
         self.node.destroy_node()
 
 

@@ -400,6 +400,11 @@ def run(duration=60.0, obstacles=500, log_path=None):
                                            'obstacle_messages': received_ob},
             'goals_answered': len([s for s in range(1, load.sent['goals'] + 1)
                                    if s in finals]),
+            # What each goal without a final status got: the next failure says where it stopped.
+            'unanswered': [{'goal': s, 'accepted': s in accepted, 'execution': executions.get(s),
+                            'sent_at_s': round(goal_time[s] - start, 2) if s in goal_time
+                            else None}
+                           for s in range(1, load.sent['goals'] + 1) if s not in finals],
             'final_states': states,
             'rejections': sorted(status for state, status, _ in finals.values()
                                  if state == 'rejected'),
@@ -442,7 +447,8 @@ def judge(figures):
     problems = []
     sent = figures['sent']
     if figures['goals_answered'] < sent['goals']:
-        problems.append(f'{sent["goals"] - figures["goals_answered"]} goals unanswered')
+        problems.append(f'{sent["goals"] - figures["goals_answered"]} goals unanswered '
+                        f'({figures["unanswered"]})')
     if figures['invalid_trajectories']:
         problems.append(f'{figures["invalid_trajectories"]} invalid trajectories')
     if figures['controller_refusals']:

@@ -58,6 +58,10 @@ NO_MODEL = ('no robot description received yet (robot_description topic, robot_d
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
+# A goal's final status is its answer: a subscriber behind by a few goals' progress statuses
+# (accepted, planning, executing...) must still get it, so the writer keeps more than 10.
+STATUS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                    history=HistoryPolicy.KEEP_LAST)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
 # Best effort receives from reliable and best-effort joint state publishers alike. Depth 100:
@@ -140,7 +144,7 @@ class PlannerNode(GoalRunning, Commanding, PoseGoalIntake, Node):
         self._last_raw: Dict[str, Tuple[bytes, Tuple]] = {}
         self._trajectory_pub = self.create_publisher(JointTrajectory, 'joint_trajectory',
                                                      RELIABLE)
-        self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', RELIABLE)
+        self._status_pub = self.create_publisher(DiagnosticStatus, '~/status', STATUS)
         self._markers_pub = self.create_publisher(MarkerArray, '~/markers', LATCHED)
         self.create_subscription(String, 'robot_description', self._on_description, LATCHED)
         # MoveIt's move_group publishes the SRDF so, beside the URDF.

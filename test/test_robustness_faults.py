@@ -501,6 +501,29 @@ def test_obstacle_across_the_path_after_publication_replans(system, model, geome
     time.sleep(0.3)
 
 
+def test_a_replan_does_not_take_the_place_of_a_newer_goal(system):
+    """Show a blocked goal's replan, queued after a newer goal came, leaves that goal in place.
+
+    The re-check brakes a blocked trajectory before it queues the replan; a goal accepted
+    meanwhile must still be planned and answered, the older goal not planned again.
+    """
+    planner, robot = system
+    robot.wait_at_rest()
+    older, _, _ = _reach(planner, robot, GOAL)
+    node = planner.node
+    with node._lock:
+        blocked = node._snapshot(older, dict(zip(JOINTS, GOAL)), ())
+    newer = _send_goal(planner, robot, START)
+    _wait_state(planner, newer, 'accepted')
+    assert not node._replan(blocked, ())
+    with node._lock:
+        assert node._pending is None or node._pending.seq == newer
+    state, _, message = planner.final(newer)
+    assert state == 'reached', message
+    assert [s[0] for s in planner.statuses(older)].count('replanning') == 0
+    robot.wait_at_rest()
+
+
 def test_unchanged_obstacles_do_not_trigger_a_replan(system):
     """Show obstacles republished unchanged (20 Hz) during a trajectory cause no re-plan."""
     planner, robot = system

@@ -172,13 +172,31 @@ class Commanding:
             self._publish_brake(lambda motion, _, now: execution.brake(
                 motion, limits, now, (model.lower_limits, model.upper_limits))
                 if motion is published.motion else None, model)
-        if decision.verdict is Verdict.REPLAN:
+        if decision.verdict is Verdict.REPLAN and not self._replan(goal, obstacles):
             with self._lock:
-                self._pending = goal._replace(state=dict(self._positions),
-                                              obstacles=tuple(obstacles), replan=True)
-                self._lock.notify_all()
+                reason = goals.moot_reason(goal, self._closing, self._latest_accepted,
+                                           self._description_version)
+            self._publish_status(GoalState.PREEMPTED, goal.seq, Status.PREEMPTED,
+                                 f'goal {goal.seq}: the obstacles changed and now collide with '
+                                 f'the rest of its trajectory; braked to rest along its motion '
+                                 f'and not planned again: {reason}')
+            return
         if decision.state is not None:
             self._publish_status(decision.state, goal.seq, decision.status, decision.message)
+
+    def _replan(self, goal, obstacles) -> bool:
+        """Queue ``goal`` to be planned again from the state now; False when it is moot.
+
+        A goal accepted while the brake went out is waiting or being planned: it stands, and
+        is not replaced by this one.
+        """
+        with self._lock:
+            if self._moot(goal):
+                return False
+            self._pending = goal._replace(state=dict(self._positions),
+                                          obstacles=tuple(obstacles), replan=True)
+            self._lock.notify_all()
+            return True
 
     # --- execution monitoring -----------------------------------------------------------
 

@@ -524,6 +524,28 @@ def test_a_replan_does_not_take_the_place_of_a_newer_goal(system):
     robot.wait_at_rest()
 
 
+def test_a_plan_to_make_again_after_a_newer_goal_came_is_answered(system):
+    """Show a goal whose plan starts where the arm has left, a newer goal waiting, is answered.
+
+    Its plan is not made again (the newer goal stands), and it says 'preempted' instead of
+    going without a final status.
+    """
+    planner, robot = system
+    robot.wait_at_rest()
+    node = planner.node
+    with node._lock:  # a goal of its own number, accepted before the newer one
+        node._goal_seq += 1
+        left = node._snapshot(node._goal_seq, dict(zip(JOINTS, GOAL)), ())
+    newer = _send_goal(planner, robot, GOAL)
+    _wait_state(planner, newer, 'accepted')
+    node._plan_again(left)
+    _, values, message = _wait_state(planner, left.seq, 'preempted', timeout=2.0)
+    assert f'pre-empted by goal {newer}' in message, message
+    state, _, message = planner.final(newer)
+    assert state == 'reached', message
+    robot.wait_at_rest()
+
+
 def test_unchanged_obstacles_do_not_trigger_a_replan(system):
     """Show obstacles republished unchanged (20 Hz) during a trajectory cause no re-plan."""
     planner, robot = system

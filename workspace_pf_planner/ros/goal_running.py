@@ -287,14 +287,22 @@ class GoalRunning:
         self.get_logger().info(goals.reached_summary(goal, result))
 
     def _plan_again(self, goal: Goal) -> None:
-        """Plan ``goal`` again: its plan starts from a state the arm has left."""
+        """Plan ``goal`` again: its plan starts from a state the arm has left.
+
+        A goal made moot meanwhile (a newer goal waits) is not planned again, and says so:
+        its final status is its answer.
+        """
+        with self._lock:
+            moot = self._moot(goal)
+            if not moot and self._pending is None:
+                self._pending = goal._replace(state=dict(self._positions))
+                self._lock.notify_all()
+        if moot:
+            self._say_moot(goal)
+            return
         self.get_logger().warning(
             f'goal {goal.seq}: the arm moved on while it was planned (its plan starts from a '
             'state the arm has left); planning it again')
-        with self._lock:
-            if self._pending is None and not self._moot(goal):
-                self._pending = goal._replace(state=dict(self._positions))
-                self._lock.notify_all()
 
     def _publish_unreached(self, goal: Goal, result) -> None:
         outcome = goals.unreached(goal, result)

@@ -84,18 +84,24 @@ class Robot:
         """Return the node clock [s], the controller's and the planner's clock."""
         return self.node.get_clock().now().nanoseconds * 1e-9
 
-    def _on_trajectory(self, msg):
+    def _on_trajectory(self, msg, info):
+        # A real-time controller takes a message at its first cycle after it was sent; this
+        # thread, sharing the interpreter with the planner, may take it late: it counts from
+        # its sending, as jtc_node does.
+        sent = info['source_timestamp'] * 1e-9
+        now = self.now()
         with self.lock:
-            self.controller.receive(trajectory_from_msg(msg), self.now())
+            self.controller.receive(trajectory_from_msg(msg), min(now, sent) if sent else now)
             self.received.append([msg, None])
 
     def _tick(self):
         stamp = self.node.get_clock().now()
         with self.lock:
-            measured = self.controller.command
-            for entry in self.received:  # the ones this cycle takes start here
+            start = self.controller.pending_start()
+            for entry in self.received:  # the ones this cycle takes start there
                 if entry[1] is None:
-                    entry[1] = measured
+                    entry[1] = start
+            measured = self.controller.command
             self.controller.update(stamp.nanoseconds * 1e-9)
             reporting, stalled = self.reporting, self.stalled
         if reporting and stalled is not None:

@@ -202,10 +202,9 @@ class EmulatedController:
         """
         if self._pending is not None:
             trajectory, arrival = self._pending
-            if self._time is not None and arrival < self._time:
-                self._active = self._start(trajectory, arrival, self._state_at(arrival))
-            else:
-                self._active = self._start(trajectory, now, self._command)
+            held = self.pending_start()
+            late = self._time is not None and arrival < self._time
+            self._active = self._start(trajectory, arrival if late else now, held)
             self._pending = None
         if self._active is not None:
             # The controller writes the setpoint of the next cycle, one period ahead.
@@ -217,6 +216,19 @@ class EmulatedController:
                                       self._command.accelerations.copy()))
         if self.keep_steps is not None and len(self.steps) > 2 * self.keep_steps:
             del self.steps[:len(self.steps) - self.keep_steps]  # trimmed in batches
+        return self._command
+
+    def pending_start(self) -> Optional[KinematicState]:
+        """Return the state the pending trajectory starts from at the next update, if any.
+
+        The command now, or, for a message that arrived before the last update (taken late),
+        the command for its arrival.
+        """
+        if self._pending is None:
+            return None
+        _, arrival = self._pending
+        if self._time is not None and arrival < self._time:
+            return self._state_at(arrival)
         return self._command
 
     def _state_at(self, when: float) -> KinematicState:

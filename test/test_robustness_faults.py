@@ -27,7 +27,7 @@ from robustness_support import check_trajectory, init_context, InProcessNode, re
 from robustness_support import check_executed, executed_samples, TWO_LINK_URDF
 from workspace_pf_planner.ros import conversions as conv
 from workspace_pf_planner.ros.spinning import SpinningThread
-from workspace_pf_planner.emulator.jtc_node import trajectory_from_msg
+from workspace_pf_planner.emulator.jtc_node import arrival_time, trajectory_from_msg
 from workspace_pf_planner.emulator.jtc_rules import EmulatedController
 from workspace_pf_planner.collision.robot_geometry import RobotGeometry
 from workspace_pf_planner.collision.shapes import Obstacle
@@ -85,13 +85,10 @@ class Robot:
         return self.node.get_clock().now().nanoseconds * 1e-9
 
     def _on_trajectory(self, msg, info):
-        # A real-time controller takes a message at its first cycle after it was sent; this
-        # thread, sharing the interpreter with the planner, may take it late: it counts from
-        # its sending, as jtc_node does.
-        sent = info['source_timestamp'] * 1e-9
-        now = self.now()
+        # This thread shares the interpreter with the planner and may take a message late.
+        arrival = arrival_time(info, self.now())
         with self.lock:
-            self.controller.receive(trajectory_from_msg(msg), min(now, sent) if sent else now)
+            self.controller.receive(trajectory_from_msg(msg), arrival)
             self.received.append([msg, None])
 
     def _tick(self):
@@ -545,7 +542,7 @@ def test_a_plan_to_make_again_after_a_newer_goal_came_is_answered(system):
     newer = _send_goal(planner, robot, GOAL)
     _wait_state(planner, newer, 'accepted')
     node._plan_again(left)
-    _, values, message = _wait_state(planner, left.seq, 'preempted', timeout=2.0)
+    _, _, message = _wait_state(planner, left.seq, 'preempted', timeout=2.0)
     assert f'pre-empted by goal {newer}' in message, message
     state, _, message = planner.final(newer)
     assert state == 'reached', message

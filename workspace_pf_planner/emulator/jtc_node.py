@@ -40,6 +40,16 @@ def _seconds(sec: int, nanosec: int) -> float:
     return sec + nanosec * 1e-9
 
 
+def arrival_time(info, now: float) -> float:
+    """Return when a real-time controller took a message received at ``now`` [s].
+
+    It takes a message at its first cycle after it was sent; this process may take it late
+    (a starved executor): it counts from its sending (``info``'s source timestamp).
+    """
+    sent = info.get('source_timestamp', 0) * 1e-9
+    return min(now, sent) if sent > 0.0 else now
+
+
 def trajectory_from_msg(msg: JointTrajectory) -> Trajectory:
     """Return the message as the plain data the controller's rules take."""
     points = tuple(TrajectoryPoint(
@@ -110,11 +120,7 @@ class ControllerEmulator(Node):
 
     def _on_trajectory(self, msg: JointTrajectory, info) -> None:
         trajectory = trajectory_from_msg(msg)
-        now = self.now_seconds()
-        # A real-time controller takes a message at its first cycle after it was sent; this
-        # process may take it late (a starved executor): it counts from its sending.
-        sent = info.get('source_timestamp', 0) * 1e-9
-        arrival = min(now, sent) if sent > 0.0 else now
+        arrival = arrival_time(info, self.now_seconds())
         with self.lock:
             reason = self.controller.receive(trajectory, arrival)
         if reason is not None:

@@ -201,10 +201,7 @@ class EmulatedController:
             The commanded state (also recorded in ``steps``).
         """
         if self._pending is not None:
-            trajectory, arrival = self._pending
-            held = self.pending_start()
-            late = self._time is not None and arrival < self._time
-            self._active = self._start(trajectory, arrival if late else now, held)
+            self._active = self._start(self._pending[0], *self._start_of_pending(now))
             self._pending = None
         if self._active is not None:
             # The controller writes the setpoint of the next cycle, one period ahead.
@@ -224,12 +221,18 @@ class EmulatedController:
         The command now, or, for a message that arrived before the last update (taken late),
         the command for its arrival.
         """
-        if self._pending is None:
-            return None
+        return None if self._pending is None else self._start_of_pending(None)[1]
+
+    def _start_of_pending(self, now: Optional[float]) -> Tuple[float, KinematicState]:
+        """Return when and from which state the pending trajectory starts, taken at ``now``.
+
+        A message that arrived before the last update starts back at its arrival, from the
+        command for then; else at ``now`` from the command (which does not depend on ``now``).
+        """
         _, arrival = self._pending
         if self._time is not None and arrival < self._time:
-            return self._state_at(arrival)
-        return self._command
+            return arrival, self._state_at(arrival)
+        return now, self._command
 
     def _state_at(self, when: float) -> KinematicState:
         """Return what the controller commanded for ``when``, a time since its last update."""
